@@ -1,0 +1,8 @@
+cmake_minimum_required(VERSION 3.7)
+project(rosstuhl_gui)
+
+find_package(catkin REQUIRED COMPONENTS rospy actionlib std_msgs rosstuhl_nav)
+
+catkin_python_setup()
+
+catkin_package(CATKIN_DEPENDS rospy actionlib std_msgs rosstuhl_nav)

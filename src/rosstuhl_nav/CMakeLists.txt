@@ -1,0 +1,17 @@
+cmake_minimum_required(VERSION 3.7)
+project(rosstuhl_nav)
+
+find_package(catkin REQUIRED COMPONENTS
+  rospy rosbag actionlib actionlib_msgs std_msgs std_srvs sensor_msgs geometry_msgs nav_msgs
+  message_generation omnicam rosstuhl_base)
+
+catkin_python_setup()
+
+add_message_files(FILES MemorySegment.msg AlignerResult.msg)
+add_service_files(FILES Plan.srv AlignerWindow.srv)
+add_action_files(FILES FollowRoute.action)
+generate_messages(DEPENDENCIES std_msgs actionlib_msgs)
+
+catkin_package(CATKIN_DEPENDS
+  rospy rosbag actionlib actionlib_msgs std_msgs std_srvs sensor_msgs geometry_msgs nav_msgs
+  message_runtime omnicam rosstuhl_base)

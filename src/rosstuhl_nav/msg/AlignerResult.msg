@@ -1,0 +1,8 @@
+# VCA of one current view against the snapshots of the aligner's window
+# (dissertation 3.2.3). All arrays have one entry per snapshot in the window.
+Header header          # stamp of the current view that was aligned
+float32[] headings     # relative heading of the current view to each snapshot [rad], + = left (CCW)
+float32[] idfs         # image difference at the best shift (lower = more similar)
+time[] stamps          # when each snapshot was captured
+int32[] indexes        # index of each snapshot in the synthetic visual memory
+bool[] reverse         # whether each snapshot belongs to a reversed segment
