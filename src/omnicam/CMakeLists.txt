@@ -9,3 +9,31 @@ add_message_files(FILES OmniCameraInfo.msg)
 generate_messages(DEPENDENCIES std_msgs)
 
 catkin_package(CATKIN_DEPENDS rospy std_msgs sensor_msgs message_runtime)
+
+# --- C++17 kernels and their pybind11 module omnicam._native ---------------
+# Built for baseline x86-64 (never -march=native: the binary must run on any
+# x86-64); the AVX2 / AVX-512BW kernels live in their own files compiled for
+# those sets and are picked at run time (cpp/vca.cpp).
+find_package(pybind11 REQUIRED)
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release)
+endif()
+
+set(omnicam_sources cpp/vca.cpp cpp/lbp.cpp cpp/remap.cpp cpp/kernels_scalar.cpp)
+if(CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64|i.86")
+  list(APPEND omnicam_sources cpp/kernels_avx2.cpp cpp/kernels_avx512.cpp)
+  set_source_files_properties(cpp/kernels_avx2.cpp PROPERTIES COMPILE_OPTIONS "-mavx2;-mpopcnt")
+  set_source_files_properties(cpp/kernels_avx512.cpp PROPERTIES COMPILE_OPTIONS "-mavx512f;-mavx512bw;-mpopcnt")
+else()
+  add_definitions(-DOMNICAM_NO_X86)
+endif()
+
+pybind11_add_module(omnicam_native MODULE NO_EXTRAS cpp/bindings.cpp ${omnicam_sources})
+target_compile_options(omnicam_native PRIVATE -O3 -Wall -Wextra)
+target_link_libraries(omnicam_native PRIVATE pthread)
+set_target_properties(omnicam_native PROPERTIES
+  OUTPUT_NAME _native
+  LIBRARY_OUTPUT_DIRECTORY ${CATKIN_DEVEL_PREFIX}/${CATKIN_PACKAGE_PYTHON_DESTINATION})
+install(TARGETS omnicam_native LIBRARY DESTINATION ${CATKIN_PACKAGE_PYTHON_DESTINATION})

@@ -1,0 +1,138 @@
+// pybind11 module omnicam._native: numpy in, numpy out, the GIL released
+// while C++ runs.  Argument checking that needs to name things for users
+// lives in the Python wrappers (omnicam.vca, omnicam.lbp, ...); this layer
+// still refuses anything that could make the C++ read out of bounds.
+#include <pybind11/numpy.h>
+#include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
+
+#include <stdexcept>
+
+#include "lbp.hpp"
+#include "remap.hpp"
+#include "vca.hpp"
+
+namespace py = pybind11;
+using namespace omnicam;
+
+namespace {
+
+Images view(const py::array& a, size_t expect_ndim) {
+  if (size_t(a.ndim()) != expect_ndim) throw std::invalid_argument("wrong number of dimensions");
+  if (!(a.flags() & py::array::c_style)) throw std::invalid_argument("array must be C-contiguous");
+  Images im{a.data(), Dtype::U8, 1, 0, 0};
+  if (a.dtype().is(py::dtype::of<uint8_t>())) im.dtype = Dtype::U8;
+  else if (a.dtype().is(py::dtype::of<uint16_t>())) im.dtype = Dtype::U16;
+  else if (a.dtype().is(py::dtype::of<float>())) im.dtype = Dtype::F32;
+  else throw std::invalid_argument("dtype must be uint8, uint16 or float32");
+  if (expect_ndim == 3) im.count = size_t(a.shape(0));
+  im.height = size_t(a.shape(expect_ndim - 2));
+  im.width = size_t(a.shape(expect_ndim - 1));
+  return im;
+}
+
+py::tuple py_localize(const py::array& query, const py::array& memory, const std::string& idf_name,
+                      unsigned threads, bool with_curves) {
+  const Idf idf = parse_idf(idf_name);
+  const Images q = view(query, 2), m = view(memory, 3);
+  if (q.dtype != m.dtype) throw std::invalid_argument("query and memory dtypes differ");
+  if (q.height != m.height || q.width != m.width) throw std::invalid_argument("query and memory sizes differ");
+  if (q.height == 0 || q.width == 0 || m.count == 0) throw std::invalid_argument("empty images or memory");
+  py::array_t<double> D(m.count);
+  py::array_t<int64_t> S(m.count);
+  py::array_t<double> C;
+  double* curves = nullptr;
+  if (with_curves) {
+    C = py::array_t<double>({m.count, m.width});
+    curves = C.mutable_data();
+  }
+  double* d = D.mutable_data();
+  int64_t* s = S.mutable_data();
+  {
+    py::gil_scoped_release release;
+    localize(q, m, idf, threads, s, d, curves);
+  }
+  if (with_curves) return py::make_tuple(D, S, C);
+  return py::make_tuple(D, S);
+}
+
+py::array py_lbp(const py::array_t<double, py::array::c_style | py::array::forcecast>& image, int points,
+                 double radius, const std::string& kind_name) {
+  const LbpKind kind = parse_lbp_kind(kind_name);
+  if (image.ndim() != 2) throw std::invalid_argument("image must be 2-D");
+  if (points < 2 || points > 16) throw std::invalid_argument("points must be in [2, 16]");
+  if (!(radius > 0)) throw std::invalid_argument("radius must be > 0");
+  const size_t h = size_t(image.shape(0)), w = size_t(image.shape(1));
+  if (h == 0 || w == 0) throw std::invalid_argument("empty image");
+  const double* src = image.data();
+  if (lbp_max_label(points, kind) <= 255) {
+    py::array_t<uint8_t> out({h, w});
+    uint8_t* o = out.mutable_data();
+    py::gil_scoped_release release;
+    lbp(src, h, w, points, radius, kind, o);
+    return std::move(out);
+  }
+  if (lbp_max_label(points, kind) > 65535) throw std::invalid_argument("u2 labels need points <= 15");
+  py::array_t<uint16_t> out({h, w});
+  uint16_t* o = out.mutable_data();
+  py::gil_scoped_release release;
+  lbp(src, h, w, points, radius, kind, o);
+  return std::move(out);
+}
+
+template <typename T>
+py::array remap_typed(const py::array& image, const py::array_t<float>& mx, const py::array_t<float>& my) {
+  const size_t h = size_t(image.shape(0)), w = size_t(image.shape(1));
+  const size_t ch = image.ndim() == 3 ? size_t(image.shape(2)) : 1;
+  const size_t oh = size_t(mx.shape(0)), ow = size_t(mx.shape(1));
+  std::vector<py::ssize_t> shape{py::ssize_t(oh), py::ssize_t(ow)};
+  if (image.ndim() == 3) shape.push_back(py::ssize_t(ch));
+  py::array_t<T> out(shape);
+  const T* src = static_cast<const T*>(image.data());
+  T* o = out.mutable_data();
+  const float* x = mx.data();
+  const float* y = my.data();
+  py::gil_scoped_release release;
+  remap_bilinear(src, h, w, ch, x, y, oh, ow, o);
+  return std::move(out);
+}
+
+py::array py_remap(const py::array& image, const py::array_t<float, py::array::c_style | py::array::forcecast>& mx,
+                   const py::array_t<float, py::array::c_style | py::array::forcecast>& my) {
+  if (image.ndim() != 2 && image.ndim() != 3) throw std::invalid_argument("image must be (H, W) or (H, W, C)");
+  if (!(image.flags() & py::array::c_style)) throw std::invalid_argument("image must be C-contiguous");
+  if (mx.ndim() != 2 || my.ndim() != 2 || mx.shape(0) != my.shape(0) || mx.shape(1) != my.shape(1))
+    throw std::invalid_argument("map_x and map_y must be 2-D arrays of one shape");
+  if (image.dtype().is(py::dtype::of<uint8_t>())) return remap_typed<uint8_t>(image, mx, my);
+  if (image.dtype().is(py::dtype::of<float>())) return remap_typed<float>(image, mx, my);
+  throw std::invalid_argument("image dtype must be uint8 or float32");
+}
+
+}  // namespace
+
+PYBIND11_MODULE(_native, m) {
+  m.doc() = "C++17 kernels of omnicam (VCA, LBP, remapping); use the Python modules omnicam.vca etc.";
+  py::register_exception_translator([](std::exception_ptr p) {
+    try {
+      if (p) std::rethrow_exception(p);
+    } catch (const std::invalid_argument& e) {
+      PyErr_SetString(PyExc_ValueError, e.what());
+    }
+  });
+  m.def("localize", &py_localize, py::arg("query"), py::arg("memory"), py::arg("idf"), py::arg("threads") = 1,
+        py::arg("curves") = false,
+        "(D, S[, curves]) of an (H, W) query against an (N, H, W) memory; see omnicam.vca.localize.");
+  m.def("lbp", &py_lbp, py::arg("image"), py::arg("points"), py::arg("radius"), py::arg("kind"));
+  m.def("lbp_label_table", [](int points, const std::string& kind) {
+    if (points < 2 || points > 16) throw std::invalid_argument("points must be in [2, 16]");
+    return lbp_label_table(points, parse_lbp_kind(kind));
+  });
+  m.def("lbp_max_label", [](int points, const std::string& kind) {
+    return lbp_max_label(points, parse_lbp_kind(kind));
+  });
+  m.def("remap", &py_remap, py::arg("image"), py::arg("map_x"), py::arg("map_y"));
+  m.def("simd_levels", &simd_levels, "instruction-set paths this CPU can run, best last");
+  m.def("simd_level", &simd_level, "the path in use");
+  m.def("set_simd_level", &set_simd_level, py::arg("level"),
+        "use 'scalar', 'avx2', 'avx512' or 'auto' (the best); OMNICAM_SIMD sets the start value");
+}

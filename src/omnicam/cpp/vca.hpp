@@ -1,0 +1,37 @@
+// The Visual Compass Algorithm (dissertation 2.4, 4.2): rotational IDF curves
+// of a query against snapshots, the best shift and its IDF, threaded over
+// snapshots.
+#pragma once
+#include <cstddef>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace omnicam {
+
+enum class Idf { SSD, SAD, PLD };
+enum class Dtype { U8, U16, F32 };
+
+Idf parse_idf(const std::string& name);
+
+// An (H, W) row-major image, or n of them back to back.
+struct Images {
+  const void* data;
+  Dtype dtype;
+  size_t count, height, width;
+};
+
+// For every snapshot i of `memory` (count N, same H, W and dtype as the single
+// image `query`): S[i] = the shift in [0, W) minimising
+// idf(query, shift(memory[i], S[i])) (the first one on ties), D[i] its value.
+// If `curves` is not null it receives the whole N x W curve.  Runs on
+// `threads` threads (0: all cores); touches no Python object.
+void localize(const Images& query, const Images& memory, Idf idf, unsigned threads,
+              int64_t* S, double* D, double* curves);
+
+// Instruction-set dispatch: "scalar", "avx2", "avx512".
+std::vector<std::string> simd_levels();  // the ones this CPU can run, best last
+std::string simd_level();
+void set_simd_level(const std::string& name);  // throws std::invalid_argument
+
+}  // namespace omnicam

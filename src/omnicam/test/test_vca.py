@@ -1,0 +1,159 @@
+"""omnicam.vca against the numpy reference, on every SIMD path."""
+
+import numpy as np
+import pytest
+from hypothesis import given, settings, strategies as st
+from hypothesis.extra.numpy import arrays
+
+import reference
+from omnicam import vca
+
+
+def memory_and_query(draw_dtype, labels=False):
+    @st.composite
+    def strategy(draw):
+        h = draw(st.integers(1, 12))
+        w = draw(st.integers(1, 70))
+        n = draw(st.integers(1, 4))
+        if draw_dtype == np.float32:
+            elems = st.floats(-100, 100, width=32)
+        else:
+            elems = st.integers(0, 3 if labels else np.iinfo(draw_dtype).max)
+        m = draw(arrays(draw_dtype, (n, h, w), elements=elems))
+        q = draw(arrays(draw_dtype, (h, w), elements=elems))
+        return q, m
+    return strategy()
+
+
+@settings(max_examples=40, deadline=None)
+@given(data=memory_and_query(np.uint8), idf=st.sampled_from(vca.IDFS))
+def test_uint8_matches_reference_on_all_paths(simd_paths, data, idf):
+    q, m = data
+    ref_d, ref_s = reference.localize(q, m, idf)
+    for level in simd_paths:
+        vca.set_simd_level(level)
+        d, s = vca.localize(q, m, idf)
+        np.testing.assert_array_equal(s, ref_s, err_msg=level)
+        np.testing.assert_allclose(d, ref_d, rtol=1e-12, err_msg=level)
+
+
+@settings(max_examples=25, deadline=None)
+@given(data=memory_and_query(np.uint8, labels=True))
+def test_pld_on_few_labels_ties_resolve_to_first_shift(simd_paths, data):
+    q, m = data
+    ref_d, ref_s = reference.localize(q, m, "pld")
+    for level in simd_paths:
+        vca.set_simd_level(level)
+        d, s = vca.localize(q, m, "pld")
+        np.testing.assert_array_equal(s, ref_s)
+        np.testing.assert_allclose(d, ref_d, rtol=1e-12)
+
+
+@settings(max_examples=25, deadline=None)
+@given(data=memory_and_query(np.float32), idf=st.sampled_from(["ssd", "sad"]))
+def test_float32_matches_reference_and_paths_agree_bitwise(simd_paths, data, idf):
+    q, m = data
+    ref_d, ref_s = reference.localize(q, m, idf)
+    results = []
+    for level in simd_paths:
+        vca.set_simd_level(level)
+        results.append(vca.localize(q, m, idf))
+    for d, s in results:
+        np.testing.assert_allclose(d, ref_d, rtol=1e-9, atol=1e-9)
+        assert np.array_equal(d, results[0][0]) and np.array_equal(s, results[0][1])
+    # Ties between float shifts are rounding-sensitive; the chosen shift must be a minimum.
+    c = np.stack([reference.curve(q, x, idf) for x in m])
+    np.testing.assert_allclose(c[np.arange(len(m)), results[0][1]], ref_d, rtol=1e-9, atol=1e-9)
+
+
+def test_uint16_labels_pld(simd_paths):
+    rng = np.random.default_rng(3)
+    m = rng.integers(0, 300, (5, 9, 40)).astype(np.uint16)
+    q = np.roll(m[2], -7, axis=1)
+    for level in simd_paths:
+        vca.set_simd_level(level)
+        d, s = vca.localize(q, m, "pld")
+        ref_d, ref_s = reference.localize(q, m, "pld")
+        np.testing.assert_array_equal(s, ref_s)
+        np.testing.assert_allclose(d, ref_d)
+    assert int(np.argmin(d)) == 2 and s[2] == 7 and d[2] == 0
+
+
+@pytest.mark.parametrize("shape", [(36, 144), (10, 64), (3, 129), (36, 7)])
+def test_large_sizes_all_paths_identical(simd_paths, shape):
+    rng = np.random.default_rng(sum(shape))
+    m = rng.integers(0, 256, (17,) + shape, dtype=np.uint8)
+    q = rng.integers(0, 256, shape, dtype=np.uint8)
+    for idf in vca.IDFS:
+        ref_d, ref_s = reference.localize(q, m, idf)
+        for level in simd_paths:
+            vca.set_simd_level(level)
+            for threads in (1, 3, 0):
+                d, s = vca.localize(q, m, idf, threads=threads)
+                np.testing.assert_array_equal(s, ref_s, err_msg=f"{level} {idf} {threads}")
+                np.testing.assert_allclose(d, ref_d, rtol=1e-12, err_msg=f"{level} {idf}")
+
+
+def test_compare_curve_and_known_shift():
+    rng = np.random.default_rng(1)
+    b = rng.integers(0, 256, (12, 60), dtype=np.uint8)
+    a = np.roll(b, -13, axis=1)  # a[:, j] = b[:, j + 13]
+    shift, d = vca.compare(a, b, "sad")
+    assert (shift, d) == (13, 0.0)
+    c = vca.rotational_idf(a, b, "ssd")
+    np.testing.assert_allclose(c, reference.curve(a, b, "ssd"))
+
+
+def test_localize_matrix_matches_pairwise():
+    rng = np.random.default_rng(2)
+    mem = rng.integers(0, 256, (4, 6, 20), dtype=np.uint8)
+    cur = rng.integers(0, 256, (3, 6, 20), dtype=np.uint8)
+    D, S = vca.localize_matrix(mem, cur, "sad", threads=2)
+    assert D.shape == S.shape == (4, 3)
+    for i in range(4):
+        for j in range(3):
+            s, d = reference.compare(cur[j], mem[i], "sad")
+            assert S[i, j] == s and D[i, j] == pytest.approx(d)
+
+
+def test_heading_from_shift_convention():
+    assert vca.heading_from_shift(0, 144) == 0.0
+    assert vca.heading_from_shift(36, 144) == pytest.approx(np.pi / 2)  # snapshot ahead is to the left
+    assert vca.heading_from_shift(108, 144) == pytest.approx(-np.pi / 2)
+    assert vca.heading_from_shift(72, 144) == pytest.approx(-np.pi)
+    np.testing.assert_allclose(vca.heading_from_shift(np.array([1, 143]), 144), [np.pi / 72, -np.pi / 72])
+    for s in range(144):
+        assert vca.shift_from_heading(vca.heading_from_shift(s, 144), 144) == s
+
+
+@pytest.mark.parametrize("query,memory,idf,message", [
+    (np.zeros((4, 5), np.uint8), np.zeros((2, 4, 6), np.uint8), "sad", "memory images are"),
+    (np.zeros((4, 5), np.uint8), np.zeros((0, 4, 5), np.uint8), "sad", "empty"),
+    (np.zeros((4, 5), np.uint8), np.zeros((4, 5), np.uint8), "sad", r"\(N, H, W\)"),
+    (np.zeros((4, 5, 3), np.uint8), np.zeros((1, 4, 5), np.uint8), "sad", "2-D"),
+    (np.zeros((4, 5), np.uint8), np.zeros((1, 4, 5), np.float32), "sad", "dtype"),
+    (np.zeros((4, 5), np.float32), np.zeros((1, 4, 5), np.float32), "pld", "labels"),
+    (np.zeros((4, 5), np.uint8), np.zeros((1, 4, 5), np.uint8), "ncc", "unknown IDF"),
+    (np.zeros((4, 5), object), np.zeros((1, 4, 5), object), "sad", "not an image dtype"),
+    (np.zeros((0, 5), np.uint8), np.zeros((1, 0, 5), np.uint8), "sad", "empty"),
+    (np.full((4, 5), -3, np.int16), np.zeros((1, 4, 5), np.int16), "pld", "range"),
+])
+def test_bad_input_raises_clear_error(query, memory, idf, message):
+    with pytest.raises(ValueError, match=message):
+        vca.localize(query, memory, idf)
+
+
+def test_nan_is_refused():
+    q = np.zeros((3, 4), np.float32)
+    m = np.zeros((2, 3, 4), np.float32)
+    m[1, 2, 3] = np.nan
+    with pytest.raises(ValueError, match="NaN"):
+        vca.localize(q, m, "sad")
+    with pytest.raises(ValueError, match="threads"):
+        vca.localize(q, m[:1], "sad", threads=-1)
+
+
+def test_unknown_simd_level():
+    with pytest.raises(ValueError, match="unknown SIMD level"):
+        vca.set_simd_level("sse9")
+    assert vca.simd_level() in vca.simd_levels()
