@@ -94,3 +94,20 @@ def pchl(labels, n_labels, regions, width):
             block = labels[bounds[r]:bounds[r + 1]][:, cols]
             out[r * n_labels:(r + 1) * n_labels, j] = np.bincount(block.ravel(), minlength=n_labels)[:n_labels]
     return out
+
+
+def remap_bilinear(image, mx, my):
+    """Bilinear sampling, 0 outside the image and where the maps are NaN."""
+    img = image.astype(np.float64)
+    h, w = img.shape
+    padded = np.zeros((h + 2, w + 2))
+    padded[1:-1, 1:-1] = img
+    ok = np.isfinite(mx) & np.isfinite(my) & (mx > -1) & (my > -1) & (mx < w) & (my < h)
+    x = np.where(ok, mx, 0).astype(np.float64)
+    y = np.where(ok, my, 0).astype(np.float64)
+    x0, y0 = np.floor(x), np.floor(y)
+    fx, fy = x - x0, y - y0
+    xi, yi = x0.astype(int) + 1, y0.astype(int) + 1
+    v = ((1 - fx) * (1 - fy) * padded[yi, xi] + fx * (1 - fy) * padded[yi, xi + 1]
+         + (1 - fx) * fy * padded[yi + 1, xi] + fx * fy * padded[yi + 1, xi + 1])
+    return np.where(ok, v, 0)

@@ -1,0 +1,392 @@
+"""The image representation pipeline (dissertation 3.2.4, 5.4.1).
+
+A pipeline is a list of one-key mappings, the rosparam form of Figure 3.11::
+
+    - ReducedVerticalFOV: {max_fov: 50.0, min_fov: -40.0}
+    - Unwrap: None
+    - LowResolution: {azimuth_resolution: 2.5, elevation_resolution: 2.5}
+    - LBP: {points: 4, radius: 20.0, type: DEFAULT}
+
+Every element maps ``(image, model) -> (image, model)``.  Before ``Unwrap``
+the model is a :class:`omnicam.models.CameraModel`, after it a
+:class:`omnicam.models.PanoramaModel`.  Panoramas wrap around in azimuth:
+every neighbourhood operation (Sobel, LocalZeroMean, LBP, PCHL) treats
+columns circularly; at the top and bottom rows the edge row is repeated
+(OpenCV's BORDER_REPLICATE), so the outermost rows see a folded
+neighbourhood.
+
+A bad pipeline (unknown element, missing, unknown or invalid parameter, an
+element before its input exists, an LBP radius the panorama cannot hold)
+raises :class:`PipelineError` at construction, naming the element and the
+parameter.
+"""
+
+import numbers
+
+import cv2
+import numpy as np
+import yaml
+
+from omnicam import lbp as lbp_mod
+from omnicam.models import CameraModel, PanoramaModel
+from omnicam.unwrap import unwrap
+
+__all__ = ["PipelineError", "Pipeline", "ELEMENTS"]
+
+
+class PipelineError(ValueError):
+    """A pipeline definition that cannot work; the message names element and parameter."""
+
+
+class _Stage:
+    """What construction knows about the data flowing between elements."""
+
+    def __init__(self):
+        self.unwrapped = False
+        self.vfov = None  # (min, max) deg when ReducedVerticalFOV set it
+        self.size = None  # (H, W) when it is known before running
+        self.labels = None  # number of labels after LBP
+        self.gray = False
+
+
+class Element:
+    """One pipeline element: parameters checked in __init__, work in apply."""
+
+    name = ""
+    params = {}  # parameter -> (type, required, default)
+
+    def __init__(self, index, params):
+        self.index = index
+        self.p = {}
+        if params is None:
+            params = {}
+        if not isinstance(params, dict):
+            self.fail(None, f"parameters must be a mapping or None, got {params!r}")
+        for key in params:
+            if key not in self.params:
+                self.fail(key, f"unknown parameter (known: {', '.join(self.params) or 'none'})")
+        for key, (kind, required, default) in self.params.items():
+            if key not in params:
+                if required:
+                    self.fail(key, "missing")
+                self.p[key] = default
+                continue
+            value = params[key]
+            if kind is float and (isinstance(value, bool) or not isinstance(value, numbers.Real)
+                                  or not np.isfinite(value)):
+                self.fail(key, f"must be a number, got {value!r}")
+            if kind is int and (isinstance(value, bool) or not isinstance(value, numbers.Integral)):
+                self.fail(key, f"must be an integer, got {value!r}")
+            if kind is str and not isinstance(value, str):
+                self.fail(key, f"must be a string, got {value!r}")
+            self.p[key] = kind(value)
+
+    def fail(self, param, why):
+        where = f"pipeline element {self.index} ({self.name})"
+        raise PipelineError(f"{where}: parameter '{param}': {why}" if param else f"{where}: {why}")
+
+    def check(self, stage):
+        """Validate against what earlier elements produce; update `stage`."""
+
+    def needs_panorama(self, stage):
+        if not stage.unwrapped:
+            self.fail(None, "needs a panorama: put Unwrap before it")
+
+    def apply(self, image, model):
+        raise NotImplementedError
+
+    def __repr__(self):
+        return f"{self.name}({self.p})"
+
+
+def _wrap_columns(image, pad):
+    """The image with `pad` columns of the other side glued on each side."""
+    if pad == 0:
+        return image
+    reps = -(-pad // image.shape[1])  # more than one full turn for tiny widths
+    tiled = np.concatenate([image] * (2 * reps + 1), axis=1)
+    start = reps * image.shape[1] - pad
+    return tiled[:, start:start + image.shape[1] + 2 * pad]
+
+
+def _to_gray(image):
+    if image.ndim == 3:
+        if image.shape[2] == 1:
+            return image[:, :, 0]
+        return cv2.cvtColor(image, cv2.COLOR_BGR2GRAY if image.shape[2] == 3 else cv2.COLOR_BGRA2GRAY)
+    return image
+
+
+class Grayscale(Element):
+    name = "Grayscale"
+    params = {"order": (str, False, "bgr")}
+
+    def check(self, stage):
+        if self.p["order"] not in ("bgr", "rgb"):
+            self.fail("order", f"must be 'bgr' or 'rgb', got {self.p['order']!r}")
+        stage.gray = True
+
+    def apply(self, image, model):
+        if image.ndim == 3 and image.shape[2] == 3 and self.p["order"] == "rgb":
+            return cv2.cvtColor(image, cv2.COLOR_RGB2GRAY), model
+        return _to_gray(image), model
+
+
+class ReducedVerticalFOV(Element):
+    name = "ReducedVerticalFOV"
+    params = {"min_fov": (float, True, None), "max_fov": (float, True, None)}
+
+    def check(self, stage):
+        if stage.unwrapped:
+            self.fail(None, "changes the camera model: put it before Unwrap")
+        for k in ("min_fov", "max_fov"):
+            if not -90 <= self.p[k] <= 90:
+                self.fail(k, f"must be an elevation in [-90, 90] deg, got {self.p[k]}")
+        if self.p["min_fov"] >= self.p["max_fov"]:
+            self.fail("min_fov", f"must be below max_fov ({self.p['min_fov']} >= {self.p['max_fov']})")
+        stage.vfov = (self.p["min_fov"], self.p["max_fov"])
+
+    def apply(self, image, model):
+        return image, model.with_vfov(self.p["min_fov"], self.p["max_fov"])
+
+
+class Unwrap(Element):
+    name = "Unwrap"
+    params = {"width": (int, False, None), "height": (int, False, None)}
+
+    def check(self, stage):
+        if stage.unwrapped:
+            self.fail(None, "the image is already a panorama")
+        for k in ("width", "height"):
+            if self.p[k] is not None and self.p[k] < 1:
+                self.fail(k, f"must be >= 1, got {self.p[k]}")
+        stage.unwrapped = True
+        stage.size = None
+
+    def apply(self, image, model):
+        if not isinstance(model, CameraModel):
+            self.fail(None, f"needs a camera model, got {type(model).__name__}")
+        return unwrap(image, model, self.p["width"], self.p["height"])
+
+
+class LowResolution(Element):
+    name = "LowResolution"
+    params = {"azimuth_resolution": (float, True, None), "elevation_resolution": (float, True, None)}
+
+    def check(self, stage):
+        self.needs_panorama(stage)
+        for k in self.params:
+            if not 0 < self.p[k] <= 90:
+                self.fail(k, f"must be in (0, 90] deg per pixel, got {self.p[k]}")
+        if stage.vfov is not None:
+            stage.size = self.size(*stage.vfov)
+
+    def size(self, lo, hi):
+        w = max(1, int(round(360.0 / self.p["azimuth_resolution"])))
+        h = max(1, int(round((hi - lo) / self.p["elevation_resolution"])))
+        return h, w
+
+    def apply(self, image, model):
+        h, w = self.size(model.min_fov_deg, model.max_fov_deg)
+        # INTER_AREA averages the pixels each output pixel covers (anti-aliased).
+        out = cv2.resize(image, (w, h), interpolation=cv2.INTER_AREA)
+        return out, model.resized(w, h)
+
+
+class Sobel(Element):
+    name = "Sobel"
+    params = {"dx": (int, False, 1), "dy": (int, False, 0), "ksize": (int, False, 3)}
+
+    def check(self, stage):
+        self.needs_panorama(stage)
+        k = self.p["ksize"]
+        if k not in (1, 3, 5, 7):
+            self.fail("ksize", f"must be 1, 3, 5 or 7, got {k}")
+        for d in ("dx", "dy"):
+            if not 0 <= self.p[d] < max(k, 2) + (1 if k == 1 else 0):
+                self.fail(d, f"must be in [0, ksize) (ksize {k}), got {self.p[d]}")
+        if self.p["dx"] + self.p["dy"] == 0:
+            self.fail("dx", "dx and dy are both 0")
+
+    def apply(self, image, model):
+        pad = max(self.p["ksize"], 3) // 2
+        src = _wrap_columns(np.asarray(_to_gray(image), dtype=np.float32), pad)
+        out = cv2.Sobel(src, cv2.CV_32F, self.p["dx"], self.p["dy"], ksize=self.p["ksize"],
+                        borderType=cv2.BORDER_REPLICATE)
+        return np.ascontiguousarray(out[:, pad:pad + image.shape[1]]), model
+
+
+class ZeroMean(Element):
+    name = "ZeroMean"
+    params = {}
+
+    def check(self, stage):
+        self.needs_panorama(stage)
+
+    def apply(self, image, model):
+        img = np.asarray(_to_gray(image), dtype=np.float32)
+        return img - np.float32(img.mean(dtype=np.float64)), model
+
+
+class LocalZeroMean(Element):
+    name = "LocalZeroMean"
+    params = {"k": (int, True, None)}
+
+    def check(self, stage):
+        self.needs_panorama(stage)
+        if self.p["k"] < 1 or self.p["k"] % 2 == 0:
+            self.fail("k", f"must be an odd integer >= 1, got {self.p['k']}")
+
+    def apply(self, image, model):
+        k = self.p["k"]
+        img = np.asarray(_to_gray(image), dtype=np.float32)
+        src = _wrap_columns(img, k // 2)
+        mean = cv2.blur(src, (k, k), borderType=cv2.BORDER_REPLICATE)[:, k // 2:k // 2 + img.shape[1]]
+        return img - mean, model
+
+
+class LBP(Element):
+    name = "LBP"
+    params = {"points": (int, True, None), "radius": (float, True, None), "type": (str, False, "DEFAULT")}
+
+    def check(self, stage):
+        self.needs_panorama(stage)
+        self.kind = self.p["type"].lower()
+        try:
+            lbp_mod.check_params(self.p["points"], self.p["radius"], self.kind, stage.size)
+        except ValueError as e:
+            param, _, why = str(e).partition(": ")
+            self.fail(param, why)
+        stage.labels = lbp_mod.max_label(self.p["points"], self.kind) + 1
+
+    def apply(self, image, model):
+        img = _to_gray(image)
+        try:
+            lbp_mod.check_params(self.p["points"], self.p["radius"], self.kind, img.shape)
+        except ValueError as e:
+            param, _, why = str(e).partition(": ")
+            self.fail(param, why)
+        return lbp_mod.lbp(img, self.p["points"], self.p["radius"], self.kind), model
+
+
+class PCHL(Element):
+    """Panorama of column histograms of labels (4.3.2): (n * c, W) float32 counts.
+
+    Column j stacks, for each of n horizontal bands of rows (band r holds
+    rows ``r H / n .. (r + 1) H / n - 1``), the histogram of the c labels in
+    the s columns ``j - s // 2 .. j - s // 2 + s - 1`` (wrapping around).
+    """
+
+    name = "PCHL"
+    params = {"n": (int, True, None), "s": (int, True, None)}
+
+    def check(self, stage):
+        self.needs_panorama(stage)
+        if stage.labels is None:
+            self.fail(None, "needs labels: put LBP before it")
+        if self.p["n"] < 1:
+            self.fail("n", f"must be >= 1, got {self.p['n']}")
+        if self.p["s"] < 1:
+            self.fail("s", f"must be >= 1, got {self.p['s']}")
+        if stage.size is not None:
+            if self.p["n"] > stage.size[0]:
+                self.fail("n", f"{self.p['n']} regions do not fit {stage.size[0]} rows")
+            if self.p["s"] > stage.size[1]:
+                self.fail("s", f"{self.p['s']} columns exceed the width {stage.size[1]}")
+        self.labels = stage.labels
+
+    def apply(self, image, model):
+        labels = np.asarray(image)
+        h, w = labels.shape
+        n, s, c = self.p["n"], self.p["s"], self.labels
+        if n > h or s > w:
+            self.fail("n" if n > h else "s", f"does not fit a {w} x {h} image")
+        onehot = np.zeros((c, h, w), dtype=np.float32)
+        np.put_along_axis(onehot, labels[None].astype(np.intp), 1.0, axis=0)
+        bounds = [(r * h) // n for r in range(n + 1)]
+        bands = np.stack([onehot[:, bounds[r]:bounds[r + 1]].sum(axis=1) for r in range(n)])  # (n, c, W)
+        # Circular box sum over s columns via a cumulative sum of the wrapped bands.
+        start = s // 2
+        wrapped = _wrap_columns(bands.reshape(n * c, w), max(start, s - 1 - start))
+        pad = max(start, s - 1 - start)
+        cs = np.concatenate([np.zeros((n * c, 1), np.float64), np.cumsum(wrapped, axis=1, dtype=np.float64)], axis=1)
+        j = np.arange(w) + pad
+        out = cs[:, j - start + s] - cs[:, j - start]
+        return out.astype(np.float32), model
+
+
+ELEMENTS = {cls.name: cls for cls in (Grayscale, ReducedVerticalFOV, Unwrap, LowResolution, Sobel, ZeroMean,
+                                      LocalZeroMean, LBP, PCHL)}
+
+
+class Pipeline:
+    """An ordered list of elements; build with :meth:`from_list` or :meth:`from_yaml`."""
+
+    def __init__(self, elements):
+        self.elements = list(elements)
+
+    @classmethod
+    def from_list(cls, definition):
+        """Build and validate a pipeline from the rosparam list form.
+
+        Parameters
+        ----------
+        definition : list of one-key dicts
+            ``[{"Unwrap": None}, {"LBP": {"points": 8, "radius": 1.0}}, ...]``;
+            the strings ``"None"`` and ``None`` both mean "no parameters".
+
+        Raises
+        ------
+        PipelineError
+        """
+        if not isinstance(definition, (list, tuple)):
+            raise PipelineError(f"a pipeline is a list of one-key mappings, got {type(definition).__name__}")
+        stage = _Stage()
+        elements = []
+        for i, item in enumerate(definition):
+            if isinstance(item, str):
+                item = {item: None}
+            if not isinstance(item, dict) or len(item) != 1:
+                raise PipelineError(f"pipeline element {i}: must be a one-key mapping "
+                                    f"{{ElementName: parameters}}, got {item!r}")
+            (name, params), = item.items()
+            if name not in ELEMENTS:
+                raise PipelineError(f"pipeline element {i} ({name}): unknown element "
+                                    f"(known: {', '.join(ELEMENTS)})")
+            if params == "None":
+                params = None
+            element = ELEMENTS[name](i, params)
+            element.check(stage)
+            elements.append(element)
+        return cls(elements)
+
+    @classmethod
+    def from_yaml(cls, path):
+        """Build from a YAML file holding the list (or a mapping with key ``pipeline``)."""
+        try:
+            with open(path) as f:
+                data = yaml.safe_load(f)
+        except OSError as e:
+            raise PipelineError(f"{path}: cannot read ({e.strerror})") from None
+        except yaml.YAMLError as e:
+            raise PipelineError(f"{path}: not valid YAML ({e})") from None
+        if isinstance(data, dict) and "pipeline" in data:
+            data = data["pipeline"]
+        try:
+            return cls.from_list(data)
+        except PipelineError as e:
+            raise PipelineError(f"{path}: {e}") from None
+
+    @property
+    def unwraps(self):
+        return any(isinstance(e, Unwrap) for e in self.elements)
+
+    def apply(self, image, model):
+        """Run every element: ``(image, model) -> (image, model)``."""
+        image = np.asarray(image)
+        for element in self.elements:
+            image, model = element.apply(image, model)
+        return image, model
+
+    def __repr__(self):
+        return f"Pipeline({self.elements})"
