@@ -31,7 +31,8 @@ else()
 endif()
 
 pybind11_add_module(omnicam_native MODULE NO_EXTRAS cpp/bindings.cpp ${omnicam_sources})
-target_compile_options(omnicam_native PRIVATE -O3 -Wall -Wextra)
+# No FMA contraction: every SIMD path must round exactly like the portable one.
+target_compile_options(omnicam_native PRIVATE -O3 -Wall -Wextra -ffp-contract=off)
 target_link_libraries(omnicam_native PRIVATE pthread)
 set_target_properties(omnicam_native PROPERTIES
   OUTPUT_NAME _native

@@ -6,6 +6,7 @@
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
+#include <memory>
 #include <stdexcept>
 
 #include "lbp.hpp"
@@ -81,31 +82,36 @@ py::array py_lbp(const py::array_t<double, py::array::c_style | py::array::force
 }
 
 template <typename T>
-py::array remap_typed(const py::array& image, const py::array_t<float>& mx, const py::array_t<float>& my) {
-  const size_t h = size_t(image.shape(0)), w = size_t(image.shape(1));
+py::array plan_apply(const RemapPlan& plan, const py::array& image) {
   const size_t ch = image.ndim() == 3 ? size_t(image.shape(2)) : 1;
-  const size_t oh = size_t(mx.shape(0)), ow = size_t(mx.shape(1));
-  std::vector<py::ssize_t> shape{py::ssize_t(oh), py::ssize_t(ow)};
+  std::vector<py::ssize_t> shape{py::ssize_t(plan.out_h()), py::ssize_t(plan.out_w())};
   if (image.ndim() == 3) shape.push_back(py::ssize_t(ch));
   py::array_t<T> out(shape);
   const T* src = static_cast<const T*>(image.data());
   T* o = out.mutable_data();
-  const float* x = mx.data();
-  const float* y = my.data();
   py::gil_scoped_release release;
-  remap_bilinear(src, h, w, ch, x, y, oh, ow, o);
+  plan.apply(src, ch, o);
   return std::move(out);
 }
 
-py::array py_remap(const py::array& image, const py::array_t<float, py::array::c_style | py::array::forcecast>& mx,
-                   const py::array_t<float, py::array::c_style | py::array::forcecast>& my) {
+py::array py_plan_apply(const RemapPlan& plan, const py::array& image) {
   if (image.ndim() != 2 && image.ndim() != 3) throw std::invalid_argument("image must be (H, W) or (H, W, C)");
   if (!(image.flags() & py::array::c_style)) throw std::invalid_argument("image must be C-contiguous");
+  if (size_t(image.shape(0)) != plan.src_h() || size_t(image.shape(1)) != plan.src_w())
+    throw std::invalid_argument("image size differs from the one the remap plan was made for");
+  if (image.dtype().is(py::dtype::of<uint8_t>())) return plan_apply<uint8_t>(plan, image);
+  if (image.dtype().is(py::dtype::of<float>())) return plan_apply<float>(plan, image);
+  throw std::invalid_argument("image dtype must be uint8 or float32");
+}
+
+std::unique_ptr<RemapPlan> make_plan(const py::array_t<float, py::array::c_style | py::array::forcecast>& mx,
+                                     const py::array_t<float, py::array::c_style | py::array::forcecast>& my,
+                                     size_t src_h, size_t src_w) {
   if (mx.ndim() != 2 || my.ndim() != 2 || mx.shape(0) != my.shape(0) || mx.shape(1) != my.shape(1))
     throw std::invalid_argument("map_x and map_y must be 2-D arrays of one shape");
-  if (image.dtype().is(py::dtype::of<uint8_t>())) return remap_typed<uint8_t>(image, mx, my);
-  if (image.dtype().is(py::dtype::of<float>())) return remap_typed<float>(image, mx, my);
-  throw std::invalid_argument("image dtype must be uint8 or float32");
+  if (src_h == 0 || src_w == 0 || (src_h + 2) * (src_w + 2) > 0xffffffffull)
+    throw std::invalid_argument("bad source image size");
+  return std::make_unique<RemapPlan>(mx.data(), my.data(), size_t(mx.shape(0)), size_t(mx.shape(1)), src_h, src_w);
 }
 
 }  // namespace
@@ -130,7 +136,10 @@ PYBIND11_MODULE(_native, m) {
   m.def("lbp_max_label", [](int points, const std::string& kind) {
     return lbp_max_label(points, parse_lbp_kind(kind));
   });
-  m.def("remap", &py_remap, py::arg("image"), py::arg("map_x"), py::arg("map_y"));
+  py::class_<RemapPlan>(m, "RemapPlan", "bilinear sampling plan of one remap table (omnicam.unwrap)")
+      .def(py::init(&make_plan), py::arg("map_x"), py::arg("map_y"), py::arg("src_height"), py::arg("src_width"))
+      .def("apply", &py_plan_apply, py::arg("image"))
+      .def_property_readonly("output_shape", [](const RemapPlan& p) { return py::make_tuple(p.out_h(), p.out_w()); });
   m.def("simd_levels", &simd_levels, "instruction-set paths this CPU can run, best last");
   m.def("simd_level", &simd_level, "the path in use");
   m.def("set_simd_level", &set_simd_level, py::arg("level"),

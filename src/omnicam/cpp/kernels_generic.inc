@@ -24,7 +24,9 @@ inline void generic_curve_int(const T* q, const T* s2, size_t n, size_t step, si
 
 struct SadOp {
   inline uint32_t operator()(uint8_t a, uint8_t b) const {
-    return a > b ? uint32_t(a - b) : uint32_t(b - a);
+    // This form is the one GCC recognises as psadbw.
+    const int32_t d = int32_t(a) - int32_t(b);
+    return uint32_t(d < 0 ? -d : d);
   }
 };
 struct SsdOp {

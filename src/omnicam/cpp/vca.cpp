@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <atomic>
+#include <cstring>
 #include <cstdlib>
 #include <stdexcept>
 #include <thread>
@@ -56,18 +57,33 @@ std::atomic<const kernels::Table*>& current() {
 }
 
 // Column-major copy (twice over) of one row-major H x W image, so that a
-// shift by s columns is the contiguous run starting at s * H.
+// shift by s columns is the contiguous run starting at s * H.  Blocks of 8
+// rows keep the strided reads in a few cache lines and the writes sequential.
 template <typename T>
-void doubled_columns(const T* src, size_t h, size_t w, T* dst) {
-  const size_t n = h * w;
-  for (size_t i = 0; i < h; ++i)
-    for (size_t j = 0; j < w; ++j) dst[j * h + i] = dst[n + j * h + i] = src[i * w + j];
+void columns(const T* src, size_t h, size_t w, T* dst) {
+  size_t i = 0;
+  for (; i + 8 <= h; i += 8) {
+    const T* r = src + i * w;
+    for (size_t j = 0; j < w; ++j) {
+      T* d = dst + j * h + i;
+      d[0] = r[j];
+      d[1] = r[w + j];
+      d[2] = r[2 * w + j];
+      d[3] = r[3 * w + j];
+      d[4] = r[4 * w + j];
+      d[5] = r[5 * w + j];
+      d[6] = r[6 * w + j];
+      d[7] = r[7 * w + j];
+    }
+  }
+  for (; i < h; ++i)
+    for (size_t j = 0; j < w; ++j) dst[j * h + i] = src[i * w + j];
 }
 
 template <typename T>
-void columns(const T* src, size_t h, size_t w, T* dst) {
-  for (size_t i = 0; i < h; ++i)
-    for (size_t j = 0; j < w; ++j) dst[j * h + i] = src[i * w + j];
+void doubled_columns(const T* src, size_t h, size_t w, T* dst) {
+  columns(src, h, w, dst);
+  std::memcpy(dst + h * w, dst, h * w * sizeof(T));
 }
 
 template <typename T, typename Acc, typename Kernel>

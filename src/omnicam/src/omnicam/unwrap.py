@@ -1,8 +1,9 @@
 """Unwrapping omnidirectional images into panoramas (dissertation 4.5.1).
 
 The remap tables are computed once per (model, width, height) with numpy
-and cached; sampling is bilinear in C++ (``omnicam._native.remap``), pixels
-outside the valid ring or the image are 0.
+and cached, together with a C++ sampling plan (``omnicam._native.RemapPlan``:
+per output pixel one source offset and two fractions in 1/2048 px);
+sampling is bilinear, pixels outside the valid ring or the image are 0.
 """
 
 import functools
@@ -12,7 +13,7 @@ import numpy as np
 from omnicam import _native
 from omnicam.models import CameraModel, PanoramaModel
 
-__all__ = ["panorama_size", "remap_tables", "unwrap", "azimuths_deg", "elevations_deg"]
+__all__ = ["panorama_size", "remap_tables", "remap_plan", "unwrap", "azimuths_deg", "elevations_deg"]
 
 
 def panorama_size(model, width=None, height=None):
@@ -51,6 +52,13 @@ def remap_tables(model, width, height):
     return mx, my
 
 
+@functools.lru_cache(maxsize=16)
+def remap_plan(model, width, height):
+    """The cached C++ sampling plan of :func:`remap_tables`."""
+    mx, my = remap_tables(model, width, height)
+    return _native.RemapPlan(mx, my, model.height, model.width)
+
+
 def unwrap(image, model, width=None, height=None):
     """Panorama of an omnidirectional image.
 
@@ -81,6 +89,5 @@ def unwrap(image, model, width=None, height=None):
     if image.dtype.kind == "f" and not np.all(np.isfinite(image)):
         raise ValueError("image contains NaN or infinite values")
     w, h = panorama_size(model, width, height)
-    mx, my = remap_tables(model, w, h)
     lo, hi = model.elevation_range_deg()
-    return _native.remap(np.ascontiguousarray(image), mx, my), PanoramaModel(w, h, lo, hi, model)
+    return remap_plan(model, w, h).apply(np.ascontiguousarray(image)), PanoramaModel(w, h, lo, hi, model)
