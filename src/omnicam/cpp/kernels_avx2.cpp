@@ -59,9 +59,17 @@ void sad_u8(const uint8_t* q, const uint8_t* s2, size_t n, size_t step, size_t w
   }
 }
 
-inline uint64_t eq_count(__m256i x, const uint8_t* b) {
-  const __m256i y = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(b));
-  return uint64_t(_mm_popcnt_u32(uint32_t(_mm256_movemask_epi8(_mm256_cmpeq_epi8(x, y)))));
+// PLD counts equal bytes in per-byte counters (vpcmpeqb gives -1 per equal
+// byte, subtracted from the counter) and folds them into 64-bit sums with
+// vpsadbw before they can wrap at 255; unequal = compared - equal.
+inline __m256i count_eq(__m256i counter, __m256i x, const uint8_t* b) {
+  return _mm256_sub_epi8(counter, _mm256_cmpeq_epi8(x, _mm256_loadu_si256(reinterpret_cast<const __m256i*>(b))));
+}
+
+inline __m256i fold(__m256i total, __m256i& counter) {
+  total = _mm256_add_epi64(total, _mm256_sad_epu8(counter, _mm256_setzero_si256()));
+  counter = _mm256_setzero_si256();
+  return total;
 }
 
 void pld_u8(const uint8_t* q, const uint8_t* s2, size_t n, size_t step, size_t width,
@@ -73,25 +81,40 @@ void pld_u8(const uint8_t* q, const uint8_t* s2, size_t n, size_t step, size_t w
     const uint8_t* b1 = b0 + step;
     const uint8_t* b2 = b1 + step;
     const uint8_t* b3 = b2 + step;
-    uint64_t e0 = 0, e1 = 0, e2 = 0, e3 = 0;
+    __m256i c0 = _mm256_setzero_si256(), c1 = c0, c2 = c0, c3 = c0;
+    __m256i t0 = c0, t1 = c0, t2 = c0, t3 = c0;
+    unsigned since_fold = 0;
     for (size_t k = 0; k < full; k += 32) {
       const __m256i x = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(q + k));
-      e0 += eq_count(x, b0 + k);
-      e1 += eq_count(x, b1 + k);
-      e2 += eq_count(x, b2 + k);
-      e3 += eq_count(x, b3 + k);
+      c0 = count_eq(c0, x, b0 + k);
+      c1 = count_eq(c1, x, b1 + k);
+      c2 = count_eq(c2, x, b2 + k);
+      c3 = count_eq(c3, x, b3 + k);
+      if (++since_fold == 255) {
+        t0 = fold(t0, c0);
+        t1 = fold(t1, c1);
+        t2 = fold(t2, c2);
+        t3 = fold(t3, c3);
+        since_fold = 0;
+      }
     }
-    out[s] = full - e0 + ne_tail(q, b0, full, n);
-    out[s + 1] = full - e1 + ne_tail(q, b1, full, n);
-    out[s + 2] = full - e2 + ne_tail(q, b2, full, n);
-    out[s + 3] = full - e3 + ne_tail(q, b3, full, n);
+    out[s] = full - hsum_epi64(fold(t0, c0)) + ne_tail(q, b0, full, n);
+    out[s + 1] = full - hsum_epi64(fold(t1, c1)) + ne_tail(q, b1, full, n);
+    out[s + 2] = full - hsum_epi64(fold(t2, c2)) + ne_tail(q, b2, full, n);
+    out[s + 3] = full - hsum_epi64(fold(t3, c3)) + ne_tail(q, b3, full, n);
   }
   for (; s < width; ++s) {
     const uint8_t* b = s2 + s * step;
-    uint64_t e = 0;
-    for (size_t k = 0; k < full; k += 32)
-      e += eq_count(_mm256_loadu_si256(reinterpret_cast<const __m256i*>(q + k)), b + k);
-    out[s] = full - e + ne_tail(q, b, full, n);
+    __m256i c = _mm256_setzero_si256(), t = c;
+    unsigned since_fold = 0;
+    for (size_t k = 0; k < full; k += 32) {
+      c = count_eq(c, _mm256_loadu_si256(reinterpret_cast<const __m256i*>(q + k)), b + k);
+      if (++since_fold == 255) {
+        t = fold(t, c);
+        since_fold = 0;
+      }
+    }
+    out[s] = full - hsum_epi64(fold(t, c)) + ne_tail(q, b, full, n);
   }
 }
 

@@ -79,7 +79,7 @@ def test_uint16_labels_pld(simd_paths):
     assert int(np.argmin(d)) == 2 and s[2] == 7 and d[2] == 0
 
 
-@pytest.mark.parametrize("shape", [(36, 144), (10, 64), (3, 129), (36, 7)])
+@pytest.mark.parametrize("shape", [(36, 144), (10, 64), (3, 129), (36, 7), (130, 140)])  # last: > 255 chunks
 def test_large_sizes_all_paths_identical(simd_paths, shape):
     rng = np.random.default_rng(sum(shape))
     m = rng.integers(0, 256, (17,) + shape, dtype=np.uint8)
