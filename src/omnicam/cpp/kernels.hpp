@@ -1,5 +1,5 @@
 // Inner kernels of the VCA, compiled once per instruction set (kernels_*.cpp)
-// and chosen at run time (dispatch.cpp).  Only raw pointers cross this
+// and chosen at run time (vca.cpp).  Only raw pointers cross this
 // interface: the per-ISA files must not instantiate shared inline templates
 // (std::vector, ...), or the linker could hand AVX code to the portable path.
 #pragma once
@@ -9,17 +9,19 @@
 namespace omnicam {
 namespace kernels {
 
-// For every shift s in [0, width), out[s] = sum over k in [0, n) of
-// op(q[k], s2[s * step + k]).  q is the query in column-major order (n =
-// width * height bytes), s2 the snapshot in column-major order written twice
-// (2 n bytes), step = height: the snapshot shifted by s columns is then the
-// contiguous run s2[s * step, s * step + n), so no shifted image is made.
-using CurveU8 = void (*)(const uint8_t* q, const uint8_t* s2, size_t n, size_t step,
-                         size_t width, uint64_t* out);
-using CurveU16 = void (*)(const uint16_t* q, const uint16_t* s2, size_t n, size_t step,
-                          size_t width, uint64_t* out);
-using CurveF32 = void (*)(const float* q, const float* s2, size_t n, size_t step,
-                          size_t width, double* out);
+// Snapshots are compared kGroup at a time, so that every load of the query
+// feeds kGroup comparisons.
+constexpr size_t kGroup = 4;
+
+// q: the query rolled by every shift, width rows of n elements each
+//    (q + s * n is np.roll(query, s, axis=1), flattened and zero-padded to n);
+// snaps: kGroup snapshots, flattened and zero-padded to n elements each.
+// Both 64-byte aligned, n a multiple of 64 bytes.  For each snapshot g and
+// shift s: out[g * width + s] = sum over k of op(q[s * n + k], snaps[g * n + k]).
+// Padding is zero on both sides and adds nothing.
+using CurveU8 = void (*)(const uint8_t* q, const uint8_t* snaps, size_t n, size_t width, uint64_t* out);
+using CurveU16 = void (*)(const uint16_t* q, const uint16_t* snaps, size_t n, size_t width, uint64_t* out);
+using CurveF32 = void (*)(const float* q, const float* snaps, size_t n, size_t width, double* out);
 
 struct Table {
   const char* name;

@@ -4,6 +4,7 @@
 #include <atomic>
 #include <cstring>
 #include <cstdlib>
+#include <new>
 #include <stdexcept>
 #include <thread>
 
@@ -56,66 +57,77 @@ std::atomic<const kernels::Table*>& current() {
   return t;
 }
 
-// Column-major copy (twice over) of one row-major H x W image, so that a
-// shift by s columns is the contiguous run starting at s * H.  Blocks of 8
-// rows keep the strided reads in a few cache lines and the writes sequential.
+// A 64-byte aligned, zero-initialised buffer of T.
 template <typename T>
-void columns(const T* src, size_t h, size_t w, T* dst) {
-  size_t i = 0;
-  for (; i + 8 <= h; i += 8) {
-    const T* r = src + i * w;
-    for (size_t j = 0; j < w; ++j) {
-      T* d = dst + j * h + i;
-      d[0] = r[j];
-      d[1] = r[w + j];
-      d[2] = r[2 * w + j];
-      d[3] = r[3 * w + j];
-      d[4] = r[4 * w + j];
-      d[5] = r[5 * w + j];
-      d[6] = r[6 * w + j];
-      d[7] = r[7 * w + j];
-    }
+struct Aligned {
+  explicit Aligned(size_t count) : size(count) {
+    const size_t bytes = (count * sizeof(T) + 63) / 64 * 64;
+    ptr = static_cast<T*>(std::aligned_alloc(64, bytes ? bytes : 64));
+    if (!ptr) throw std::bad_alloc();
+    std::memset(static_cast<void*>(ptr), 0, bytes);
   }
-  for (; i < h; ++i)
-    for (size_t j = 0; j < w; ++j) dst[j * h + i] = src[i * w + j];
-}
+  ~Aligned() { std::free(ptr); }
+  Aligned(const Aligned&) = delete;
+  Aligned& operator=(const Aligned&) = delete;
+  T* ptr;
+  size_t size;
+};
 
+// The query rolled by every shift s: row s is np.roll(query, s, axis=1),
+// flattened, zero-padded to `n` elements.  Since
+// idf(query, shift(snap, s)) sums op(query[i, j], snap[i, (j + s) % W]),
+// that is the sum of op(rolled_s[k], snap[k]) over the flat images: both
+// operands contiguous and aligned, the snapshots read as they are.
 template <typename T>
-void doubled_columns(const T* src, size_t h, size_t w, T* dst) {
-  columns(src, h, w, dst);
-  std::memcpy(dst + h * w, dst, h * w * sizeof(T));
+void rolled_queries(const T* query, size_t h, size_t w, size_t n, T* out) {
+  for (size_t s = 0; s < w; ++s) {
+    T* row = out + s * n;
+    for (size_t i = 0; i < h; ++i)
+      for (size_t j = 0; j < w; ++j) row[i * w + (j + s) % w] = query[i * w + j];
+  }
 }
 
 template <typename T, typename Acc, typename Kernel>
 void run(const Images& query, const Images& memory, Kernel kernel, double scale, unsigned threads,
          int64_t* S, double* D, double* curves) {
-  const size_t h = query.height, w = query.width, n = h * w, count = memory.count;
-  std::vector<T> q(n);
-  columns(static_cast<const T*>(query.data), h, w, q.data());
+  constexpr size_t G = kernels::kGroup;
+  const size_t h = query.height, w = query.width, hw = h * w, count = memory.count;
+  const size_t n = (hw * sizeof(T) + 63) / 64 * 64 / sizeof(T);  // padded to 64 bytes
+  Aligned<T> q(w * n);
+  rolled_queries(static_cast<const T*>(query.data), h, w, n, q.ptr);
   const T* mem = static_cast<const T*>(memory.data);
+  const size_t groups = (count + G - 1) / G;
 
   auto work = [&](size_t begin, size_t end) {
-    std::vector<T> s2(2 * n);
-    std::vector<Acc> curve(w);
-    for (size_t i = begin; i < end; ++i) {
-      doubled_columns(mem + i * n, h, w, s2.data());
-      kernel(q.data(), s2.data(), n, h, w, curve.data());
-      const size_t best = size_t(std::min_element(curve.begin(), curve.end()) - curve.begin());
-      S[i] = int64_t(best);
-      D[i] = double(curve[best]) * scale;
-      if (curves)
-        for (size_t s = 0; s < w; ++s) curves[i * w + s] = double(curve[s]) * scale;
+    Aligned<T> snaps(G * n);  // padding stays zero
+    std::vector<Acc> curve(G * w);
+    for (size_t grp = begin; grp < end; ++grp) {
+      const size_t first = grp * G, m = std::min(G, count - first);
+      for (size_t g = 0; g < G; ++g) {
+        if (g < m) std::memcpy(snaps.ptr + g * n, mem + (first + g) * hw, hw * sizeof(T));
+        else std::memset(static_cast<void*>(snaps.ptr + g * n), 0, hw * sizeof(T));
+      }
+      kernel(q.ptr, snaps.ptr, n, w, curve.data());
+      for (size_t g = 0; g < m; ++g) {
+        const Acc* c = curve.data() + g * w;
+        const size_t i = first + g;
+        const size_t best = size_t(std::min_element(c, c + w) - c);
+        S[i] = int64_t(best);
+        D[i] = double(c[best]) * scale;
+        if (curves)
+          for (size_t s = 0; s < w; ++s) curves[i * w + s] = double(c[s]) * scale;
+      }
     }
   };
 
   if (threads == 0) threads = std::max(1u, std::thread::hardware_concurrency());
-  threads = unsigned(std::min<size_t>(threads, count));
+  threads = unsigned(std::min<size_t>(threads, groups));
   if (threads <= 1) {
-    work(0, count);
+    work(0, groups);
     return;
   }
   std::vector<std::thread> pool;
-  const size_t per = count / threads, extra = count % threads;
+  const size_t per = groups / threads, extra = groups % threads;
   size_t begin = 0;
   for (unsigned t = 0; t < threads; ++t) {
     const size_t end = begin + per + (t < extra ? 1 : 0);

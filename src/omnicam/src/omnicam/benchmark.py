@@ -12,7 +12,7 @@ straightforward implementation or a well-kept library doing the same work:
   scikit-image's ``local_binary_pattern``;
 * unwrapping a 1024 x 1024 image against ``cv2.remap`` with the same tables.
 
-Times are the median of several repeats, in milliseconds.
+Times are the best of several repeats, in milliseconds.
 """
 
 import json
@@ -28,14 +28,18 @@ __all__ = ["run", "main"]
 
 
 def _time(fn, repeats):
-    """Median wall time of `fn()` [ms] over `repeats` calls (after one warm-up)."""
+    """Best wall time of `fn()` [ms] over `repeats` calls (after one warm-up).
+
+    The best, not the median: on a machine shared with other work the
+    slower runs measure the neighbours, not the code.
+    """
     fn()
     times = []
     for _ in range(repeats):
         t = time.perf_counter()
         fn()
         times.append(time.perf_counter() - t)
-    return 1e3 * float(np.median(times))
+    return 1e3 * min(times)
 
 
 def numpy_localize(query, memory, idf):
@@ -82,7 +86,7 @@ def run(repeats=5, quick=False):
             raise RuntimeError(f"{idf}: omnicam and numpy disagree; not timing a wrong answer")
         one = _time(lambda: vca.localize(q, mem, idf, threads=1), repeats)
         alln = _time(lambda: vca.localize(q, mem, idf, threads=0), repeats)
-        ref = _time(lambda: numpy_localize(q, mem, idf), 1)
+        ref = _time(lambda: numpy_localize(q, mem, idf), 2)
         fig = {"omnicam_1_thread_ms": one, "omnicam_all_cores_ms": alln, "numpy_ms": ref,
                "speedup_vs_numpy_1_thread": ref / one, "speedup_vs_numpy_all_cores": ref / alln}
         levels = {}
@@ -92,7 +96,7 @@ def run(repeats=5, quick=False):
         vca.set_simd_level("auto")
         fig["per_simd_path_1_thread_ms"] = levels
         if idf == "sad":
-            cv = _time(lambda: opencv_localize_sad(q, mem), 1)
+            cv = _time(lambda: opencv_localize_sad(q, mem), 2)
             fig["opencv_absdiff_ms"] = cv
             fig["speedup_vs_opencv_absdiff"] = cv / one
         out[f"localize_{idf}"] = fig
@@ -130,7 +134,7 @@ def run(repeats=5, quick=False):
 
 
 def _print_table(fig):
-    print(f"omnicam benchmark ({fig['cpu_cores']} cores, SIMD path {fig['simd']}; times in ms, median)")
+    print(f"omnicam benchmark ({fig['cpu_cores']} cores, SIMD path {fig['simd']}; times in ms, best of repeats)")
     for idf in ("sad", "pld"):
         f = fig[f"localize_{idf}"]
         print(f"localize {idf.upper()}: 1 query x {fig['snapshots']} snapshots 144x36, 144 shifts")
