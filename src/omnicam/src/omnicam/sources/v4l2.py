@@ -1,0 +1,41 @@
+"""A camera through OpenCV's V4L2 backend.
+
+Presets for the ROSStuhl's cameras (3.1.3): ``kodak_sp360`` 1024 x 1024 at
+8 fps, ``lorenav`` 640 x 480 at 30 fps.
+"""
+
+import cv2
+
+from omnicam.sources.base import FrameSource, SourceError, register
+
+PRESETS = {"kodak_sp360": (1024, 1024, 8.0), "lorenav": (640, 480, 30.0)}
+
+
+@register("v4l2")
+class V4L2Source(FrameSource):
+    def __init__(self, device="/dev/video0", width=None, height=None, fps=None, preset=None):
+        if preset:
+            if preset not in PRESETS:
+                raise SourceError(f"unknown camera preset {preset!r} (known: {', '.join(PRESETS)})")
+            pw, ph, pf = PRESETS[preset]
+            width, height, fps = width or pw, height or ph, fps or pf
+        dev = int(device) if str(device).isdigit() else device
+        self.cap = cv2.VideoCapture(dev, cv2.CAP_V4L2)
+        if not self.cap.isOpened():
+            raise SourceError(f"{device}: cannot open the V4L2 device")
+        if width:
+            self.cap.set(cv2.CAP_PROP_FRAME_WIDTH, width)
+        if height:
+            self.cap.set(cv2.CAP_PROP_FRAME_HEIGHT, height)
+        if fps:
+            self.cap.set(cv2.CAP_PROP_FPS, fps)
+        self.rate = None  # the device paces itself
+
+    def read(self):
+        ok, frame = self.cap.read()
+        if not ok:
+            raise SourceError("the V4L2 device stopped delivering frames")
+        return frame
+
+    def close(self):
+        self.cap.release()

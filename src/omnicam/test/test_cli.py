@@ -1,0 +1,108 @@
+"""The CLI, run as users run it: python3 -m omnicam ... in a subprocess."""
+
+import json
+import os
+import subprocess
+import sys
+
+import cv2
+import numpy as np
+import pytest
+
+from conftest import shared_data
+
+CONFIG = os.path.join(os.path.dirname(__file__), "..", "config")
+
+
+def omnicam(*args):
+    return subprocess.run([sys.executable, "-m", "omnicam", *args], capture_output=True, text=True, timeout=120)
+
+
+@pytest.fixture(scope="module")
+def real():
+    return {"calib": shared_data("fisheye_matsuren", "calib_results_0.txt"),
+            "image": shared_data("fisheye_matsuren", "img0.jpg")}
+
+
+@pytest.fixture(scope="module")
+def turned(real, tmp_path_factory):
+    """The real image and a copy turned by 45 deg about the pole (camera turned right)."""
+    from omnicam import models
+    model = models.load_calibration(real["calib"])
+    img = cv2.imread(real["image"])
+    d = tmp_path_factory.mktemp("views")
+    rot = cv2.getRotationMatrix2D(model.pole, -45.0, 1.0)
+    path = str(d / "turned.png")
+    cv2.imwrite(path, cv2.warpAffine(img, rot, (img.shape[1], img.shape[0])))
+    return path
+
+
+def test_unwrap(real, tmp_path):
+    out = str(tmp_path / "pano.png")
+    r = omnicam("unwrap", "--calib", real["calib"], real["image"], out, "--width", "720", "--min-fov", "-10",
+                "--max-fov", "60")
+    assert r.returncode == 0, r.stderr
+    info = json.loads(r.stdout)
+    pano = cv2.imread(out)
+    assert pano.shape[:2] == (info["height"], 720) and info["max_fov_deg"] == 60
+
+
+def test_compare_gives_the_heading(real, turned):
+    r = omnicam("compare", "--pipeline", os.path.join(CONFIG, "raw_sad.yaml"), "--calib", real["calib"],
+                turned, real["image"])
+    assert r.returncode == 0, r.stderr
+    out = json.loads(r.stdout)
+    assert set(out) >= {"shift_px", "heading_deg", "idf"}
+    assert out["heading_deg"] == pytest.approx(45.0, abs=2.5)  # one pixel is 2.5 deg
+
+
+def test_localize_in_a_memory_folder(real, turned, tmp_path):
+    img = cv2.imread(real["image"])
+    mem = tmp_path / "memory"
+    mem.mkdir()
+    rng = np.random.default_rng(0)
+    for i in range(3):  # decoys first, the place itself last
+        cv2.imwrite(str(mem / f"{i:04d}.png"), rng.integers(0, 256, img.shape, dtype=np.uint8))
+    cv2.imwrite(str(mem / "0003.png"), img)
+    (mem / "odometry.csv").write_text("index,x,y\n0,0,0\n")
+    r = omnicam("localize", "--pipeline", os.path.join(CONFIG, "raw_sad.yaml"), "--calib", real["calib"],
+                "--memory", str(mem), turned)
+    assert r.returncode == 0, r.stderr
+    out = json.loads(r.stdout)
+    assert out["index"] == 3 and out["heading_deg"] == pytest.approx(45.0, abs=2.5)
+
+
+@pytest.mark.parametrize("args,message", [
+    (["unwrap", "--calib", "/nonexistent.txt", "a.png", "b.png"], "no such calibration"),
+    (["compare", "--pipeline", "/nonexistent.yaml", "a.png", "b.png"], "cannot read"),
+    (["compare", "--pipeline", os.path.join(CONFIG, "raw_sad.yaml"), "a.png", "b.png"], "--calib is needed"),
+    (["localize", "--pipeline", os.path.join(CONFIG, "raw_sad.yaml"), "--calib",
+      os.path.join(CONFIG, "zhang_table_5_3.yaml"), "--memory", "/nonexistent", "q.png"], "no such memory"),
+])
+def test_user_mistakes_exit_2_without_traceback(args, message):
+    r = omnicam(*args)
+    assert r.returncode == 2
+    assert message in r.stderr and "Traceback" not in r.stderr
+
+
+def test_bad_yaml_pipeline(tmp_path):
+    p = tmp_path / "p.yaml"
+    p.write_text("- Unwrap: None\n- LBP: {points: 4, radius: -2.0}\n")
+    r = omnicam("compare", "--pipeline", str(p), "--calib", os.path.join(CONFIG, "zhang_table_5_3.yaml"),
+                "a.png", "b.png")
+    assert r.returncode == 2 and "(LBP): parameter 'radius'" in r.stderr and "Traceback" not in r.stderr
+
+
+def test_wrong_size_image(tmp_path):
+    img = str(tmp_path / "small.png")
+    cv2.imwrite(img, np.zeros((10, 10), np.uint8))
+    r = omnicam("compare", "--pipeline", os.path.join(CONFIG, "raw_sad.yaml"), "--calib",
+                os.path.join(CONFIG, "zhang_table_5_3.yaml"), img, img)
+    assert r.returncode == 2 and "does not match the calibration" in r.stderr
+
+
+def test_bench_json_quick():
+    r = omnicam("bench", "--json", "--quick", "--repeats", "1")
+    assert r.returncode == 0, r.stderr
+    fig = json.loads(r.stdout)
+    assert fig["localize_sad"]["omnicam_1_thread_ms"] > 0 and "lbp" in fig and "unwrap_1024" in fig
