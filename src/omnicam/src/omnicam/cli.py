@@ -91,7 +91,7 @@ def cmd_compare(args):
         raise UserError(f"the processed images differ in size: {a.shape} and {b.shape}")
     idf = args.idf or _default_idf(pipeline)
     shift, d = vca.compare(a, b, idf)
-    print(json.dumps({"shift_px": shift, "heading_deg": math.degrees(vca.heading_from_shift(shift, a.shape[1])),
+    print(json.dumps({"shift_px": shift, "heading_deg": round(math.degrees(vca.heading_from_shift(shift, a.shape[1])), 6),
                       "idf": d, "idf_name": idf}))
 
 
@@ -119,7 +119,7 @@ def cmd_localize(args):
     D, S = vca.localize(query, np.stack(memory), idf, threads=args.threads)
     i = int(np.argmin(D))
     print(json.dumps({"index": i, "file": os.path.basename(files[i]), "idf": float(D[i]), "idf_name": idf,
-                      "heading_deg": math.degrees(vca.heading_from_shift(int(S[i]), query.shape[1]))}))
+                      "heading_deg": round(math.degrees(vca.heading_from_shift(int(S[i]), query.shape[1])), 6)}))
 
 
 def cmd_bench(args):

@@ -252,20 +252,20 @@ class LBP(Element):
     def check(self, stage):
         self.needs_panorama(stage)
         self.kind = self.p["type"].lower()
+        self.check_fits(stage.size)
+        stage.labels = lbp_mod.max_label(self.p["points"], self.kind) + 1
+
+    def check_fits(self, shape):
+        """Parameters valid, and the circle fits `shape` (H, W) when it is known."""
         try:
-            lbp_mod.check_params(self.p["points"], self.p["radius"], self.kind, stage.size)
+            lbp_mod.check_params(self.p["points"], self.p["radius"], self.kind, shape)
         except ValueError as e:
             param, _, why = str(e).partition(": ")
             self.fail(param, why)
-        stage.labels = lbp_mod.max_label(self.p["points"], self.kind) + 1
 
     def apply(self, image, model):
         img = _to_gray(image)
-        try:
-            lbp_mod.check_params(self.p["points"], self.p["radius"], self.kind, img.shape)
-        except ValueError as e:
-            param, _, why = str(e).partition(": ")
-            self.fail(param, why)
+        self.check_fits(img.shape)
         return lbp_mod.lbp(img, self.p["points"], self.p["radius"], self.kind), model
 
 
