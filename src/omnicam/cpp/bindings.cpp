@@ -33,7 +33,7 @@ Images view(const py::array& a, size_t expect_ndim) {
 }
 
 py::tuple py_localize(const py::array& query, const py::array& memory, const std::string& idf_name,
-                      unsigned threads, bool with_curves) {
+                      unsigned threads, bool with_curves, size_t block_bytes) {
   const Idf idf = parse_idf(idf_name);
   const Images q = view(query, 2), m = view(memory, 3);
   if (q.dtype != m.dtype) throw std::invalid_argument("query and memory dtypes differ");
@@ -51,7 +51,7 @@ py::tuple py_localize(const py::array& query, const py::array& memory, const std
   int64_t* s = S.mutable_data();
   {
     py::gil_scoped_release release;
-    localize(q, m, idf, threads, s, d, curves);
+    localize(q, m, idf, threads, s, d, curves, block_bytes);
   }
   if (with_curves) return py::make_tuple(D, S, C);
   return py::make_tuple(D, S);
@@ -126,7 +126,7 @@ PYBIND11_MODULE(_native, m) {
     }
   });
   m.def("localize", &py_localize, py::arg("query"), py::arg("memory"), py::arg("idf"), py::arg("threads") = 1,
-        py::arg("curves") = false,
+        py::arg("curves") = false, py::arg("block_bytes") = size_t(16) << 20,
         "(D, S[, curves]) of an (H, W) query against an (N, H, W) memory; see omnicam.vca.localize.");
   m.def("lbp", &py_lbp, py::arg("image"), py::arg("points"), py::arg("radius"), py::arg("kind"));
   m.def("lbp_label_table", [](int points, const std::string& kind) {

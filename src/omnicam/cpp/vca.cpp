@@ -79,62 +79,76 @@ struct Aligned {
 // that is the sum of op(rolled_s[k], snap[k]) over the flat images: both
 // operands contiguous and aligned, the snapshots read as they are.
 template <typename T>
-void rolled_queries(const T* query, size_t h, size_t w, size_t n, T* out) {
-  for (size_t s = 0; s < w; ++s) {
-    T* row = out + s * n;
+void rolled_queries(const T* query, size_t h, size_t w, size_t n, size_t first, size_t rows, T* out) {
+  for (size_t r = 0; r < rows; ++r) {
+    const size_t s = first + r;
+    T* row = out + r * n;
     for (size_t i = 0; i < h; ++i)
       for (size_t j = 0; j < w; ++j) row[i * w + (j + s) % w] = query[i * w + j];
   }
 }
 
+// The rolled query rows take W x n elements, which grows as W^2 H: shifts are
+// taken in blocks of at most `block_bytes` of rows (one block for the usual
+// low-resolution panoramas), keeping the running best per snapshot; strict
+// "<" across blocks in shift order keeps the first best shift on ties.
 template <typename T, typename Acc, typename Kernel>
 void run(const Images& query, const Images& memory, Kernel kernel, double scale, unsigned threads,
-         int64_t* S, double* D, double* curves) {
+         size_t block_bytes, int64_t* S, double* D, double* curves) {
   constexpr size_t G = kernels::kGroup;
   const size_t h = query.height, w = query.width, hw = h * w, count = memory.count;
   const size_t n = (hw * sizeof(T) + 63) / 64 * 64 / sizeof(T);  // padded to 64 bytes
-  Aligned<T> q(w * n);
-  rolled_queries(static_cast<const T*>(query.data), h, w, n, q.ptr);
+  const size_t block = std::max<size_t>(1, std::min(w, block_bytes / (n * sizeof(T))));
+  Aligned<T> q(block * n);
+  const T* src = static_cast<const T*>(query.data);
   const T* mem = static_cast<const T*>(memory.data);
   const size_t groups = (count + G - 1) / G;
-
-  auto work = [&](size_t begin, size_t end) {
-    Aligned<T> snaps(G * n);  // padding stays zero
-    std::vector<Acc> curve(G * w);
-    for (size_t grp = begin; grp < end; ++grp) {
-      const size_t first = grp * G, m = std::min(G, count - first);
-      for (size_t g = 0; g < G; ++g) {
-        if (g < m) std::memcpy(snaps.ptr + g * n, mem + (first + g) * hw, hw * sizeof(T));
-        else std::memset(static_cast<void*>(snaps.ptr + g * n), 0, hw * sizeof(T));
-      }
-      kernel(q.ptr, snaps.ptr, n, w, curve.data());
-      for (size_t g = 0; g < m; ++g) {
-        const Acc* c = curve.data() + g * w;
-        const size_t i = first + g;
-        const size_t best = size_t(std::min_element(c, c + w) - c);
-        S[i] = int64_t(best);
-        D[i] = double(c[best]) * scale;
-        if (curves)
-          for (size_t s = 0; s < w; ++s) curves[i * w + s] = double(c[s]) * scale;
-      }
-    }
-  };
+  std::vector<Acc> best(count);
 
   if (threads == 0) threads = std::max(1u, std::thread::hardware_concurrency());
   threads = unsigned(std::min<size_t>(threads, groups));
-  if (threads <= 1) {
-    work(0, groups);
-    return;
+
+  for (size_t s0 = 0; s0 < w; s0 += block) {
+    const size_t bw = std::min(block, w - s0);
+    rolled_queries(src, h, w, n, s0, bw, q.ptr);
+    auto work = [&](size_t begin, size_t end) {
+      Aligned<T> snaps(G * n);  // padding stays zero
+      std::vector<Acc> curve(G * bw);
+      for (size_t grp = begin; grp < end; ++grp) {
+        const size_t first = grp * G, m = std::min(G, count - first);
+        for (size_t g = 0; g < G; ++g) {
+          if (g < m) std::memcpy(snaps.ptr + g * n, mem + (first + g) * hw, hw * sizeof(T));
+          else std::memset(static_cast<void*>(snaps.ptr + g * n), 0, hw * sizeof(T));
+        }
+        kernel(q.ptr, snaps.ptr, n, bw, curve.data());
+        for (size_t g = 0; g < m; ++g) {
+          const Acc* c = curve.data() + g * bw;
+          const size_t i = first + g;
+          const size_t b = size_t(std::min_element(c, c + bw) - c);
+          if (s0 == 0 || c[b] < best[i]) {
+            best[i] = c[b];
+            S[i] = int64_t(s0 + b);
+          }
+          if (curves)
+            for (size_t s = 0; s < bw; ++s) curves[i * w + s0 + s] = double(c[s]) * scale;
+        }
+      }
+    };
+    if (threads <= 1) {
+      work(0, groups);
+      continue;
+    }
+    std::vector<std::thread> pool;
+    const size_t per = groups / threads, extra = groups % threads;
+    size_t begin = 0;
+    for (unsigned t = 0; t < threads; ++t) {
+      const size_t end = begin + per + (t < extra ? 1 : 0);
+      pool.emplace_back(work, begin, end);
+      begin = end;
+    }
+    for (auto& th : pool) th.join();
   }
-  std::vector<std::thread> pool;
-  const size_t per = groups / threads, extra = groups % threads;
-  size_t begin = 0;
-  for (unsigned t = 0; t < threads; ++t) {
-    const size_t end = begin + per + (t < extra ? 1 : 0);
-    pool.emplace_back(work, begin, end);
-    begin = end;
-  }
-  for (auto& th : pool) th.join();
+  for (size_t i = 0; i < count; ++i) D[i] = double(best[i]) * scale;
 }
 
 }  // namespace
@@ -156,22 +170,22 @@ void set_simd_level(const std::string& name) {
 }
 
 void localize(const Images& query, const Images& memory, Idf idf, unsigned threads, int64_t* S,
-              double* D, double* curves) {
+              double* D, double* curves, size_t block_bytes) {
   const kernels::Table& t = *current().load();
   const double n = double(query.height * query.width);
   const double mean = 1.0 / n, percent = 100.0 / n;
   switch (query.dtype) {
     case Dtype::U8:
-      if (idf == Idf::SAD) return run<uint8_t, uint64_t>(query, memory, t.sad_u8, mean, threads, S, D, curves);
-      if (idf == Idf::SSD) return run<uint8_t, uint64_t>(query, memory, t.ssd_u8, mean, threads, S, D, curves);
-      return run<uint8_t, uint64_t>(query, memory, t.pld_u8, percent, threads, S, D, curves);
+      if (idf == Idf::SAD) return run<uint8_t, uint64_t>(query, memory, t.sad_u8, mean, threads, block_bytes, S, D, curves);
+      if (idf == Idf::SSD) return run<uint8_t, uint64_t>(query, memory, t.ssd_u8, mean, threads, block_bytes, S, D, curves);
+      return run<uint8_t, uint64_t>(query, memory, t.pld_u8, percent, threads, block_bytes, S, D, curves);
     case Dtype::U16:
       if (idf != Idf::PLD) throw std::invalid_argument("uint16 images (labels) take only the 'pld' IDF");
-      return run<uint16_t, uint64_t>(query, memory, t.pld_u16, percent, threads, S, D, curves);
+      return run<uint16_t, uint64_t>(query, memory, t.pld_u16, percent, threads, block_bytes, S, D, curves);
     case Dtype::F32:
       if (idf == Idf::PLD) throw std::invalid_argument("'pld' compares labels: give uint8 or uint16 images, not float");
-      if (idf == Idf::SAD) return run<float, double>(query, memory, t.sad_f32, mean, threads, S, D, curves);
-      return run<float, double>(query, memory, t.ssd_f32, mean, threads, S, D, curves);
+      if (idf == Idf::SAD) return run<float, double>(query, memory, t.sad_f32, mean, threads, block_bytes, S, D, curves);
+      return run<float, double>(query, memory, t.ssd_f32, mean, threads, block_bytes, S, D, curves);
   }
 }
 

@@ -25,9 +25,11 @@ struct Images {
 // image `query`): S[i] = the shift in [0, W) minimising
 // idf(query, shift(memory[i], S[i])) (the first one on ties), D[i] its value.
 // If `curves` is not null it receives the whole N x W curve.  Runs on
-// `threads` threads (0: all cores); touches no Python object.
+// `threads` threads (0: all cores); touches no Python object.  The query
+// rolled by each shift is held for at most `block_bytes` worth of shifts at
+// a time (memory use is bounded for large panoramas).
 void localize(const Images& query, const Images& memory, Idf idf, unsigned threads,
-              int64_t* S, double* D, double* curves);
+              int64_t* S, double* D, double* curves, size_t block_bytes = size_t(16) << 20);
 
 // Instruction-set dispatch: "scalar", "avx2", "avx512".
 std::vector<std::string> simd_levels();  // the ones this CPU can run, best last

@@ -157,3 +157,20 @@ def test_unknown_simd_level():
     with pytest.raises(ValueError, match="unknown SIMD level"):
         vca.set_simd_level("sse9")
     assert vca.simd_level() in vca.simd_levels()
+
+
+@pytest.mark.parametrize("block_bytes", [1, 64 * 3, 10 ** 9])
+def test_shift_blocks_give_the_same_answer(simd_paths, block_bytes):
+    """Large panoramas are aligned a block of shifts at a time; results must not change."""
+    from omnicam import _native
+    rng = np.random.default_rng(11)
+    m = rng.integers(0, 4, (6, 5, 50), dtype=np.uint8)  # few values: many ties across blocks
+    q = rng.integers(0, 4, (5, 50), dtype=np.uint8)
+    for idf in vca.IDFS:
+        ref_d, ref_s = reference.localize(q, m, idf)
+        for level in simd_paths:
+            vca.set_simd_level(level)
+            d, s, c = _native.localize(q, m, idf, 2, True, block_bytes)
+            np.testing.assert_array_equal(s, ref_s, err_msg=f"{level} {idf} {block_bytes}")
+            np.testing.assert_allclose(d, ref_d, rtol=1e-12)
+            np.testing.assert_allclose(c, np.stack([reference.curve(q, x, idf) for x in m]), rtol=1e-12)
