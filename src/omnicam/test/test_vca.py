@@ -174,3 +174,32 @@ def test_shift_blocks_give_the_same_answer(simd_paths, block_bytes):
             np.testing.assert_array_equal(s, ref_s, err_msg=f"{level} {idf} {block_bytes}")
             np.testing.assert_allclose(d, ref_d, rtol=1e-12)
             np.testing.assert_allclose(c, np.stack([reference.curve(q, x, idf) for x in m]), rtol=1e-12)
+
+
+def test_gil_is_released_while_aligning():
+    """Python threads keep running during one long localize call."""
+    import threading
+    import time
+    rng = np.random.default_rng(4)
+    memory = rng.integers(0, 256, (8000, 36, 144), dtype=np.uint8)
+    query = memory[5]
+    ticks = []
+    done = threading.Event()
+
+    def align():
+        t = time.perf_counter()
+        vca.localize(query, memory, "sad")
+        ticks.append(("call", time.perf_counter() - t))
+        done.set()
+
+    worker = threading.Thread(target=align)
+    stamps = []
+    worker.start()
+    while not done.is_set():
+        stamps.append(time.perf_counter())
+        time.sleep(0.001)
+    worker.join()
+    duration = ticks[0][1]
+    gaps = np.diff(stamps) if len(stamps) > 1 else np.array([duration])
+    # Holding the GIL would stall this loop for the whole call.
+    assert len(stamps) >= 3 and gaps.max() < 0.6 * duration, (duration, gaps.max())
