@@ -137,10 +137,26 @@ def test_heading_from_shift_convention():
     (np.zeros((4, 5), object), np.zeros((1, 4, 5), object), "sad", "not an image dtype"),
     (np.zeros((0, 5), np.uint8), np.zeros((1, 0, 5), np.uint8), "sad", "empty"),
     (np.full((4, 5), -3, np.int16), np.zeros((1, 4, 5), np.int16), "pld", "range"),
+    (np.full((4, 5), 2 ** 30, np.int64), np.zeros((1, 4, 5), np.int64), "sad", "exact float32 range"),
+    (np.zeros((4, 5), np.complex64), np.zeros((1, 4, 5), np.complex64), "sad", "not an image dtype"),
+    (np.zeros((4, 5), bool), np.zeros((1, 4, 5), bool), "pld", "not an image dtype"),
 ])
 def test_bad_input_raises_clear_error(query, memory, idf, message):
     with pytest.raises(ValueError, match=message):
         vca.localize(query, memory, idf)
+
+
+def test_exact_integer_conversions():
+    rng = np.random.default_rng(8)
+    m = rng.integers(-1000, 1000, (3, 4, 9)).astype(np.int32)
+    q = m[1].copy()
+    d, s = vca.localize(q, m, "ssd")
+    ref_d, ref_s = reference.localize(q, m, "ssd")
+    np.testing.assert_array_equal(s, ref_s)
+    np.testing.assert_allclose(d, ref_d)
+    labels = rng.integers(0, 300, (3, 4, 9)).astype(np.int64)
+    d, s = vca.localize(labels[0], labels, "pld")
+    np.testing.assert_allclose(d, reference.localize(labels[0], labels, "pld")[0])
 
 
 def test_nan_is_refused():

@@ -327,8 +327,7 @@ def from_dict(d, source="calibration"):
                       pole=tuple(float(v) for v in d["pole"]))
         for k in _COMMON:
             if k in d and d[k] is not None:
-                common[k] = type(getattr(CameraModel, k, ""))(d[k]) if k not in ("min_fov_deg", "max_fov_deg") \
-                    else float(d[k])
+                common[k] = float(d[k]) if k.endswith("_deg") else str(d[k])
         if projection == "naive":
             return NaiveModel(radius=float(d["radius"]), border_radius=float(d["border_radius"]),
                               fov_rad=float(d["fov"]), **common)

@@ -14,9 +14,10 @@ IDFs
 ``"ssd"`` mean squared difference (eq. 2.2), ``"sad"`` mean absolute
 difference (eq. 2.3), both for uint8 or float32 images; ``"pld"`` the
 percentage of unequal labels, 0 .. 100 (eq. 4.8), for uint8 or uint16 label
-images (e.g. :func:`omnicam.lbp.lbp`).  Other dtypes are converted when that
-is lossless (bool, int8 ... to uint8 / uint16; float64 to float32 for SSD and
-SAD); anything else raises :class:`ValueError`.
+images (e.g. :func:`omnicam.lbp.lbp`).  Other integer dtypes are converted
+when that is exact (to float32 for SSD and SAD, to uint8 / uint16 for PLD),
+float64 to float32; bool, object, complex or out-of-range values raise
+:class:`ValueError`.
 
 Heading
 -------
@@ -63,9 +64,10 @@ def _as_kernel_array(a, idf, what):
         if not np.all(np.isfinite(a)):
             raise ValueError(f"{what}: contains NaN or infinite values")
     elif a.dtype != target and a.size:
-        lo, hi = np.iinfo(target).min, np.iinfo(target).max
-        if target is not np.float32 and (a.min() < lo or a.max() > hi):
-            raise ValueError(f"{what}: values outside the {np.dtype(target).name} range")
+        # Integers must convert exactly: float32 holds integers up to 2^24.
+        lo, hi = (-2 ** 24, 2 ** 24) if target is np.float32 else (np.iinfo(target).min, np.iinfo(target).max)
+        if a.min() < lo or a.max() > hi:
+            raise ValueError(f"{what}: values outside the exact {np.dtype(target).name} range [{lo}, {hi}]")
     return np.ascontiguousarray(a, dtype=target)
 
 
