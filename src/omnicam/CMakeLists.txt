@@ -25,7 +25,7 @@ set(omnicam_sources cpp/vca.cpp cpp/lbp.cpp cpp/remap.cpp cpp/kernels_scalar.cpp
 if(CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64|i.86")
   list(APPEND omnicam_sources cpp/kernels_avx2.cpp cpp/kernels_avx512.cpp)
   set_source_files_properties(cpp/kernels_avx2.cpp PROPERTIES COMPILE_OPTIONS "-mavx2;-mpopcnt")
-  set_source_files_properties(cpp/kernels_avx512.cpp PROPERTIES COMPILE_OPTIONS "-mavx512f;-mavx512bw;-mpopcnt")
+  set_source_files_properties(cpp/kernels_avx512.cpp PROPERTIES COMPILE_OPTIONS "-mavx512f;-mavx512bw;-mpopcnt;-Wno-maybe-uninitialized")  # GCC 12 false positive inside _mm512_reduce_add_epi64
 else()
   add_definitions(-DOMNICAM_NO_X86)
 endif()
