@@ -53,7 +53,7 @@ class NodesTest(unittest.TestCase):
         self.assertEqual(from_msg(info).pole, (47.5, 47.5))
 
     def test_pipeline_node_publishes_labels(self):
-        out = Collector("pipeline_node/image", Image).wait(3)
+        out = Collector("/pipeline_node/image_out", Image).wait(3)
         self.assertGreaterEqual(len(out), 3)
         img = from_image_msg(out[-1])
         self.assertEqual(out[-1].encoding, "mono8")
