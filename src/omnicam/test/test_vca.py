@@ -219,3 +219,13 @@ def test_gil_is_released_while_aligning():
     gaps = np.diff(stamps) if len(stamps) > 1 else np.array([duration])
     # Holding the GIL would stall this loop for the whole call.
     assert len(stamps) >= 3 and gaps.max() < 0.6 * duration, (duration, gaps.max())
+
+
+def test_rotational_idfs_of_a_memory():
+    rng = np.random.default_rng(12)
+    m = rng.integers(0, 256, (5, 7, 31), dtype=np.uint8)
+    q = rng.integers(0, 256, (7, 31), dtype=np.uint8)
+    c = vca.rotational_idfs(q, m, "sad", threads=2)
+    np.testing.assert_allclose(c, np.stack([reference.curve(q, x, "sad") for x in m]))
+    d, s = vca.localize(q, m, "sad")
+    np.testing.assert_array_equal(s, c.argmin(axis=1))

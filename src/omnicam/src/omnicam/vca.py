@@ -41,7 +41,7 @@ from omnicam import _native
 
 IDFS = ("ssd", "sad", "pld")
 
-__all__ = ["IDFS", "compare", "rotational_idf", "localize", "localize_matrix",
+__all__ = ["IDFS", "compare", "rotational_idf", "rotational_idfs", "localize", "localize_matrix",
            "heading_from_shift", "shift_from_heading", "simd_levels", "simd_level",
            "set_simd_level"]
 
@@ -125,6 +125,18 @@ def _threads(threads):
     return int(threads)
 
 
+def rotational_idfs(query, memory, idf="sad", threads=1):
+    """The rotational IDF curve of `query` against every snapshot.
+
+    Returns
+    -------
+    curves : (N, W) float64
+        ``curves[i, delta] = idf(query, shift(memory[i], delta))``.
+    """
+    q, m = _prepare(query, memory, idf)
+    return _native.localize(q, m, idf, _threads(threads), True)[2]
+
+
 def rotational_idf(a, b, idf="sad"):
     """The whole rotational IDF curve of `a` against `b`.
 
@@ -133,8 +145,7 @@ def rotational_idf(a, b, idf="sad"):
     curve : (W,) float64
         ``curve[delta] = idf(a, shift(b, delta))``.
     """
-    q, m = _prepare(a, np.asarray(b)[None], idf)
-    return _native.localize(q, m, idf, 1, True)[2][0]
+    return rotational_idfs(a, np.asarray(b)[None], idf)[0]
 
 
 def compare(a, b, idf="sad"):
