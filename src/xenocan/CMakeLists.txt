@@ -2,7 +2,51 @@ cmake_minimum_required(VERSION 3.7)
 project(xenocan)
 
 find_package(catkin REQUIRED)
+find_package(Threads REQUIRED)
+find_package(pybind11 REQUIRED)
 
 catkin_python_setup()
 
-catkin_package()
+catkin_package(
+  INCLUDE_DIRS include
+  LIBRARIES xenocan
+)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+
+add_library(xenocan STATIC
+  cpp/frame.cpp
+  cpp/transport.cpp
+  cpp/udp_transport.cpp
+  cpp/socketcan_transport.cpp
+  cpp/memory_transport.cpp
+  cpp/profile.cpp
+  cpp/codec.cpp
+  cpp/protocol.cpp
+  cpp/interface.cpp
+)
+target_include_directories(xenocan PUBLIC include)
+target_compile_options(xenocan PRIVATE -Wall -Wextra)
+target_link_libraries(xenocan PUBLIC Threads::Threads)
+
+pybind11_add_module(xenocan_native cpp/bindings.cpp)
+target_link_libraries(xenocan_native PRIVATE xenocan)
+set_target_properties(xenocan_native PROPERTIES
+  OUTPUT_NAME _native
+  LIBRARY_OUTPUT_DIRECTORY ${CATKIN_DEVEL_PREFIX}/${CATKIN_PACKAGE_PYTHON_DESTINATION})
+
+# The SocketCAN check that runs inside qemu (test/vcan_qemu.sh): static, so
+# the guest's initramfs needs no shared libraries.
+add_executable(xenocan_socketcan_check test/socketcan_check.cpp)
+target_link_libraries(xenocan_socketcan_check PRIVATE xenocan -static)
+set_target_properties(xenocan_socketcan_check PROPERTIES
+  RUNTIME_OUTPUT_DIRECTORY ${CATKIN_DEVEL_PREFIX}/lib/xenocan)
+
+install(TARGETS xenocan_native LIBRARY DESTINATION ${CATKIN_PACKAGE_PYTHON_DESTINATION})
+install(TARGETS xenocan xenocan_socketcan_check
+  ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
+  RUNTIME DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION})
+install(DIRECTORY include/ DESTINATION ${CATKIN_GLOBAL_INCLUDE_DESTINATION})
+install(DIRECTORY config DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})

@@ -1,0 +1,76 @@
+// XenoInterface: runs XenoProtocol on a transport in its own I/O thread.
+// Callbacks run on a second thread, so a slow or hung callback (a Python
+// one waiting for the GIL, say) never delays the joystick frames or the
+// command watchdog.
+#pragma once
+
+#include <atomic>
+#include <condition_variable>
+#include <deque>
+#include <functional>
+#include <memory>
+#include <mutex>
+#include <thread>
+
+#include "xenocan/protocol.hpp"
+#include "xenocan/transport.hpp"
+
+namespace xenocan {
+
+class XenoInterface {
+ public:
+  using StatusCallback = std::function<void(const Status&)>;
+  using EventCallback = std::function<void(const Event&)>;
+
+  XenoInterface(std::shared_ptr<Transport> transport, Profile profile = Profile());
+  ~XenoInterface();  // stop()
+  XenoInterface(const XenoInterface&) = delete;
+  XenoInterface& operator=(const XenoInterface&) = delete;
+
+  void start();
+  // Ends the loop and hands the chair back to its joystick (shutdown_frames).
+  void stop();
+  bool running() const { return running_; }
+
+  // [-1, 1], + = left / forward; obeyed only in autonomous mode and while fresh.
+  void set_command(double angular, double linear);
+  void set_stop(bool stop);
+  Status status() const;
+  // Set before start(); one of each.
+  void on_status(StatusCallback cb);
+  void on_event(EventCallback cb);
+  // Callbacks that threw (their exceptions are swallowed so the loop goes on) and
+  // items dropped because the callback thread lagged behind.
+  uint64_t callback_errors() const { return callback_errors_; }
+  uint64_t callbacks_dropped() const { return callbacks_dropped_; }
+  static double now();  // the monotonic clock the protocol runs on [s]
+
+ private:
+  void loop();
+  void dispatch_loop();
+  void send_all(const std::vector<Frame>& frames, double now);
+  void queue_events();
+
+  std::shared_ptr<Transport> transport_;
+  XenoProtocol protocol_;
+  mutable std::mutex mutex_;  // guards protocol_ and transport_ use
+  std::atomic<bool> running_{false};
+  std::thread io_thread_;
+  std::thread dispatch_thread_;
+
+  struct Item {
+    bool is_status;
+    Status status;
+    Event event;
+  };
+  std::mutex queue_mutex_;
+  std::condition_variable queue_cv_;
+  std::deque<Item> queue_;
+  bool dispatch_stop_ = false;
+  StatusCallback status_cb_;
+  EventCallback event_cb_;
+  std::atomic<uint64_t> callback_errors_{0};
+  std::atomic<uint64_t> callbacks_dropped_{0};
+};
+
+}  // namespace xenocan

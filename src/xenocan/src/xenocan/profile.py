@@ -1,0 +1,117 @@
+"""Chair profile files: YAML mappings whose keys are :class:`xenocan.Profile` fields.
+
+Every key is optional (missing ones keep the Xeno defaults of the spec);
+unknown keys, wrong types and inconsistent values (two frames on one id, a
+byte index beyond 7) are errors that name the key and the file.
+"""
+import math
+import os
+
+import yaml
+
+from xenocan._native import Frame, Profile
+
+_BYTES_FIELDS = ("joystick_tail", "sdo_redirect_prefix", "gear_button_payload", "nmt_start_prefix")
+_FLOAT_FIELDS = ("keep_alive_period", "command_timeout", "horn_release", "gear_settle",
+                 "gear_press_retry", "redirect_retry", "bus_silence_timeout", "reconnect_period",
+                 "status_period")
+_BOOL_FIELDS = ("allow_reverse", "start_stopped")
+_INT_FIELDS = ("joystick_active_id", "joystick_redirected_id", "sdo_id", "gear_button_id",
+               "gear_report_id", "gear_report_byte", "max_gear", "light_button_id", "horn_id",
+               "horn_byte", "horn_pressed_value", "battery_id", "indicators_id", "indicators_byte",
+               "left_blinker_mask", "right_blinker_mask", "hazard_mask", "nmt_id", "autonomous_gear")
+FIELDS = ("name",) + _INT_FIELDS + _BYTES_FIELDS + _FLOAT_FIELDS + _BOOL_FIELDS + ("keep_alive_frames",)
+
+
+def default_profile_path():
+    """The shipped profile of the real ROSStuhl's Xeno (equal to ``Profile()``)."""
+    return os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "config", "xeno.yaml")
+
+
+class ProfileError(ValueError):
+    """A chair profile file that cannot be used (the message names the key)."""
+
+
+def _frame_from_text(text, where):
+    """``"672#0701000000000000"`` (candump notation) -> Frame."""
+    if not isinstance(text, str) or text.count("#") != 1:
+        raise ProfileError(f"{where}: frames are written ID#HEXDATA, got {text!r}")
+    ident, data = text.split("#")
+    try:
+        return Frame(int(ident, 16), bytes.fromhex(data))
+    except (ValueError, TypeError) as exc:
+        raise ProfileError(f"{where}: bad frame {text!r}: {exc}") from None
+
+
+def profile_from_dict(values, source="profile"):
+    """Build and validate a Profile from a mapping of field -> value.
+
+    Parameters
+    ----------
+    values : dict
+        Keys are Profile fields; byte lists are lists of ints (0..255);
+        ``keep_alive_frames`` is a list of ``"ID#HEXDATA"`` strings.
+    source : str
+        Named in error messages (the file).
+    """
+    if not isinstance(values, dict):
+        raise ProfileError(f"{source}: a chair profile is a YAML mapping, got {type(values).__name__}")
+    unknown = sorted(set(values) - set(FIELDS))
+    if unknown:
+        raise ProfileError(f"{source}: unknown profile keys {unknown} (known: {', '.join(FIELDS)})")
+    profile = Profile()
+    for key, value in values.items():
+        where = f"{source}: {key}"
+        if key == "name":
+            if not isinstance(value, str):
+                raise ProfileError(f"{where} must be a string")
+        elif key in _INT_FIELDS:
+            if isinstance(value, bool) or not isinstance(value, int) or value < 0:
+                raise ProfileError(f"{where} must be a non-negative integer, got {value!r}")
+        elif key in _FLOAT_FIELDS:
+            if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
+                raise ProfileError(f"{where} must be a number of seconds, got {value!r}")
+            value = float(value)
+        elif key in _BOOL_FIELDS:
+            if not isinstance(value, bool):
+                raise ProfileError(f"{where} must be true or false, got {value!r}")
+        elif key in _BYTES_FIELDS:
+            if not isinstance(value, list) or not all(
+                    isinstance(b, int) and not isinstance(b, bool) and 0 <= b <= 255 for b in value):
+                raise ProfileError(f"{where} must be a list of bytes (0..255), got {value!r}")
+        elif key == "keep_alive_frames":
+            if not isinstance(value, list):
+                raise ProfileError(f"{where} must be a list of ID#HEXDATA strings")
+            value = [_frame_from_text(v, where) for v in value]
+        try:
+            setattr(profile, key, value)
+        except TypeError as exc:  # e.g. an int beyond the C++ field's range
+            raise ProfileError(f"{where}: {exc}") from None
+    try:
+        profile.validate()
+    except ValueError as exc:
+        raise ProfileError(f"{source}: {exc}") from None
+    return profile
+
+
+def load_profile(path):
+    """Read a chair profile YAML file (see docs/xenocan.md); raises ProfileError."""
+    try:
+        with open(path, "r", encoding="utf-8") as stream:
+            values = yaml.safe_load(stream)
+    except yaml.YAMLError as exc:
+        raise ProfileError(f"{path}: not valid YAML: {exc}") from None
+    return profile_from_dict({} if values is None else values, source=str(path))
+
+
+def profile_to_dict(profile):
+    """The inverse of :func:`profile_from_dict` (for writing a profile file)."""
+    out = {}
+    for key in FIELDS:
+        value = getattr(profile, key)
+        if key == "keep_alive_frames":
+            value = [str(f) for f in value]
+        elif key in _BYTES_FIELDS:
+            value = list(value)
+        out[key] = value
+    return out
