@@ -32,19 +32,16 @@ std::mutex& buses_mutex() {
   static std::mutex m;
   return m;
 }
-std::map<std::string, std::weak_ptr<Bus>>& buses() {
-  static std::map<std::string, std::weak_ptr<Bus>> b;
+// Buses live as long as the process: a test may take one down before anyone opens it.
+std::map<std::string, std::shared_ptr<Bus>>& buses() {
+  static std::map<std::string, std::shared_ptr<Bus>> b;
   return b;
 }
 
 std::shared_ptr<Bus> bus_named(const std::string& name) {
   std::lock_guard<std::mutex> lock(buses_mutex());
-  auto& slot = buses()[name];
-  auto bus = slot.lock();
-  if (!bus) {
-    bus = std::make_shared<Bus>();
-    slot = bus;
-  }
+  auto& bus = buses()[name];
+  if (!bus) bus = std::make_shared<Bus>();
   return bus;
 }
 

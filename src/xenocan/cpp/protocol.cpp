@@ -194,7 +194,8 @@ std::vector<Frame> XenoProtocol::on_tick(double now) {
   if (!open_) return out;
   if (!p_.keep_alive_frames.empty() && now >= next_keep_alive_) {
     out.insert(out.end(), p_.keep_alive_frames.begin(), p_.keep_alive_frames.end());
-    next_keep_alive_ = now + p_.keep_alive_period;
+    // On a fixed grid (no drift); a late tick sends once, not a burst per missed period.
+    next_keep_alive_ = std::max(next_keep_alive_ + p_.keep_alive_period, now);
   }
   // Gear hold: one press at a time, each answered by a report (or retried).
   if (autonomous_ && gear_ != p_.autonomous_gear && now >= gear_settle_until_ &&

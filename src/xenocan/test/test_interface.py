@@ -1,0 +1,163 @@
+"""XenoInterface: the protocol on a transport in real threads (memory bus)."""
+import threading
+import time
+
+import pytest
+
+import xenocan
+from xenocan import EventKind
+from xenocan.testing import wait_for
+
+ZERO = "081#0000006400030000"
+
+
+def to_autonomous(interface, controller):
+    controller.send(controller.codec.gear_report(2))
+    controller.press_horn()
+    assert wait_for(lambda: interface.status().autonomous_mode_enabled)
+    time.sleep(0.1)  # gear settle
+
+
+def test_redirect_forward_and_shutdown(chair_on_memory):
+    interface, controller = chair_on_memory
+    controller.send(controller.codec.joystick(0x081, 0, 0))
+    assert controller.expect("702#") == "702#2B00300284000000"
+    assert controller.joystick(10, 20) == ZERO            # starts stopped
+    interface.set_stop(False)
+    assert controller.joystick(10, 20) == "081#0A14006400030000"
+    interface.stop()
+    assert controller.expect("702#") == "702#2B00300281000000"
+
+
+def test_keep_alive_is_sent(chair_on_memory):
+    _, controller = chair_on_memory
+    got = controller.frames(0.2)
+    assert got[:4] == ["672#0701000000000000", "671#0001000000000000",
+                       "672#0700000000000000", "671#0000000000000000"]
+
+
+def test_autonomous_command_timeout_and_stop(chair_on_memory):
+    interface, controller = chair_on_memory
+    interface.set_stop(False)
+    to_autonomous(interface, controller)
+    interface.set_command(0.0, 0.4)
+    assert controller.joystick() == "081#0028006400030000"
+    time.sleep(0.25)                                     # the commanding side went quiet
+    assert controller.joystick() == ZERO
+    assert interface.status().stopped
+    interface.set_command(0.1, 0.4)
+    assert controller.joystick() == "081#0A28006400030000"
+    interface.set_stop(True)
+    assert controller.joystick() == ZERO
+
+
+def test_commanding_thread_dies_chair_stops(chair_on_memory):
+    interface, controller = chair_on_memory
+    interface.set_stop(False)
+    to_autonomous(interface, controller)
+
+    def commander():
+        for _ in range(20):
+            interface.set_command(0.0, 0.5)
+            time.sleep(0.02)
+        # ...and the thread ends without a word
+
+    thread = threading.Thread(target=commander)
+    thread.start()
+    assert wait_for(lambda: interface.status().command_fresh)
+    assert controller.joystick() == "081#0032006400030000"
+    thread.join()
+    time.sleep(0.21)
+    assert controller.joystick() == ZERO
+
+
+def test_a_hung_callback_does_not_delay_the_joystick_frames(memory_bus, fast_profile, controller_on):
+    controller = controller_on(memory_bus)
+    interface = xenocan.XenoInterface(xenocan.open_transport(f"memory://{memory_bus}"), fast_profile)
+    release = threading.Event()
+    interface.on_status(lambda s: release.wait(5))     # blocks the callback thread
+    interface.start()
+    try:
+        interface.set_stop(False)
+        time.sleep(0.1)
+        t0 = time.monotonic()
+        assert controller.joystick(1, 1, timeout=0.2) == "081#0101006400030000"
+        assert time.monotonic() - t0 < 0.2
+    finally:
+        release.set()
+        interface.stop()
+
+
+# The broken callback's traceback is printed through sys.unraisablehook, on purpose.
+@pytest.mark.filterwarnings("ignore::pytest.PytestUnraisableExceptionWarning")
+def test_callbacks_get_status_and_events_and_errors_are_contained(memory_bus, fast_profile, controller_on):
+    controller = controller_on(memory_bus)
+    interface = xenocan.XenoInterface(xenocan.open_transport(f"memory://{memory_bus}"), fast_profile)
+    statuses, events = [], []
+
+    def on_status(status):
+        statuses.append(status)
+        if len(statuses) == 2:
+            raise RuntimeError("a broken callback")
+
+    interface.on_status(on_status)
+    interface.on_event(events.append)
+    interface.start()
+    try:
+        controller.send(controller.codec.battery(77, 24.5, False))
+        controller.press_horn()
+        assert wait_for(lambda: any(s.battery_percentage == 77 for s in statuses))
+        assert wait_for(lambda: EventKind.mode_changed in [e.kind for e in events])
+        assert wait_for(lambda: interface.callback_errors == 1)
+        n = len(statuses)
+        assert wait_for(lambda: len(statuses) > n + 3)    # still called after the error
+    finally:
+        interface.stop()
+
+
+def test_bus_loss_detected_and_reconnected(chair_on_memory, memory_bus):
+    interface, controller = chair_on_memory
+    interface.set_stop(False)
+    controller.send(controller.codec.battery(50, 24.0, False))
+    assert wait_for(lambda: interface.status().can_connected)
+    xenocan.set_memory_bus_down(memory_bus, True)
+    assert wait_for(lambda: not interface.status().can_connected)
+    assert wait_for(lambda: interface.status().can_transfer_error)
+    time.sleep(0.2)                                      # several failed reopen attempts
+    xenocan.set_memory_bus_down(memory_bus, False)
+    controller.transport.reopen()
+    assert controller.expect("672#") == "672#0701000000000000"   # keep-alive restarts at once
+    assert controller.joystick(3, 4) == "081#0304006400030000"
+    status = interface.status()
+    assert status.can_connected and not status.can_transfer_error and status.reconnects >= 2
+
+
+def test_silence_is_a_bus_loss(chair_on_memory):
+    interface, controller = chair_on_memory
+    events = []
+    controller.send(controller.codec.battery(50, 24.0, False))
+    assert wait_for(lambda: interface.status().can_connected)
+    assert wait_for(lambda: not interface.status().can_connected, timeout=1.0)
+    controller.send(controller.codec.battery(50, 24.0, False))
+    assert wait_for(lambda: interface.status().can_connected)
+    assert not events
+
+
+def test_start_with_the_bus_absent_then_it_comes(memory_bus, fast_profile, controller_on):
+    xenocan.set_memory_bus_down(memory_bus, True)
+    anchor = xenocan.open_transport(f"memory://{memory_bus}", require_open=False)  # keeps the bus alive
+    transport = xenocan.open_transport(f"memory://{memory_bus}", require_open=False)
+    assert not transport.is_open
+    interface = xenocan.XenoInterface(transport, fast_profile)
+    interface.start()
+    try:
+        time.sleep(0.15)
+        assert not interface.status().can_connected
+        xenocan.set_memory_bus_down(memory_bus, False)
+        anchor.reopen()
+        controller = controller_on(memory_bus)
+        controller.expect("672#")                         # the interface is back on the bus
+        interface.set_stop(False)
+        assert controller.joystick(5, 5) == "081#0505006400030000"
+    finally:
+        interface.stop()
