@@ -72,6 +72,9 @@ class UdpTransport : public Transport {
     close();
     fd_ = ::socket(AF_INET, SOCK_DGRAM | SOCK_CLOEXEC, 0);
     if (fd_ < 0) return fail("socket: ");
+    // A 16-byte datagram costs ~1 KiB of buffer: the default holds only ~200 frames.
+    int rcvbuf = 1 << 20;  // the kernel caps it at net.core.rmem_max
+    ::setsockopt(fd_, SOL_SOCKET, SO_RCVBUF, &rcvbuf, sizeof rcvbuf);
     if (::bind(fd_, reinterpret_cast<sockaddr*>(&local_), sizeof local_) != 0) {
       fail("bind " + addr_str(local_) + ": ");
       close();

@@ -1,0 +1,70 @@
+"""``xenocan dump URL [--log FILE]``: show or record the traffic on a transport.
+
+Frames are printed in candump style (``(1700000000.123456) udp 084#0A32006400030000``) and,
+with ``--log``, written to FILE in ``candump -L`` format by python-can's
+:class:`can.io.CanutilsLogWriter`, so ``canplayer`` and python-can read it back.
+Datagrams that are no CAN frame are reported on stderr and counted, never written.
+"""
+import argparse
+import sys
+import time
+
+import can
+
+import xenocan
+from xenocan.candump import message_from_frame
+
+
+def dump(url, log=None, count=None, duration=None, out=sys.stdout, err=sys.stderr, channel=None):
+    """Receive from `url` until `count` frames or `duration` s (or Ctrl-C).
+
+    Returns
+    -------
+    (frames, garbage) : tuple of int
+    """
+    transport = xenocan.open_transport(url)
+    channel = channel or url.split("://", 1)[0]
+    writer = can.io.CanutilsLogWriter(log, channel=channel) if log else None
+    frames = garbage = 0
+    end = None if duration is None else time.monotonic() + duration
+    try:
+        while (count is None or frames < count) and (end is None or time.monotonic() < end):
+            r = transport.receive(0.1)
+            stamp = time.time()
+            if r.status == xenocan.ReceiveStatus.frame:
+                frames += 1
+                print(f"({stamp:.6f}) {channel} {r.frame}", file=out, flush=True)
+                if writer:
+                    writer.on_message_received(message_from_frame(r.frame, stamp, channel))
+            elif r.status in (xenocan.ReceiveStatus.malformed, xenocan.ReceiveStatus.rejected):
+                garbage += 1
+                print(f"xenocan dump: ignored: {r.error}", file=err, flush=True)
+            elif r.status == xenocan.ReceiveStatus.error:
+                print(f"xenocan dump: {r.error}; reopening", file=err, flush=True)
+                time.sleep(0.5)
+                transport.reopen()
+    except KeyboardInterrupt:
+        pass
+    finally:
+        if writer:
+            writer.stop()
+        transport.close()
+    return frames, garbage
+
+
+def main(argv=None):
+    parser = argparse.ArgumentParser(prog="xenocan", description="Tools for the Xeno chair's CAN bus.")
+    sub = parser.add_subparsers(dest="command", required=True)
+    d = sub.add_parser("dump", help="print (and log) the frames on a transport")
+    d.add_argument("url", help="socketcan://can0, udp://127.0.0.1:47001, ...")
+    d.add_argument("--log", help="also write a candump -L log file (python-can's CanutilsLogWriter)")
+    d.add_argument("--count", type=int, help="stop after this many frames")
+    d.add_argument("--duration", type=float, help="stop after this many seconds")
+    args = parser.parse_args(argv)
+    try:
+        frames, garbage = dump(args.url, args.log, args.count, args.duration)
+    except (ValueError, RuntimeError) as exc:
+        print(f"xenocan dump: {exc}", file=sys.stderr)
+        return 2
+    print(f"xenocan dump: {frames} frames, {garbage} ignored datagrams", file=sys.stderr)
+    return 0
