@@ -15,9 +15,12 @@ using namespace xenocan;
 
 namespace {
 
-Frame make_frame(uint32_t id, const py::bytes& data, bool extended) {
-  std::string s = data;
-  return Frame(id, reinterpret_cast<const uint8_t*>(s.data()), s.size(), extended);
+Frame make_frame(uint32_t id, const py::object& data, bool extended, bool remote, bool error) {
+  std::string s = py::bytes(data);  // bytes, bytearray, a list of ints ...
+  Frame f(id, reinterpret_cast<const uint8_t*>(s.data()), s.size(), extended);
+  f.remote = remote;
+  f.error = error;
+  return f;
 }
 
 py::bytes frame_data(const Frame& f) {
@@ -64,7 +67,8 @@ PYBIND11_MODULE(_native, m) {
   register_builtin_transports();
 
   py::class_<Frame>(m, "Frame", "A classic CAN frame (11- or 29-bit id, 0..8 data bytes).")
-      .def(py::init(&make_frame), py::arg("can_id"), py::arg("data") = py::bytes(), py::arg("extended") = false)
+      .def(py::init(&make_frame), py::arg("can_id"), py::arg("data") = py::bytes(), py::arg("extended") = false,
+           py::arg("remote") = false, py::arg("error") = false)
       .def_readonly("can_id", &Frame::id)
       .def_readonly("extended", &Frame::extended)
       .def_readonly("remote", &Frame::remote)
@@ -81,7 +85,7 @@ PYBIND11_MODULE(_native, m) {
         if (!f) throw py::value_error("not a 16-byte struct can_frame with dlc <= 8 (" + std::to_string(s.size()) + " bytes)");
         return *f;
       })
-      .def("__eq__", &Frame::operator==)
+      .def("__eq__", &Frame::operator==, py::is_operator())
       .def("__hash__", [](const Frame& f) { return py::hash(py::make_tuple(f.id, f.extended, frame_data(f))); })
       .def("__str__", &Frame::str)
       .def("__repr__", [](const Frame& f) { return "xenocan.Frame(" + f.str() + ")"; });

@@ -58,7 +58,11 @@ void XenoInterface::stop() {
     dispatch_stop_ = true;
   }
   queue_cv_.notify_all();
-  if (dispatch_thread_.joinable()) dispatch_thread_.join();
+  if (dispatch_thread_.joinable()) {
+    // A callback that drops the last reference to its interface ends up here.
+    if (dispatch_thread_.get_id() == std::this_thread::get_id()) dispatch_thread_.detach();
+    else dispatch_thread_.join();
+  }
 }
 
 void XenoInterface::set_command(double angular, double linear) {

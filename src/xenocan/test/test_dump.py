@@ -41,3 +41,25 @@ def test_dump_reports_a_bad_url():
     proc = subprocess.run([sys.executable, "-m", "xenocan", "dump", "udp://10.0.0.1:1"],
                           capture_output=True, text=True, timeout=20)
     assert proc.returncode == 2 and "loopback" in proc.stderr
+
+
+def test_read_log_names_a_bad_line(tmp_path):
+    import pytest
+    from xenocan.candump import LogFormatError
+
+    bad = tmp_path / "bad.txt"
+    bad.write_text(" (000.000000)  can0  081   [2]  00 00\n (000.1)  can0  zz\n")
+    with pytest.raises(LogFormatError, match=r"bad.txt:2"):
+        list(read_log(bad))
+    short = tmp_path / "short.txt"
+    short.write_text(" (000.000000)  can0  081   [3]  00 00\n")
+    with pytest.raises(LogFormatError, match=r"\[3\] but 2"):
+        list(read_log(short))
+
+
+def test_python_can_messages_round_trip_with_flags():
+    from xenocan.candump import frame_from_message, message_from_frame
+
+    for frame in (xenocan.Frame(0x081, b"\x01\x02"), xenocan.Frame(0x1ABCDEF0, b"", extended=True),
+                  xenocan.Frame(0x7A0, b"", remote=True), xenocan.Frame(0x0004, bytes(8), error=True)):
+        assert frame_from_message(message_from_frame(frame)) == frame

@@ -28,15 +28,8 @@ def frame_from_message(msg):
     """can.Message -> Frame (classic CAN only; CAN FD is refused with ValueError)."""
     if msg.is_fd:
         raise ValueError("CAN FD frames are not classic CAN frames")
-    frame = Frame(msg.arbitration_id, bytes(msg.data), msg.is_extended_id)
-    if msg.is_remote_frame or msg.is_error_frame:
-        # Frame is immutable from Python; go through the wire layout for the flags.
-        wire = bytearray(frame.to_wire())
-        flags = int.from_bytes(wire[:4], "little")
-        flags |= (0x40000000 if msg.is_remote_frame else 0) | (0x20000000 if msg.is_error_frame else 0)
-        wire[:4] = flags.to_bytes(4, "little")
-        wire[4] = msg.dlc if msg.is_remote_frame else wire[4]
-        frame = Frame.from_wire(bytes(wire))
+    frame = Frame(msg.arbitration_id, bytes(msg.data), msg.is_extended_id,
+                  remote=msg.is_remote_frame, error=msg.is_error_frame)
     return frame
 
 
