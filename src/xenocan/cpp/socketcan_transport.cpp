@@ -5,32 +5,26 @@
 #include <linux/can.h>
 #include <linux/can/raw.h>
 #include <net/if.h>
-#include <poll.h>
 #include <sys/ioctl.h>
 #include <sys/socket.h>
-#include <unistd.h>
 
-#include <cerrno>
-#include <cmath>
 #include <cstring>
 #include <stdexcept>
 
-#include "xenocan/transport.hpp"
+#include "fd_transport.hpp"
 
 namespace xenocan {
 namespace {
 
-class SocketCanTransport : public Transport {
+class SocketCanTransport : public FdTransport {
  public:
-  explicit SocketCanTransport(const Url& url) : iface_(url.host) {
+  explicit SocketCanTransport(const Url& url) : FdTransport("socketcan"), iface_(url.host) {
     if (iface_.empty() || iface_.size() >= IFNAMSIZ || url.port >= 0 || !url.query.empty()) {
       throw std::invalid_argument("socketcan transport URL is socketcan://IFACE, e.g. "
                                   "socketcan://can0: '" + url.text + "'");
     }
     reopen();
   }
-  ~SocketCanTransport() override { close(); }
-
   bool reopen() override {
     close();
     fd_ = ::socket(PF_CAN, SOCK_RAW | SOCK_CLOEXEC, CAN_RAW);
@@ -54,17 +48,8 @@ class SocketCanTransport : public Transport {
     return true;
   }
 
-  bool is_open() const override { return fd_ >= 0; }
-  void close() override {
-    if (fd_ >= 0) ::close(fd_);
-    fd_ = -1;
-  }
-
   bool send(const Frame& frame) override {
-    if (fd_ < 0) {
-      last_error_ = "socketcan transport is closed";
-      return false;
-    }
+    if (!check_open()) return false;
     Wire w = to_wire(frame);
     ssize_t n = ::write(fd_, w.data(), w.size());
     if (n != static_cast<ssize_t>(w.size())) return fail("write " + iface_ + ": ");
@@ -73,25 +58,10 @@ class SocketCanTransport : public Transport {
 
   Received receive(double timeout_s) override {
     Received r;
-    if (fd_ < 0) {
-      r.status = Received::Status::error;
-      r.error = "socketcan transport is closed";
-      return r;
-    }
-    pollfd p{fd_, POLLIN, 0};
-    int ms = timeout_s <= 0 ? 0 : static_cast<int>(std::ceil(timeout_s * 1000.0));
-    int ready = ::poll(&p, 1, ms);
-    if (ready == 0) return r;
-    if (ready < 0 && errno == EINTR) return r;
+    if (!wait_readable(timeout_s, r)) return r;
     uint8_t buf[sizeof(can_frame)];
-    ssize_t n = ready < 0 ? -1 : ::recv(fd_, buf, sizeof buf, MSG_DONTWAIT);
-    if (n < 0) {
-      if (ready > 0 && (errno == EAGAIN || errno == EINTR)) return r;
-      r.status = Received::Status::error;
-      r.error = "read " + iface_ + ": " + std::strerror(errno);
-      last_error_ = r.error;
-      return r;
-    }
+    ssize_t n = ::recv(fd_, buf, sizeof buf, MSG_DONTWAIT);
+    if (n < 0) return read_failed("read " + iface_ + ": ");  // ENETDOWN: the bus went down
     auto frame = from_wire(buf, static_cast<std::size_t>(n));
     if (!frame) {
       r.status = Received::Status::malformed;
@@ -106,18 +76,7 @@ class SocketCanTransport : public Transport {
   std::string url() const override { return "socketcan://" + iface_; }
 
  private:
-  bool fail(const std::string& what) {
-    last_error_ = what + std::strerror(errno);
-    return false;
-  }
-  bool fail_close(const std::string& what) {
-    fail(what);
-    close();
-    return false;
-  }
-
   std::string iface_;
-  int fd_ = -1;
 };
 
 }  // namespace

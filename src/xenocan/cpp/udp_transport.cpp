@@ -6,16 +6,12 @@
 // a wheelchair's bus must not be reachable from the network by accident.
 #include <arpa/inet.h>
 #include <netinet/in.h>
-#include <poll.h>
 #include <sys/socket.h>
-#include <unistd.h>
 
-#include <cerrno>
-#include <cmath>
 #include <cstring>
 #include <stdexcept>
 
-#include "xenocan/transport.hpp"
+#include "fd_transport.hpp"
 
 namespace xenocan {
 namespace {
@@ -43,9 +39,9 @@ std::string addr_str(const sockaddr_in& a) {
   return std::string(buf) + ":" + std::to_string(ntohs(a.sin_port));
 }
 
-class UdpTransport : public Transport {
+class UdpTransport : public FdTransport {
  public:
-  explicit UdpTransport(const Url& url) {
+  explicit UdpTransport(const Url& url) : FdTransport("udp") {
     auto flag = url.query.find("allow_remote");
     bool allow_remote = flag != url.query.end() && flag->second == "1";
     for (auto& kv : url.query) {
@@ -66,8 +62,6 @@ class UdpTransport : public Transport {
     allow_remote_ = allow_remote;
     reopen();
   }
-  ~UdpTransport() override { close(); }
-
   bool reopen() override {
     close();
     fd_ = ::socket(AF_INET, SOCK_DGRAM | SOCK_CLOEXEC, 0);
@@ -76,9 +70,7 @@ class UdpTransport : public Transport {
     int rcvbuf = 1 << 20;  // the kernel caps it at net.core.rmem_max
     ::setsockopt(fd_, SOL_SOCKET, SO_RCVBUF, &rcvbuf, sizeof rcvbuf);
     if (::bind(fd_, reinterpret_cast<sockaddr*>(&local_), sizeof local_) != 0) {
-      fail("bind " + addr_str(local_) + ": ");
-      close();
-      return false;
+      return fail_close("bind " + addr_str(local_) + ": ");
     }
     // Keep the port the kernel chose, so a reopen binds the same one.
     socklen_t len = sizeof local_;
@@ -86,14 +78,8 @@ class UdpTransport : public Transport {
     return true;
   }
 
-  bool is_open() const override { return fd_ >= 0; }
-  void close() override {
-    if (fd_ >= 0) ::close(fd_);
-    fd_ = -1;
-  }
-
   bool send(const Frame& frame) override {
-    if (fd_ < 0) return fail_msg("udp transport is closed");
+    if (!check_open()) return false;
     if (!has_peer_) return fail_msg("udp transport has no peer yet (none configured, none heard)");
     Wire w = to_wire(frame);
     ssize_t n = ::sendto(fd_, w.data(), w.size(), 0, reinterpret_cast<const sockaddr*>(&peer_),
@@ -104,33 +90,14 @@ class UdpTransport : public Transport {
 
   Received receive(double timeout_s) override {
     Received r;
-    if (fd_ < 0) {
-      r.status = Received::Status::error;
-      r.error = "udp transport is closed";
-      return r;
-    }
-    pollfd p{fd_, POLLIN, 0};
-    int ms = timeout_s <= 0 ? 0 : static_cast<int>(std::ceil(timeout_s * 1000.0));
-    int ready = ::poll(&p, 1, ms);
-    if (ready == 0) return r;
-    if (ready < 0) {
-      if (errno == EINTR) return r;
-      r.status = Received::Status::error;
-      r.error = std::string("poll: ") + std::strerror(errno);
-      return r;
-    }
+    if (!wait_readable(timeout_s, r)) return r;
     uint8_t buf[64];
     sockaddr_in from{};
     socklen_t flen = sizeof from;
     // MSG_TRUNC: the real length of an oversized datagram, so it is rejected, not cut to fit.
     ssize_t n = ::recvfrom(fd_, buf, sizeof buf, MSG_DONTWAIT | MSG_TRUNC,
                            reinterpret_cast<sockaddr*>(&from), &flen);
-    if (n < 0) {
-      if (errno == EAGAIN || errno == EWOULDBLOCK || errno == EINTR) return r;
-      r.status = Received::Status::error;
-      r.error = std::string("recvfrom: ") + std::strerror(errno);
-      return r;
-    }
+    if (n < 0) return read_failed("recvfrom: ");
     if (fixed_peer_ && (from.sin_addr.s_addr != peer_.sin_addr.s_addr || from.sin_port != peer_.sin_port)) {
       r.status = Received::Status::rejected;
       r.error = "datagram from " + addr_str(from) + ", not the peer " + addr_str(peer_);
@@ -165,16 +132,11 @@ class UdpTransport : public Transport {
   }
 
  private:
-  bool fail(const std::string& what) {
-    last_error_ = what + std::strerror(errno);
-    return false;
-  }
   bool fail_msg(const std::string& what) {
     last_error_ = what;
     return false;
   }
 
-  int fd_ = -1;
   sockaddr_in local_{};
   sockaddr_in peer_{};
   bool has_peer_ = false;
