@@ -175,7 +175,7 @@ PYBIND11_MODULE(_native, m) {
       XS(battery_voltage) XS(charger_attached) XS(light_on) XS(hazard_light_on) XS(left_blinker_on)
       XS(right_blinker_on) XS(indicators_raw) XS(can_connected) XS(can_transfer_error)
       XS(frames_received) XS(frames_malformed) XS(frames_unknown) XS(frames_sent) XS(send_errors)
-      XS(reconnects) XS(stop_input) XS(command_fresh) XS(joystick_redirected) XS(gear_settling)
+      XS(reconnects) XS(error_frames) XS(stop_input) XS(command_fresh) XS(joystick_redirected) XS(gear_settling)
       XS(user_angular) XS(user_linear) XS(command_angular) XS(command_linear)
 #undef XS
       ;

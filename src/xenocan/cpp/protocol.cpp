@@ -93,6 +93,11 @@ Frame XenoProtocol::motion_frame(double now) {
 
 std::vector<Frame> XenoProtocol::on_frame(const Frame& frame, double now) {
   std::vector<Frame> out;
+  if (frame.error) {  // the CAN controller reports trouble (SocketCAN error frame)
+    ++counters_.error_frames;
+    on_receive_error("CAN error frame " + frame.str(), now);
+    return out;
+  }
   Decoded d = codec_.decode(frame);
   if (d.kind == Kind::unknown) {
     ++counters_.frames_unknown;

@@ -3,6 +3,7 @@
 // (ENETDOWN, ENODEV) reports an error; reopen() succeeds again once the
 // interface exists and is up.
 #include <linux/can.h>
+#include <linux/can/error.h>
 #include <linux/can/raw.h>
 #include <net/if.h>
 #include <sys/ioctl.h>
@@ -39,6 +40,9 @@ class SocketCanTransport : public FdTransport {
       last_error_ = "interface " + iface_ + " is down";
       return false;
     }
+    // Bus-off and controller trouble arrive as error frames (reported as transfer errors).
+    can_err_mask_t errors = CAN_ERR_BUSOFF | CAN_ERR_CRTL | CAN_ERR_RESTARTED;
+    ::setsockopt(fd_, SOL_CAN_RAW, CAN_RAW_ERR_FILTER, &errors, sizeof errors);
     sockaddr_can addr{};
     addr.can_family = AF_CAN;
     addr.can_ifindex = index;

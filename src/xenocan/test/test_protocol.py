@@ -307,3 +307,17 @@ def test_non_finite_commands_are_refused():
     with pytest.raises(ValueError):
         chair.command(0.0, float("inf"))
     assert not chair.status().command_fresh
+
+
+def test_error_frames_are_transfer_errors_not_traffic():
+    chair = Chair()
+    before = chair.status()
+    busoff = xenocan.Frame(0x040, bytes(8), error=True)  # CAN_ERR_BUSOFF
+    assert chair.feed(busoff) == []
+    s = chair.status()
+    assert s.error_frames == 1 and s.can_transfer_error
+    assert (s.frames_received, s.frames_unknown, s.frames_malformed) == (
+        before.frames_received, before.frames_unknown, before.frames_malformed)
+    assert EventKind.transfer_error in chair.events()
+    chair.feed(C.battery(50, 24.0, False))
+    assert not chair.status().can_transfer_error

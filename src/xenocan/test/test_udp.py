@@ -123,7 +123,7 @@ class RawPeer:
 
 
 def counted(status):
-    return status.frames_received + status.frames_malformed + status.frames_unknown
+    return status.frames_received + status.frames_malformed + status.frames_unknown + status.error_frames
 
 
 def test_hostile_datagrams_are_counted_and_never_obeyed():

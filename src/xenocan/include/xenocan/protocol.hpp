@@ -34,6 +34,7 @@ struct Status {
   uint32_t frames_sent = 0;
   uint32_t send_errors = 0;
   uint32_t reconnects = 0;          // successful reopenings of the transport
+  uint32_t error_frames = 0;        // CAN error frames (bus-off, controller problems): a transfer error
   // details
   bool stop_input = true;        // set_stop()
   bool command_fresh = false;    // a command newer than command_timeout
