@@ -33,7 +33,7 @@ struct Status {
   uint32_t frames_unknown = 0;      // ids the profile does not know: ignored
   uint32_t frames_sent = 0;
   uint32_t send_errors = 0;
-  uint32_t reconnects = 0;          // successful reopenings of the transport
+  uint32_t reconnects = 0;          // times the transport was opened (the first open counts)
   uint32_t error_frames = 0;        // CAN error frames (bus-off, controller problems): a transfer error
   // details
   bool stop_input = true;        // set_stop()
