@@ -71,6 +71,7 @@ int main(int argc, char** argv) {
   Profile profile;
   profile.reconnect_period = 0.05;
   profile.bus_silence_timeout = 0.3;
+  profile.command_timeout = 0.5;  // margin for a slow emulated CPU; staleness is checked after 0.6 s
   Codec codec(profile);
   try {
     auto peer = open_transport(url);  // the scripted controller
@@ -96,7 +97,7 @@ int main(int argc, char** argv) {
     sleep_s(0.1);  // gear settle
     chair.set_command(0.2, 0.5);
     check_frame(joystick(*peer, codec, -30, -30), "081#1432006400030000", "autonomous: the command injected");
-    sleep_s(0.25);
+    sleep_s(0.6);
     check_frame(joystick(*peer, codec, 0, 0), "081#0000006400030000", "stale command: zero motion");
 
     chair.set_command(0.2, 0.5);

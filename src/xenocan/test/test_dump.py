@@ -21,7 +21,7 @@ def test_dump_writes_a_candump_log_python_can_reads_back(tmp_path):
     codec = xenocan.Codec()
     frames = [codec.joystick(0x084, 10, 50), codec.battery(87, 25.9, True),
               xenocan.Frame(0x02000100, b"\x01\x02", extended=True)]
-    time.sleep(0.5)  # the dump process binds its port
+    assert "listening on" in proc.stderr.readline()  # the dump process has bound its port
     raw = __import__("socket").socket(2, 2)
     raw.sendto(b"garbage", ("127.0.0.1", port))
     for frame in frames:
@@ -30,7 +30,7 @@ def test_dump_writes_a_candump_log_python_can_reads_back(tmp_path):
     out, err = proc.communicate(timeout=20)
     assert proc.returncode == 0, err
     assert [line.split()[-1] for line in out.splitlines()] == [str(f) for f in frames]
-    assert "3 frames, 1 ignored" in err
+    assert "3 frames, 1 ignored" in err, err
     messages = list(can.io.CanutilsLogReader(str(log)))
     assert [m.arbitration_id for m in messages] == [0x084, 0x7A0, 0x02000100]
     assert messages[2].is_extended_id and bytes(messages[0].data) == frames[0].data

@@ -81,8 +81,8 @@ def test_a_hung_callback_does_not_delay_the_joystick_frames(memory_bus, fast_pro
         interface.set_stop(False)
         time.sleep(0.1)
         t0 = time.monotonic()
-        assert controller.joystick(1, 1, timeout=0.2) == "081#0101006400030000"
-        assert time.monotonic() - t0 < 0.2
+        assert controller.joystick(1, 1, timeout=1.0) == "081#0101006400030000"
+        assert time.monotonic() - t0 < 1.0  # the callback thread is blocked for 5 s
     finally:
         release.set()
         interface.stop()

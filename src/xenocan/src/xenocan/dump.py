@@ -23,6 +23,7 @@ def dump(url, log=None, count=None, duration=None, out=sys.stdout, err=sys.stder
     (frames, garbage) : tuple of int
     """
     transport = xenocan.open_transport(url)
+    print(f"xenocan dump: listening on {transport.url}", file=err, flush=True)
     channel = channel or url.split("://", 1)[0]
     writer = can.io.CanutilsLogWriter(log, channel=channel) if log else None
     frames = garbage = 0
