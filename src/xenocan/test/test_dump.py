@@ -6,7 +6,7 @@ import time
 import can
 
 import xenocan
-from xenocan.candump import read_log
+from xenocan.candump import message_from_frame, read_log
 
 
 def test_dump_writes_a_candump_log_python_can_reads_back(tmp_path):
@@ -63,3 +63,35 @@ def test_python_can_messages_round_trip_with_flags():
     for frame in (xenocan.Frame(0x081, b"\x01\x02"), xenocan.Frame(0x1ABCDEF0, b"", extended=True),
                   xenocan.Frame(0x7A0, b"", remote=True), xenocan.Frame(0x0004, bytes(8), error=True)):
         assert frame_from_message(message_from_frame(frame)) == frame
+
+
+def test_replay_sends_a_log_dump_records_it(tmp_path):
+    log = tmp_path / "in.log"
+    codec = xenocan.Codec()
+    frames = [codec.joystick(0x084, i, 2 * i) for i in range(20)] + [xenocan.Frame(0x02000100, b"\x05", extended=True)]
+    with can.io.CanutilsLogWriter(str(log), channel="can0") as writer:
+        for i, frame in enumerate(frames):
+            writer.on_message_received(message_from_frame(frame, 1000.0 + 0.01 * i))
+    listener = xenocan.open_transport("udp://127.0.0.1:0")
+    port = int(listener.url.rsplit(":", 1)[1])
+    t0 = time.monotonic()
+    proc = subprocess.run([sys.executable, "-m", "xenocan", "replay", str(log),
+                           f"udp://127.0.0.1:0?peer=127.0.0.1:{port}"], capture_output=True, text=True, timeout=30)
+    assert proc.returncode == 0, proc.stderr
+    assert "21 frames sent" in proc.stderr
+    got = []
+    while True:
+        r = listener.receive(0.5)
+        if r.status != xenocan.ReceiveStatus.frame:
+            break
+        got.append(r.frame)
+    assert got == frames
+    assert time.monotonic() - t0 >= 0.2  # the log's 0.2 s spacing was kept
+
+
+def test_replay_reports_a_bad_log(tmp_path):
+    bad = tmp_path / "bad.log"
+    bad.write_text("(1.0) can0 081#00\nnonsense\n")
+    proc = subprocess.run([sys.executable, "-m", "xenocan", "replay", str(bad), "udp://127.0.0.1:0?peer=127.0.0.1:9"],
+                          capture_output=True, text=True, timeout=30)
+    assert proc.returncode == 2 and "bad.log" in proc.stderr

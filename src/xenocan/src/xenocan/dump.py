@@ -1,4 +1,5 @@
-"""``xenocan dump URL [--log FILE]``: show or record the traffic on a transport.
+"""``xenocan dump URL [--log FILE]``: show or record the traffic on a transport;
+``xenocan replay FILE URL``: send a recorded candump log to a transport.
 
 Frames are printed in candump style (``(1700000000.123456) udp 084#0A32006400030000``) and,
 with ``--log``, written to FILE in ``candump -L`` format by python-can's
@@ -12,7 +13,7 @@ import time
 import can
 
 import xenocan
-from xenocan.candump import message_from_frame
+from xenocan.candump import message_from_frame, read_log
 
 
 def dump(url, log=None, count=None, duration=None, out=sys.stdout, err=sys.stderr, channel=None):
@@ -53,6 +54,29 @@ def dump(url, log=None, count=None, duration=None, out=sys.stdout, err=sys.stder
     return frames, garbage
 
 
+def replay(path, url, speed=1.0, err=sys.stderr):
+    """Send the frames of a candump log to `url`, keeping their spacing (divided by `speed`;
+    0 = as fast as possible).  Returns the number of frames sent."""
+    transport = xenocan.open_transport(url)
+    sent = 0
+    start = first = None
+    try:
+        for stamp, frame in read_log(path):
+            if speed > 0:
+                if first is None:
+                    first, start = stamp, time.monotonic()
+                delay = start + (stamp - first) / speed - time.monotonic()
+                if delay > 0:
+                    time.sleep(delay)
+            if not transport.send(frame):
+                print(f"xenocan replay: {transport.last_error}", file=err, flush=True)
+                continue
+            sent += 1
+    finally:
+        transport.close()
+    return sent
+
+
 def main(argv=None):
     parser = argparse.ArgumentParser(prog="xenocan", description="Tools for the Xeno chair's CAN bus.")
     sub = parser.add_subparsers(dest="command", required=True)
@@ -61,11 +85,19 @@ def main(argv=None):
     d.add_argument("--log", help="also write a candump -L log file (python-can's CanutilsLogWriter)")
     d.add_argument("--count", type=int, help="stop after this many frames")
     d.add_argument("--duration", type=float, help="stop after this many seconds")
+    r = sub.add_parser("replay", help="send the frames of a candump log to a transport")
+    r.add_argument("log", help="candump -L or classic candump file")
+    r.add_argument("url", help="udp://127.0.0.1:0?peer=127.0.0.1:47000, socketcan://vcan0, ...")
+    r.add_argument("--speed", type=float, default=1.0, help="time scale (2: twice as fast; 0: no pauses)")
     args = parser.parse_args(argv)
     try:
-        frames, garbage = dump(args.url, args.log, args.count, args.duration)
-    except (ValueError, RuntimeError) as exc:
-        print(f"xenocan dump: {exc}", file=sys.stderr)
+        if args.command == "dump":
+            frames, garbage = dump(args.url, args.log, args.count, args.duration)
+            print(f"xenocan dump: {frames} frames, {garbage} ignored datagrams", file=sys.stderr)
+        else:
+            sent = replay(args.log, args.url, args.speed)
+            print(f"xenocan replay: {sent} frames sent", file=sys.stderr)
+    except (ValueError, RuntimeError, OSError) as exc:  # LogFormatError is a ValueError
+        print(f"xenocan {args.command}: {exc}", file=sys.stderr)
         return 2
-    print(f"xenocan dump: {frames} frames, {garbage} ignored datagrams", file=sys.stderr)
     return 0
