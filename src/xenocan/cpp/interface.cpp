@@ -46,6 +46,21 @@ void XenoInterface::start() {
 }
 
 void XenoInterface::stop() {
+  if (!running_) return;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    protocol_.set_stop(true);
+  }
+  // The last motion frame the power module hears from us must be zero: wait
+  // for the next 0x084 to be answered (the joystick's cadence is ~10-20 ms).
+  const double give_up = now() + 0.2;
+  while (now() < give_up) {
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      if (protocol_.last_motion_zero() || !transport_->is_open()) break;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  }
   if (!running_.exchange(false)) return;
   if (io_thread_.joinable()) io_thread_.join();
   {

@@ -128,6 +128,7 @@ std::vector<Frame> XenoProtocol::on_frame(const Frame& frame, double now) {
       user_linear_ = d.linear;
       user_frame_ = frame;
       out.push_back(motion_frame(now));  // one 0x081 per 0x084: the cadence the power module expects
+      last_motion_zero_ = out.back().data[0] == 0 && out.back().data[1] == 0;
       break;
     case Kind::gear_report:
       gear_press_pending_ = false;

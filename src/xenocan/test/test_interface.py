@@ -161,3 +161,29 @@ def test_start_with_the_bus_absent_then_it_comes(memory_bus, fast_profile, contr
         assert controller.joystick(5, 5) == "081#0505006400030000"
     finally:
         interface.stop()
+
+
+def test_stop_ends_with_zero_motion_before_the_hand_back(chair_on_memory):
+    interface, controller = chair_on_memory
+    interface.set_stop(False)
+    to_autonomous(interface, controller)
+    done = threading.Event()
+
+    def joystick_cadence():  # the physical joystick's 0x084 rhythm, 10 ms
+        while not done.is_set():
+            controller.send(controller.codec.joystick(0x084, 0, 0))
+            interface.set_command(0.0, 0.5)  # a commander still driving
+            time.sleep(0.01)
+
+    thread = threading.Thread(target=joystick_cadence)
+    thread.start()
+    try:
+        assert controller.expect("081#0032") == "081#0032006400030000"
+        interface.stop()
+        got = controller.frames(0.3, stop_when=lambda f: f.startswith("702#"))
+    finally:
+        done.set()
+        thread.join()
+    motion = [f for f in got if f.startswith("081#")]
+    assert got[-1] == "702#2B00300281000000"
+    assert motion and motion[-1] == ZERO, got

@@ -28,7 +28,9 @@ class XenoInterface {
   XenoInterface& operator=(const XenoInterface&) = delete;
 
   void start();
-  // Ends the loop and hands the chair back to its joystick (shutdown_frames).
+  // Sets the stop input and waits (up to 0.2 s) until the power module got a
+  // zero-motion frame, then ends the loop and hands the chair back to its
+  // joystick (shutdown_frames).  The stop input stays set for a later start().
   void stop();
   bool running() const { return running_; }
 

@@ -92,6 +92,8 @@ class XenoProtocol {
   void set_stop(bool stop);
   // Frames that hand the chair back to its joystick (move it to the active id).
   std::vector<Frame> shutdown_frames() const;
+  // The last 0x081 frame sent was zero motion (or none was sent yet).
+  bool last_motion_zero() const { return last_motion_zero_; }
 
   Status status(double now) const;
   std::vector<Event> take_events();
@@ -135,6 +137,7 @@ class XenoProtocol {
   bool was_connected_ = false;
   bool transfer_error_ = false;
   double next_keep_alive_ = -1e18;
+  bool last_motion_zero_ = true;
   Status counters_;
   std::deque<Event> events_;
 };
