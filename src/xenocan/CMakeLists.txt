@@ -33,6 +33,7 @@ target_link_libraries(xenocan PUBLIC Threads::Threads)
 
 pybind11_add_module(xenocan_native cpp/bindings.cpp)
 target_link_libraries(xenocan_native PRIVATE xenocan)
+target_compile_options(xenocan_native PRIVATE -Wall -Wextra)
 set_target_properties(xenocan_native PROPERTIES
   OUTPUT_NAME _native
   LIBRARY_OUTPUT_DIRECTORY ${CATKIN_DEVEL_PREFIX}/${CATKIN_PACKAGE_PYTHON_DESTINATION})
@@ -41,6 +42,7 @@ set_target_properties(xenocan_native PROPERTIES
 # the guest's initramfs needs no shared libraries.
 add_executable(xenocan_socketcan_check test/socketcan_check.cpp)
 target_link_libraries(xenocan_socketcan_check PRIVATE xenocan -static)
+target_compile_options(xenocan_socketcan_check PRIVATE -Wall -Wextra)
 set_target_properties(xenocan_socketcan_check PROPERTIES
   RUNTIME_OUTPUT_DIRECTORY ${CATKIN_DEVEL_PREFIX}/lib/xenocan)
 

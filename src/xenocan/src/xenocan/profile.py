@@ -25,7 +25,12 @@ FIELDS = ("name",) + _INT_FIELDS + _BYTES_FIELDS + _FLOAT_FIELDS + _BOOL_FIELDS 
 
 def default_profile_path():
     """The shipped profile of the real ROSStuhl's Xeno (equal to ``Profile()``)."""
-    return os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "config", "xeno.yaml")
+    source = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "config", "xeno.yaml")
+    if os.path.isfile(source):
+        return os.path.normpath(source)
+    import rospkg  # an installed workspace: config/ is in the package's share folder
+
+    return os.path.join(rospkg.RosPack().get_path("xenocan"), "config", "xeno.yaml")
 
 
 class ProfileError(ValueError):
