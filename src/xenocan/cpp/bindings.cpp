@@ -60,6 +60,13 @@ std::function<void(const T&)> guarded(py::function fn, const char* what) {
   };
 }
 
+// A contiguous enum 0..last whose names a function gives (static strings).
+template <typename E>
+void bind_enum(py::module_& m, const char* name, E last, const char* (*names)(E)) {
+  py::enum_<E> e(m, name);
+  for (int i = 0; i <= static_cast<int>(last); ++i) e.value(names(static_cast<E>(i)), static_cast<E>(i));
+}
+
 }  // namespace
 
 PYBIND11_MODULE(_native, m) {
@@ -132,20 +139,8 @@ PYBIND11_MODULE(_native, m) {
 #undef XF
       ;
 
-  py::enum_<Kind>(m, "Kind")
-      .value("joystick_active", Kind::joystick_active)
-      .value("joystick_redirected", Kind::joystick_redirected)
-      .value("sdo", Kind::sdo)
-      .value("gear_button", Kind::gear_button)
-      .value("gear_report", Kind::gear_report)
-      .value("light_button", Kind::light_button)
-      .value("horn", Kind::horn)
-      .value("battery", Kind::battery)
-      .value("indicators", Kind::indicators)
-      .value("nmt", Kind::nmt)
-      .value("keep_alive", Kind::keep_alive)
-      .value("unknown", Kind::unknown)
-      .value("malformed", Kind::malformed);
+  // Names come from kind_name()/event_name(), so C++ and Python spell them alike.
+  bind_enum<Kind>(m, "Kind", Kind::malformed, &kind_name);
   py::class_<Decoded>(m, "Decoded")
 #define XD(name) .def_readonly(#name, &Decoded::name)
       XD(kind) XD(reason) XD(angular) XD(linear) XD(redirect) XD(new_id) XD(gear) XD(pressed)
@@ -180,21 +175,7 @@ PYBIND11_MODULE(_native, m) {
 #undef XS
       ;
 
-  py::enum_<EventKind>(m, "EventKind")
-      .value("mode_changed", EventKind::mode_changed)
-      .value("horn_pressed", EventKind::horn_pressed)
-      .value("gear_changed", EventKind::gear_changed)
-      .value("gear_pressed", EventKind::gear_pressed)
-      .value("light_button", EventKind::light_button)
-      .value("light_changed", EventKind::light_changed)
-      .value("indicators_changed", EventKind::indicators_changed)
-      .value("battery_changed", EventKind::battery_changed)
-      .value("controller_reset", EventKind::controller_reset)
-      .value("joystick_redirect_sent", EventKind::joystick_redirect_sent)
-      .value("joystick_redirected", EventKind::joystick_redirected)
-      .value("bus_lost", EventKind::bus_lost)
-      .value("bus_restored", EventKind::bus_restored)
-      .value("transfer_error", EventKind::transfer_error);
+  bind_enum<EventKind>(m, "EventKind", EventKind::transfer_error, &event_name);
   py::class_<Event>(m, "Event")
       .def_readonly("kind", &Event::kind)
       .def_readonly("value", &Event::value)

@@ -162,3 +162,8 @@ def test_codec_follows_a_profile():
     assert codec.decode(frame("663#01")).pressed
     assert codec.decode(frame("662#0001000000000000")).kind == Kind.unknown
     assert math.isnan(codec.decode(frame("662#00")).battery_voltage)
+
+
+def test_enums_are_complete_and_named_alike():
+    assert len(xenocan.Kind.__members__) == 13 and "?" not in xenocan.Kind.__members__
+    assert len(xenocan.EventKind.__members__) == 14 and "?" not in xenocan.EventKind.__members__
