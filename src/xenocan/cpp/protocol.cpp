@@ -170,9 +170,10 @@ std::vector<Frame> XenoProtocol::on_frame(const Frame& frame, double now) {
       break;
     case Kind::nmt:
       if (d.start) {
+        const bool was_autonomous = autonomous_;
         reset_chair_state();
         emit(EventKind::controller_reset, 0, now);
-        emit(EventKind::mode_changed, 0, now);
+        if (was_autonomous) emit(EventKind::mode_changed, 0, now);
       }
       break;
     case Kind::sdo:

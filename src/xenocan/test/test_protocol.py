@@ -248,7 +248,10 @@ def test_nmt_start_resets_the_chair_state():
     s = chair.status()
     assert not s.autonomous_mode_enabled and s.gear == 0 and s.battery_percentage == -1
     assert not s.command_fresh and not s.stop_input  # the stop input is ours, not the chair's
-    assert EventKind.controller_reset in chair.events()
+    events = chair.events()
+    assert EventKind.controller_reset in events and events[-1] == EventKind.mode_changed
+    chair.feed(C.nmt_start())
+    assert chair.events() == [EventKind.controller_reset]  # already in user mode: no mode change
 
 
 def test_keep_alive_once_per_period():
