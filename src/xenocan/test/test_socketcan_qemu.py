@@ -35,3 +35,16 @@ def test_socketcan_on_vcan_in_qemu():
     assert result, f"no result line from the guest (exit {proc.returncode}):\n{console[-3000:]}\n{proc.stderr[-2000:]}"
     assert not failures and proc.returncode == 0, "\n".join(failures) + "\n" + console[-3000:]
     assert int(result[1]) == CHECKS, console[-3000:]
+
+
+def test_the_script_says_why_it_cannot_run(tmp_path):
+    """Where qemu is missing the script exits 77 with a reason (the test above then skips)."""
+    bin_dir = tmp_path / "bin"
+    bin_dir.mkdir()
+    for tool in ("bash", "dirname"):  # all the script needs before it looks for qemu
+        (bin_dir / tool).symlink_to(subprocess.run(["which", tool], capture_output=True, text=True,
+                                                   check=True).stdout.strip())
+    proc = subprocess.run([str(HERE / "vcan_qemu.sh"), str(BINARY), str(tmp_path / "cache")],
+                          capture_output=True, text=True, timeout=30, env={"PATH": str(bin_dir)})
+    assert proc.returncode == 77, proc.stdout + proc.stderr
+    assert "SKIP: qemu-system-x86_64 not found" in proc.stdout

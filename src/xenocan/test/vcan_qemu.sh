@@ -34,24 +34,25 @@ if [ ! -f "$kdir/vmlinuz" ] || [ ! -f "$kdir/modules.order" ]; then
   (cd "$tmp" && apt-get download -q "$pkg" >/dev/null 2>&1) || skip "cannot download $pkg (no Debian mirror reachable?)"
   dpkg-deb -x "$tmp"/"$pkg"_*.deb "$tmp/kroot"
   depmod -b "$tmp/kroot" "$ver"
-  mkdir -p "$kdir.part"
-  cp "$tmp/kroot/boot/vmlinuz-$ver" "$kdir.part/vmlinuz"
-  : > "$kdir.part/modules.order"
+  mkdir -p "$kdir.part.$$"
+  cp "$tmp/kroot/boot/vmlinuz-$ver" "$kdir.part.$$/vmlinuz"
+  : > "$kdir.part.$$/modules.order"
   for module in can can-raw can-dev vcan; do
     modprobe -d "$tmp/kroot" -S "$ver" --show-depends "$module" | awk '$1 == "insmod" {print $2}' |
       while read -r path; do
         name=$(basename "$path")
         name=${name%.xz}
-        grep -qx "$name" "$kdir.part/modules.order" && continue
+        grep -qx "$name" "$kdir.part.$$/modules.order" && continue
         case "$path" in
-          *.xz) xz -dc "$path" > "$kdir.part/$name" ;;
-          *) cp "$path" "$kdir.part/$name" ;;
+          *.xz) xz -dc "$path" > "$kdir.part.$$/$name" ;;
+          *) cp "$path" "$kdir.part.$$/$name" ;;
         esac
-        echo "$name" >> "$kdir.part/modules.order"
+        echo "$name" >> "$kdir.part.$$/modules.order"
       done
   done
-  rm -rf "$kdir"
-  mv "$kdir.part" "$kdir"
+  rm -rf "$kdir"  # an incomplete cache
+  # A run beside this one may have filled it meanwhile: then keep theirs.
+  mv -T "$kdir.part.$$" "$kdir" 2>/dev/null || rm -rf "$kdir.part.$$"
   rm -rf "$tmp"
   trap - EXIT
 fi
