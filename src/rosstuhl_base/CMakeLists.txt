@@ -2,13 +2,21 @@ cmake_minimum_required(VERSION 3.7)
 project(rosstuhl_base)
 
 find_package(catkin REQUIRED COMPONENTS
-  rospy std_msgs std_srvs sensor_msgs geometry_msgs nav_msgs message_generation xenocan)
+  rospy std_msgs std_srvs sensor_msgs geometry_msgs nav_msgs message_generation dynamic_reconfigure xenocan)
 
 catkin_python_setup()
 
-add_message_files(FILES XenoStatus.msg)
+add_message_files(FILES XenoStatus.msg SerialStats.msg)
 generate_messages(DEPENDENCIES std_msgs)
 
-catkin_package(CATKIN_DEPENDS
-  rospy std_msgs std_srvs sensor_msgs geometry_msgs nav_msgs message_runtime xenocan)
+# Debian's libdynamic-reconfigure-config-init-mutex-dev has the cmake package.
+generate_dynamic_reconfigure_options(cfg/VelocityController.cfg)
 
+catkin_package(CATKIN_DEPENDS
+  rospy std_msgs std_srvs sensor_msgs geometry_msgs nav_msgs message_runtime dynamic_reconfigure xenocan)
+
+
+catkin_install_python(PROGRAMS
+  nodes/stop_multiplexer_node nodes/velocity_controller_node nodes/wheel_odometry_node
+  DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+install(DIRECTORY launch DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})

@@ -1,0 +1,82 @@
+"""The generic stop (dissertation 3.1.2): many stop sources combined into one.
+
+Any node can stop the chair by publishing ``True`` on ``stop/<source>``.  The
+original ROSStuhl held a global "no news" timer; here liveness is tracked per
+source, so one silent source cannot hide behind another that talks:
+
+* a source that has spoken at least once is *live*; if it falls silent for
+  longer than ``timeout`` it is stopping (no news is a stop);
+* a *required* source (e.g. the emergency button) stops the chair from the
+  start, until it has reported ``False`` once;
+* a source that stopped (by ``True`` or by silence) keeps the chair stopped
+  until it reports ``False`` again and, after that, for ``hold`` seconds more
+  (the original's 1 s hold, so a flickering source cannot pulse the motors);
+* the chair moves only when no source is stopping.
+
+Times are plain floats in seconds from any monotonic clock; the class does no
+I/O and reads no clock itself.
+"""
+from dataclasses import dataclass
+from typing import Dict, Iterable, List, Optional
+
+
+@dataclass
+class SourceState:
+    """What the multiplexer knows about one stop source."""
+
+    last_seen: Optional[float] = None   # time of the last message; None: never heard
+    stop: bool = True                   # the last value it reported (True until it speaks)
+    released_at: Optional[float] = None  # when it last went from stopping to released
+    messages: int = 0
+
+
+class StopMultiplexer:
+    """Combine per-source stop requests into one stop decision.
+
+    Parameters
+    ----------
+    timeout : float
+        A live source silent for longer than this [s] is a stop.
+    hold : float
+        A stop lasts at least this long [s] after its source released it.
+    required : iterable of str
+        Sources that stop the chair until they have reported ``False`` once.
+    """
+
+    def __init__(self, timeout: float = 0.2, hold: float = 1.0, required: Iterable[str] = ()):
+        if timeout <= 0.0 or hold < 0.0:
+            raise ValueError(f"timeout must be > 0 and hold >= 0, got {timeout}, {hold}")
+        self.timeout = float(timeout)
+        self.hold = float(hold)
+        self.sources: Dict[str, SourceState] = {name: SourceState() for name in required}
+
+    def report(self, source: str, stop: bool, now: float) -> None:
+        """Record a message ``stop`` from ``source`` received at ``now``."""
+        # A source heard for the first time was not stopping before it spoke.
+        state = self.sources.setdefault(source, SourceState(stop=False))
+        if state.last_seen is not None and self._silent(state, now):
+            # It was stopping by silence; this message ends the silence.
+            state.stop = True
+        if state.stop and not stop:
+            state.released_at = now
+        state.stop = bool(stop)
+        state.last_seen = now
+        state.messages += 1
+
+    def _silent(self, state: SourceState, now: float) -> bool:
+        return state.last_seen is not None and now - state.last_seen > self.timeout
+
+    def stopping(self, source: str, now: float) -> bool:
+        """Whether ``source`` holds the chair stopped at ``now``."""
+        state = self.sources[source]
+        if state.last_seen is None or state.stop or self._silent(state, now):
+            return True
+        return state.released_at is not None and now - state.released_at < self.hold
+
+    def stopping_sources(self, now: float) -> List[str]:
+        """Names of the sources that hold the chair stopped at ``now``, sorted."""
+        return sorted(name for name in self.sources if self.stopping(name, now))
+
+    def stopped(self, now: float) -> bool:
+        """The combined decision: True while any source is stopping."""
+        return any(self.stopping(name, now) for name in self.sources)

@@ -1,0 +1,163 @@
+"""The velocity controller (dissertation 3.1.2): Twist + wheel odometry -> virtual joystick.
+
+A joystick deflection means different accelerations on different ground and
+payloads, so the chair is driven in velocity: the desired (linear, angular)
+velocity is limited (speed, no reverse, acceleration ramp), then one PID per
+axis with a feedforward term turns the error against the measured velocity
+into a joystick deflection in [-1, 1].
+
+Safety rules, all in :meth:`VelocityController.step`:
+
+* a command older than ``command_timeout`` is replaced by zero velocity;
+* without a measurement younger than ``odom_timeout`` the output is zero
+  (the loop cannot be closed blind);
+* while ``blocked`` (global stop, user mode) the output is zero and the
+  integrators are reset, so motion resumes without a wound-up jerk;
+* a zero command gives a zero joystick at once and resets the integrators,
+  so the chair's own brake takes over instead of a PID tail.
+
+No ROS in here: times are floats in seconds.
+"""
+import math
+from dataclasses import dataclass, fields
+
+from rosstuhl_base.pid import Pid
+
+
+@dataclass
+class ControllerParams:
+    """Limits and gains (the ROS params and dynamic_reconfigure fields of the same names)."""
+
+    max_linear: float = 0.5          # [m/s] autonomous speed limit of the real chair
+    max_angular: float = 0.5         # [rad/s]
+    allow_reverse: bool = False      # the real chair was never reversed under autonomous control
+    max_linear_accel: float = 1.0    # [m/s^2] ramp of the desired linear velocity
+    max_angular_accel: float = 1.5   # [rad/s^2]
+    command_timeout: float = 0.5     # [s] a Twist older than this counts as zero
+    odom_timeout: float = 0.5        # [s] without odometry this young the output is zero
+    # Feedforward: joystick deflection per unit of desired velocity.  The
+    # defaults fit gear 2 of sim_chair (full deflection = 1.11 m/s, 1.2 rad/s).
+    ff_linear: float = 0.9           # [1 / (m/s)]
+    ff_angular: float = 0.83         # [1 / (rad/s)]
+    kp_linear: float = 0.6
+    ki_linear: float = 0.8
+    kd_linear: float = 0.0
+    kp_angular: float = 0.5
+    ki_angular: float = 0.6
+    kd_angular: float = 0.0
+    integral_limit: float = 0.3      # bound of each integral term, in joystick units
+
+    @classmethod
+    def from_mapping(cls, mapping):
+        """Take the known fields from ``mapping`` (unknown keys are ignored), checked."""
+        values = {f.name: type(f.default)(mapping[f.name]) for f in fields(cls) if f.name in mapping}
+        params = cls(**values)
+        params.check()
+        return params
+
+    def check(self):
+        """Raise ValueError on limits that make no sense."""
+        for name in ("max_linear", "max_angular", "max_linear_accel", "max_angular_accel",
+                     "command_timeout", "odom_timeout", "integral_limit"):
+            value = getattr(self, name)
+            if not (math.isfinite(value) and value > 0.0):
+                raise ValueError(f"{name} must be finite and > 0, got {value}")
+
+
+def clamp(value, lower, upper):
+    return min(max(value, lower), upper)
+
+
+def ramp(current, target, max_step):
+    """Move ``current`` towards ``target`` by at most ``max_step``."""
+    return current + clamp(target - current, -max_step, max_step)
+
+
+class VelocityController:
+    """Turn desired and measured velocities into joystick deflections.
+
+    Call :meth:`set_command` for each Twist, :meth:`set_measurement` for each
+    odometry message and :meth:`step` at the output rate.
+    """
+
+    def __init__(self, params=None):
+        self.params = params or ControllerParams()
+        self.linear_pid = Pid()
+        self.angular_pid = Pid()
+        self.apply_gains()
+        self.command = (0.0, 0.0)
+        self.command_time = None
+        self.measured = (0.0, 0.0)
+        self.measured_time = None
+        self.reference = (0.0, 0.0)   # the ramped, limited desired velocity
+        self.last_step = None
+
+    def apply_gains(self):
+        p = self.params
+        for pid, kp, ki, kd in ((self.linear_pid, p.kp_linear, p.ki_linear, p.kd_linear),
+                                (self.angular_pid, p.kp_angular, p.ki_angular, p.kd_angular)):
+            pid.kp, pid.ki, pid.kd, pid.integral_limit = kp, ki, kd, p.integral_limit
+
+    def set_params(self, params):
+        """Replace limits and gains (takes effect at the next step; integrals are kept)."""
+        params.check()
+        self.params = params
+        self.apply_gains()
+
+    def set_command(self, linear, angular, now):
+        """Desired velocity [m/s], [rad/s] received at ``now``; non-finite values are refused."""
+        if not (math.isfinite(linear) and math.isfinite(angular)):
+            raise ValueError(f"non-finite velocity command ({linear}, {angular})")
+        self.command = (linear, angular)
+        self.command_time = now
+
+    def set_measurement(self, linear, angular, now):
+        """Measured velocity [m/s], [rad/s] (wheel odometry's twist) at ``now``."""
+        if not (math.isfinite(linear) and math.isfinite(angular)):
+            raise ValueError(f"non-finite measured velocity ({linear}, {angular})")
+        self.measured = (linear, angular)
+        self.measured_time = now
+
+    def limited_command(self, now):
+        """The command after timeout and speed limits: (linear, angular)."""
+        p = self.params
+        if self.command_time is None or now - self.command_time > p.command_timeout:
+            return 0.0, 0.0
+        linear, angular = self.command
+        lower = -p.max_linear if p.allow_reverse else 0.0
+        return clamp(linear, lower, p.max_linear), clamp(angular, -p.max_angular, p.max_angular)
+
+    def _zero(self, now):
+        self.linear_pid.reset()
+        self.angular_pid.reset()
+        self.reference = (0.0, 0.0)
+        self.last_step = now
+        return 0.0, 0.0
+
+    def step(self, now, blocked=False):
+        """Advance to ``now``; return the joystick deflections (angular, linear) in [-1, 1].
+
+        ``blocked``: the chair will not obey (stopped, or in user mode): output
+        zero and keep the integrators from winding up meanwhile.
+        """
+        p = self.params
+        if blocked:
+            return self._zero(now)
+        dt = 0.0 if self.last_step is None else now - self.last_step
+        target = self.limited_command(now)
+        odom_fresh = self.measured_time is not None and now - self.measured_time <= p.odom_timeout
+        if target == (0.0, 0.0) or not odom_fresh or dt <= 0.0:
+            if target == (0.0, 0.0) or not odom_fresh:
+                return self._zero(now)
+            self.last_step = now
+            return 0.0, 0.0
+        self.last_step = now
+        dt = min(dt, 0.2)  # a stalled loop must not make one giant ramp or integral step
+        linear = ramp(self.reference[0], target[0], p.max_linear_accel * dt)
+        angular = ramp(self.reference[1], target[1], p.max_angular_accel * dt)
+        self.reference = (linear, angular)
+        lower_linear = -1.0 if p.allow_reverse else 0.0
+        self.linear_pid.lower = lower_linear
+        joy_linear = self.linear_pid.step(linear - self.measured[0], dt, p.ff_linear * linear)
+        joy_angular = self.angular_pid.step(angular - self.measured[1], dt, p.ff_angular * angular)
+        return joy_angular, joy_linear

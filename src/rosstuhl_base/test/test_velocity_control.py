@@ -1,0 +1,178 @@
+"""Unit tests of the PID and the velocity controller (rosstuhl_base.pid, .velocity_control)."""
+import math
+
+import pytest
+
+from rosstuhl_base.pid import Pid
+from rosstuhl_base.velocity_control import ControllerParams, VelocityController
+
+DT = 0.05
+
+
+class FirstOrderChair:
+    """A plant: velocity follows ``gain * joystick`` with time constant ``tau``, plus a bias."""
+
+    def __init__(self, gain=(1.2, 1.1), tau=0.3, bias=(0.0, 0.0)):
+        self.gain, self.tau, self.bias = gain, tau, bias
+        self.velocity = [0.0, 0.0]   # angular, linear
+
+    def step(self, joy, dt):
+        for i in range(2):
+            target = self.gain[i] * joy[i] + self.bias[i]
+            self.velocity[i] += (target - self.velocity[i]) * dt / self.tau
+        return self.velocity
+
+
+def run(controller, plant, command, seconds, t0=0.0):
+    """Drive ``plant`` with ``controller`` holding ``command`` (linear, angular); return outputs."""
+    outputs = []
+    t = t0
+    for _ in range(int(round(seconds / DT))):
+        t += DT
+        controller.set_command(command[0], command[1], t)
+        controller.set_measurement(plant.velocity[1], plant.velocity[0], t)
+        joy = controller.step(t)
+        outputs.append(joy)
+        plant.step(joy, DT)
+    return outputs, t
+
+
+def test_pid_integral_stops_growing_while_saturated():
+    pid = Pid(kp=1.0, ki=1.0, lower=-1.0, upper=1.0, integral_limit=10.0)
+    for _ in range(100):
+        assert pid.step(5.0, 0.1) == 1.0
+    assert pid.integral == 0.0  # saturated from the first step: nothing wound up
+    assert pid.step(-0.5, 0.1) < 0.0  # so it reverses at once
+
+
+def test_pid_integral_is_bounded():
+    pid = Pid(kp=0.0, ki=2.0, lower=-10.0, upper=10.0, integral_limit=0.3)
+    for _ in range(1000):
+        out = pid.step(1.0, 0.1)
+    assert out == pytest.approx(0.3)
+
+
+@pytest.mark.parametrize("error, dt", [(math.nan, 0.1), (1.0, 0.0), (1.0, math.inf)])
+def test_pid_refuses_bad_steps(error, dt):
+    with pytest.raises(ValueError):
+        Pid(kp=1.0).step(error, dt)
+
+
+def test_tracks_linear_velocity_despite_a_bias():
+    plant = FirstOrderChair(bias=(0.0, -0.1))   # e.g. an uphill slope
+    controller = VelocityController()
+    outputs, _ = run(controller, plant, (0.4, 0.0), 8.0)
+    assert plant.velocity[1] == pytest.approx(0.4, abs=0.02)
+    assert all(-1.0 <= a <= 1.0 and 0.0 <= l <= 1.0 for a, l in outputs)
+
+
+def test_tracks_angular_velocity():
+    plant = FirstOrderChair()
+    controller = VelocityController()
+    run(controller, plant, (0.0, -0.3), 6.0)
+    assert plant.velocity[0] == pytest.approx(-0.3, abs=0.02)
+
+
+def test_limits_speed_and_refuses_reverse():
+    plant = FirstOrderChair()
+    controller = VelocityController()
+    outputs, _ = run(controller, plant, (3.0, 2.0), 8.0)
+    assert plant.velocity[1] == pytest.approx(0.5, abs=0.02)
+    assert plant.velocity[0] == pytest.approx(0.5, abs=0.02)
+    outputs, _ = run(controller, FirstOrderChair(), (-0.5, 0.0), 2.0)
+    assert all(l == 0.0 for _, l in outputs)
+
+
+def test_reverse_when_allowed():
+    controller = VelocityController(ControllerParams(allow_reverse=True))
+    plant = FirstOrderChair()
+    run(controller, plant, (-0.3, 0.0), 6.0)
+    assert plant.velocity[1] == pytest.approx(-0.3, abs=0.02)
+
+
+def test_acceleration_ramp():
+    controller = VelocityController(ControllerParams(max_linear_accel=0.5))
+    plant = FirstOrderChair()
+    run(controller, plant, (0.5, 0.0), 0.5)
+    # 0.5 m/s^2 for 0.5 s (the first step only starts the clock): at most 0.25 m/s.
+    assert 0.2 <= controller.reference[0] <= 0.25 + 1e-9
+
+
+def test_stale_command_gives_zero_and_resets():
+    controller = VelocityController()
+    plant = FirstOrderChair()
+    _, t = run(controller, plant, (0.5, 0.0), 2.0)
+    controller.set_measurement(plant.velocity[1], 0.0, t + 0.6)
+    assert controller.step(t + 0.4) != (0.0, 0.0)   # 0.4 s old: still obeyed
+    assert controller.step(t + 0.6) == (0.0, 0.0)   # 0.6 s old: stale
+    assert controller.linear_pid.integral == 0.0
+
+
+def test_no_odometry_gives_zero():
+    controller = VelocityController()
+    controller.set_command(0.5, 0.0, 1.0)
+    assert controller.step(1.0) == (0.0, 0.0)
+    controller.set_measurement(0.0, 0.0, 1.0)
+    controller.step(1.05)
+    assert controller.step(1.1) != (0.0, 0.0)
+    controller.set_command(0.5, 0.0, 1.7)
+    assert controller.step(1.7) == (0.0, 0.0)       # odometry 0.7 s old
+
+
+def test_zero_command_is_zero_output_at_once():
+    controller = VelocityController()
+    plant = FirstOrderChair()
+    _, t = run(controller, plant, (0.5, 0.2), 3.0)
+    controller.set_command(0.0, 0.0, t + DT)
+    assert controller.step(t + DT) == (0.0, 0.0)
+
+
+def test_no_windup_after_a_blocked_wheel():
+    # Blocked (measured velocity stays 0) for 5 s, then free: the overshoot stays small.
+    controller = VelocityController()
+    blocked = FirstOrderChair(gain=(0.0, 0.0))
+    _, t = run(controller, blocked, (0.5, 0.0), 5.0)
+    plant = FirstOrderChair()
+    peak = 0.0
+    for _ in range(100):
+        t += DT
+        controller.set_command(0.5, 0.0, t)
+        controller.set_measurement(plant.velocity[1], plant.velocity[0], t)
+        plant.step(controller.step(t), DT)
+        peak = max(peak, plant.velocity[1])
+    assert controller.linear_pid.ki * controller.linear_pid.integral <= 0.3 + 1e-9
+    assert peak < 0.7   # unbounded, 5 s of integral at ki=0.8 would add 2.0 of deflection
+    assert plant.velocity[1] == pytest.approx(0.5, abs=0.02)
+
+
+def test_non_finite_inputs_are_refused():
+    controller = VelocityController()
+    with pytest.raises(ValueError):
+        controller.set_command(math.nan, 0.0, 0.0)
+    with pytest.raises(ValueError):
+        controller.set_measurement(0.0, math.inf, 0.0)
+
+
+def test_params_from_mapping_checks_values():
+    params = ControllerParams.from_mapping({"kp_linear": 2, "max_linear": 0.3, "other": 1})
+    assert params.kp_linear == 2.0 and params.max_linear == 0.3
+    with pytest.raises(ValueError):
+        ControllerParams.from_mapping({"max_linear": -1.0})
+
+
+def test_blocked_gives_zero_and_keeps_integrals_empty():
+    controller = VelocityController()
+    plant = FirstOrderChair()
+    _, t = run(controller, plant, (0.5, 0.0), 2.0)
+    for _ in range(40):   # stopped for 2 s while the command stays 0.5 m/s
+        t += DT
+        controller.set_command(0.5, 0.0, t)
+        controller.set_measurement(0.0, 0.0, t)
+        assert controller.step(t, blocked=True) == (0.0, 0.0)
+    assert controller.linear_pid.integral == 0.0
+
+
+def test_cfg_defaults_match_the_dataclass():
+    from dataclasses import asdict
+    from rosstuhl_base.cfg.VelocityControllerConfig import defaults
+    assert {k: defaults[k] for k in asdict(ControllerParams())} == asdict(ControllerParams())
