@@ -37,10 +37,10 @@ def test_stream_in_pieces():
     out = []
     for i in range(0, len(data), 5):
         out += stream.feed(data[i:i + 5])
-    # The first packet waits for the confirming header of the second; all 20 arrive
-    # once in sync except the last one's confirmation is not needed.
-    assert out == [(i, -i) for i in range(1, 21)]
-    assert stream.garbage_bytes == 0 and stream.resyncs == 0 and stream.packets == 20
+    # Each packet waits for the next one's header: the last is still pending.
+    assert out == [(i, -i) for i in range(1, 20)]
+    assert stream.garbage_bytes == 0 and stream.resyncs == 0 and stream.packets == 19
+    assert stream.feed(encode_packet(0, 0)) == [(20, -20)]
 
 
 def test_stream_starting_mid_packet_and_with_noise():
@@ -48,7 +48,7 @@ def test_stream_starting_mid_packet_and_with_noise():
     packets = [encode_packet(rng.randint(-30, 30), rng.randint(-30, 30), i) for i in range(200)]
     expected = [decode_packet(p) for p in packets]
     noise_at = {20: bytes([0x13, 0xA1, 0x00, 0xA1]), 77: bytes(rng.randrange(256) for _ in range(40)),
-                150: bytes([0xA1]) * 3 + b"\x00"}
+                150: bytes([0xA1]) * 3 + b"\x00", 180: b"\xa1\x00\x13garbage\xa1\xa1\xff"}
     data = bytearray(packets[0][7:])   # the line opens mid-packet
     for i, p in enumerate(packets[1:], start=1):
         data += noise_at.get(i, b"") + p
@@ -56,12 +56,13 @@ def test_stream_starting_mid_packet_and_with_noise():
     out = []
     for i in range(0, len(data), 13):
         out += stream.feed(bytes(data[i:i + 13]))
-    assert stream.resyncs == 3
-    assert stream.garbage_bytes >= 9 + 4 + 40 + 4 - 3 * PACKET_SIZE  # at most one packet lost per resync
-    got = set(map(tuple, out))
-    lost = [e for e in expected[1:] if tuple(e) not in got]
-    assert len(out) >= 199 - 3          # every packet but one per noise burst
-    assert len(lost) <= 3
+    assert stream.resyncs == 4
+    assert stream.garbage_bytes >= 4 + 40 + 4 + 13
+    # Every packet arrives, in order, but the last (pending) and at most one per burst;
+    # nothing else (no noise taken for a packet).
+    assert 199 - 1 - 4 <= len(out) <= 198
+    it = iter(expected[1:])
+    assert all(any(e == o for e in it) for o in out)
 
 
 def test_pure_noise_never_raises():

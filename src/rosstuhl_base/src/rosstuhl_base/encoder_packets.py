@@ -4,18 +4,14 @@ The encoder microcontroller sends 16-byte packets at 115200 baud: byte 0 is
 the header 0xA1, byte 5 the left and byte 6 the right wheel's tick delta
 since the previous packet (int8); the other bytes are not understood and
 are ignored (no checksum is known).  The serial line can start mid-packet
-or carry noise, so :class:`PacketStream` resynchronises:
-
-* *in sync* (the previous packet ended exactly here), a packet that starts
-  with 0xA1 is accepted as soon as its 16 bytes are there;
-* *out of sync* (at start, or after bytes that were not a packet), a
-  candidate 0xA1 is accepted only once the byte 16 further on is 0xA1 too,
-  which rejects the 0xA1 values that occur inside packets and noise;
-* every byte dropped while searching is counted in ``garbage_bytes``, every
-  loss of sync in ``resyncs``.
-
-Limitation (no checksum): noise that arrives exactly between two packets
-and itself starts with 0xA1 is taken as a packet while in sync.
+or carry noise, so :class:`PacketStream` resynchronises: a packet is
+accepted only when it starts with 0xA1 *and* the byte 16 further on is
+0xA1 too (the next packet's header).  That rejects the 0xA1 values inside
+packets and noise at the price of one packet of latency (the newest packet
+waits for the next one; the encoders send continuously, also at rest).
+Every byte dropped while searching is counted in ``garbage_bytes``, every
+loss of alignment in ``resyncs``.  A noise burst costs at most the packet
+just before it (when the burst does not start with 0xA1).
 """
 from typing import List, Tuple
 
@@ -63,18 +59,10 @@ class PacketStream:
         self.resyncs = 0
 
     def feed(self, data: bytes) -> List[Tuple[int, int]]:
-        """Append ``data``; return the (left, right) deltas of every packet completed."""
+        """Append ``data``; return the (left, right) deltas of every packet confirmed."""
         self.buffer += data
         out = []
         while True:
-            if self.in_sync:
-                if len(self.buffer) < PACKET_SIZE and (not self.buffer or self.buffer[0] == HEADER):
-                    break
-                if self.buffer[0] == HEADER:
-                    out.append(self._take())
-                    continue
-                self.in_sync = False
-                self.resyncs += 1
             start = self.buffer.find(HEADER)
             if start < 0:
                 self._drop(len(self.buffer))
@@ -99,3 +87,6 @@ class PacketStream:
         if count:
             del self.buffer[:count]
             self.garbage_bytes += count
+            if self.in_sync:
+                self.in_sync = False
+                self.resyncs += 1

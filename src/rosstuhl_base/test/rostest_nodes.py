@@ -1,0 +1,149 @@
+#!/usr/bin/env python3
+"""rostest of stop_multiplexer, velocity_controller and wheel_odometry as real processes."""
+import math
+import time
+import unittest
+
+import rospy
+import rostest
+from dynamic_reconfigure.client import Client
+from geometry_msgs.msg import Twist
+from nav_msgs.msg import Odometry
+from sensor_msgs.msg import Joy
+from std_msgs.msg import Bool
+
+from rosstuhl_base.diff_drive import WheelGeometry
+from rosstuhl_base.encoder_packets import encode_packet
+from rosstuhl_base.msg import SerialStats, XenoStatus
+from rosstuhl_base.pty_port import PtyPort
+
+
+class Latest:
+    """Keep the last message of a topic and when it came."""
+
+    def __init__(self, topic, msg_type):
+        self.msg, self.stamp = None, 0.0
+        rospy.Subscriber(topic, msg_type, self.on_msg, queue_size=1)
+
+    def on_msg(self, msg):
+        self.msg, self.stamp = msg, time.monotonic()
+
+    def wait(self, predicate, timeout):
+        """Wait until ``predicate(msg)`` holds; return the seconds it took (raises on timeout)."""
+        start = time.monotonic()
+        while time.monotonic() - start < timeout:
+            if self.msg is not None and predicate(self.msg):
+                return time.monotonic() - start
+            rospy.sleep(0.01)
+        raise AssertionError(f"condition not met within {timeout} s (last: {self.msg})")
+
+
+def pump(publisher, msg, seconds, rate=20.0):
+    end = time.monotonic() + seconds
+    while time.monotonic() < end:
+        publisher.publish(msg)
+        rospy.sleep(1.0 / rate)
+
+
+class StopMultiplexerTest(unittest.TestCase):
+    def test_stop_silence_and_discovery(self):
+        stop = Latest("global_stop", Bool)
+        user = rospy.Publisher("stop/user_stop", Bool, queue_size=1)
+        stop.wait(lambda m: not m.data, 10.0)        # no source yet: free
+        pump(user, Bool(False), 1.0)
+        self.assertFalse(stop.msg.data)
+        user.publish(Bool(True))
+        self.assertLess(stop.wait(lambda m: m.data, 2.0), 0.15)
+        pump(user, Bool(False), 0.2)
+        pump(user, Bool(False), 0.5)
+        self.assertFalse(stop.msg.data)              # released, after the 0.3 s hold
+        # Silence of a live source: the publisher stays, the messages stop.
+        self.assertLess(stop.wait(lambda m: m.data, 2.0), 0.4)
+        pump(user, Bool(False), 0.6)
+        self.assertFalse(stop.msg.data)
+        # A source nobody configured is found through the master.
+        guide = rospy.Publisher("stop/tour_guide", Bool, queue_size=1)
+        end = time.monotonic() + 4.0
+        while time.monotonic() < end and not stop.msg.data:
+            guide.publish(Bool(True))
+            user.publish(Bool(False))
+            rospy.sleep(0.05)
+        self.assertTrue(stop.msg.data)
+
+
+class VelocityControllerTest(unittest.TestCase):
+    def test_command_timeout_gate_and_reconfigure(self):
+        joy = Latest("vc/xeno/joy", Joy)
+        cmd = rospy.Publisher("vc/cmd_vel", Twist, queue_size=1)
+        odom = rospy.Publisher("vc/odom", Odometry, queue_size=1)
+        status = rospy.Publisher("vc/xeno/status", XenoStatus, queue_size=1)
+        twist = Twist()
+        twist.linear.x, twist.angular.z = 0.3, -0.2
+        autonomous = XenoStatus(autonomous_mode_enabled=True)
+
+        def drive(seconds, gate=autonomous):
+            end = time.monotonic() + seconds
+            while time.monotonic() < end:
+                cmd.publish(twist)
+                odom.publish(Odometry())
+                status.publish(gate)
+                rospy.sleep(0.05)
+
+        joy.wait(lambda m: len(m.axes) == 2, 10.0)
+        drive(1.0)
+        self.assertGreater(joy.msg.axes[1], 0.2)
+        self.assertLess(joy.msg.axes[0], -0.1)
+        self.assertLessEqual(max(abs(a) for a in joy.msg.axes), 1.0)
+        drive(0.6, XenoStatus(autonomous_mode_enabled=False))   # user mode: nothing injected
+        self.assertEqual(tuple(joy.msg.axes), (0.0, 0.0))
+        drive(0.5)
+        # Feedforward only, through dynamic_reconfigure: the output is the limited command.
+        Client("vc/velocity_controller", timeout=5.0).update_configuration(
+            {"max_linear": 0.05, "ff_linear": 1.0, "kp_linear": 0.0, "ki_linear": 0.0})
+        drive(1.0)
+        self.assertAlmostEqual(joy.msg.axes[1], 0.05, places=6)
+        # The commanding node goes quiet (odometry and status keep coming): zero.
+        end = time.monotonic() + 0.7
+        while time.monotonic() < end:
+            odom.publish(Odometry())
+            status.publish(autonomous)
+            rospy.sleep(0.05)
+        self.assertEqual(tuple(joy.msg.axes), (0.0, 0.0))
+
+
+class WheelOdometryTest(unittest.TestCase):
+    def test_packets_and_garbage_from_a_pty(self):
+        odom = Latest("odom", Odometry)
+        stats = Latest("wheel_odometry/stats", SerialStats)
+        port = PtyPort(link=rospy.get_param("~encoder_port"))
+        try:
+            stats.wait(lambda m: m.connected, 10.0)
+            time.sleep(0.2)
+            for i in range(100):
+                port.write(encode_packet(5, 5, i))
+                if i in (30, 60):
+                    port.write(b"\xa1\x00\x13garbage\xa1\xa1\xff")
+                time.sleep(0.02)
+            stats.wait(lambda m: m.packets >= 97, 3.0)
+            metres_per_tick = WheelGeometry().metres_per_tick
+            x = odom.msg.pose.pose.position.x
+            # The newest packet waits for the next header; at most one packet per
+            # garbage burst is lost while resynchronising; none is made up.
+            self.assertGreaterEqual(x, 5 * 97 * metres_per_tick - 1e-9)
+            self.assertLessEqual(x, 5 * 99 * metres_per_tick + 1e-9)
+            self.assertAlmostEqual(odom.msg.pose.pose.position.y, 0.0, places=9)
+            self.assertGreater(odom.msg.twist.twist.linear.x, 0.0)
+            self.assertEqual(odom.msg.child_frame_id, "base_link")
+            self.assertEqual(stats.msg.resyncs, 2)
+            self.assertGreaterEqual(stats.msg.garbage_bytes, 10)
+        finally:
+            port.close()
+
+
+class NodesTest(StopMultiplexerTest, VelocityControllerTest, WheelOdometryTest):
+    """All three in one run: rostest.rosrun shuts the node down after one suite."""
+
+
+if __name__ == "__main__":
+    rospy.init_node("nodes_test")
+    rostest.rosrun("rosstuhl_base", "nodes", NodesTest)
