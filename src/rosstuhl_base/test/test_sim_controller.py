@@ -1,0 +1,97 @@
+"""The simulated controller against xenocan's real protocol engine on an in-process bus."""
+import itertools
+import threading
+import time
+
+import pytest
+
+xenocan = pytest.importorskip("xenocan")
+
+from rosstuhl_base.encoder_packets import PacketStream
+from rosstuhl_base.sim_controller import SimController
+
+_bus_names = itertools.count()
+
+
+class Rig:
+    """A SimController looping in a thread, a XenoInterface on the same memory bus."""
+
+    def __init__(self, gear=1):
+        bus = f"memory://sim_test_{next(_bus_names)}"
+        self.packets = []
+        self.stream = PacketStream()
+        self.sim = SimController(xenocan.open_transport(bus), gear=gear,
+                                 encoder_sink=lambda p: self.packets.extend(self.stream.feed(p)))
+        self.chair = xenocan.XenoInterface(xenocan.open_transport(bus))
+        self.running = True
+        self.thread = threading.Thread(target=self.loop, daemon=True)
+
+    def loop(self):
+        while self.running:
+            self.sim.receive(0.005)
+            self.sim.tick(xenocan.XenoInterface.now())
+
+    def __enter__(self):
+        self.thread.start()
+        self.chair.start()
+        return self
+
+    def __exit__(self, *exc):
+        self.chair.stop()
+        time.sleep(0.05)
+        self.running = False
+        self.thread.join()
+
+    def wait(self, predicate, timeout):
+        end = time.monotonic() + timeout
+        while time.monotonic() < end:
+            if predicate():
+                return True
+            time.sleep(0.01)
+        return False
+
+    def drive(self, angular, linear, seconds):
+        end = time.monotonic() + seconds
+        while time.monotonic() < end:
+            self.chair.set_command(angular=angular, linear=linear)
+            time.sleep(0.02)
+
+
+def test_redirection_horn_gear_and_driving():
+    with Rig(gear=1) as rig:
+        sim, chair = rig.sim, rig.chair
+        chair.set_stop(False)
+        assert rig.wait(lambda: sim.joystick_id == 0x084, 2.0)          # redirected
+        assert rig.wait(lambda: chair.status().battery_percentage == 87, 2.0)
+        rig.drive(0.0, 0.5, 0.5)
+        assert sim.model.linear == 0.0                                   # user mode: not obeyed
+        sim.press_horn(xenocan.XenoInterface.now())
+        assert rig.wait(lambda: chair.status().autonomous_mode_enabled, 2.0)
+        assert rig.wait(lambda: sim.gear == 2 and chair.status().gear == 2, 3.0)   # gear held at 2
+        rig.drive(0.0, 0.5, 1.5)
+        assert sim.model.linear > 0.4                                    # gear 2: 0.5 -> 0.55 m/s
+        chair.set_stop(True)
+        assert rig.wait(lambda: sim.model.linear == 0.0, 1.0)
+        assert sum(l + r for l, r in rig.packets) > 0
+    assert sim.joystick_id == 0x081                                     # handed back at shutdown
+
+
+def test_command_timeout_brakes_the_chair():
+    with Rig(gear=2) as rig:
+        rig.chair.set_stop(False)
+        rig.sim.press_horn(xenocan.XenoInterface.now())
+        assert rig.wait(lambda: rig.chair.status().autonomous_mode_enabled, 2.0)
+        rig.drive(0.3, 0.5, 1.0)
+        assert rig.sim.model.linear > 0.2
+        assert rig.wait(lambda: rig.sim.model.linear == 0.0, 1.0)       # no command: zero frames
+
+
+def test_bad_frames_are_counted_not_obeyed():
+    sim = SimController(xenocan.open_transport("memory://sim_test_bad"))
+    sim.tick(0.0)
+    sim.handle(xenocan.Frame(0x081, b"\x10"), 0.0)                      # too short
+    sim.handle(xenocan.Frame(0x123, b"\x00" * 8), 0.0)                  # unknown
+    sim.handle(xenocan.Frame(0x702, b"\x2b\x00\x30\x02"), 0.0)          # short SDO
+    assert sim.counters.frames_malformed >= 1
+    assert sim.counters.frames_received == 3
+    assert sim.joystick_id == 0x081 and sim.drive == (0, 0)
