@@ -18,6 +18,7 @@ encoder ticks leave through a callback (the node writes them to a pty).
 Time is passed in (seconds), I/O is the injected transport.
 """
 import math
+import random
 from dataclasses import dataclass
 from typing import Callable, Optional
 
@@ -49,6 +50,9 @@ class SimController:
         Receives each encoder packet (16 bytes) every ``encoder_period``.
     gear : int
         Gear at power-on (1..max_gear).
+    encoder_garbage_period : float
+        If > 0, a burst of random bytes goes down the encoder line this often
+        [s] (line noise, to exercise the reader's resynchronisation).
     """
 
     joystick_period = 0.02      # the joystick module's rhythm [s]
@@ -58,7 +62,7 @@ class SimController:
     horn_frame_period = 0.02    # pressed-horn frames while the button is held [s]
 
     def __init__(self, transport, profile=None, model=None, encoder_sink: Optional[Callable] = None,
-                 gear=1, battery_percent=87, battery_voltage=25.4):
+                 gear=1, battery_percent=87, battery_voltage=25.4, encoder_garbage_period=0.0):
         self.transport = transport
         self.profile = profile or xenocan.Profile()
         self.codec = xenocan.Codec(self.profile)
@@ -75,6 +79,9 @@ class SimController:
         self.sequence = 0
         self.last_time = None
         self.next = {}                       # name -> time of the next periodic action
+        self.encoder_garbage_period = encoder_garbage_period
+        self.garbage_rng = random.Random(1234)
+        self.garbage_bytes_sent = 0
 
     # --- inputs from the simulation's users -------------------------------------------------
     def press_horn(self, now, duration=0.2):
@@ -162,3 +169,7 @@ class SimController:
             left, right = self.model.take_ticks()
             self.encoder_sink(encode_packet(left, right, self.sequence))
             self.sequence += 1
+            if self.encoder_garbage_period > 0.0 and self._due("garbage", now, self.encoder_garbage_period):
+                burst = bytes(self.garbage_rng.randrange(256) for _ in range(self.garbage_rng.randint(1, 24)))
+                self.encoder_sink(burst)
+                self.garbage_bytes_sent += len(burst)

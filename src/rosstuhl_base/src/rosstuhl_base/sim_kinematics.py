@@ -27,7 +27,7 @@ class ChairDynamics:
     gear_linear: Sequence[float] = GEAR_LINEAR
     gear_angular: Sequence[float] = GEAR_ANGULAR
     wheel_accel: float = 1.2        # [m/s^2] per wheel when speeding up
-    wheel_decel: float = 2.0        # [m/s^2] per wheel when braking
+    wheel_decel: float = 2.5        # [m/s^2] per wheel when braking
     deadband: int = 3               # joystick units around zero that mean zero
     radius_error: float = 0.01      # std of each wheel's fixed radius error (fraction)
     speed_noise: float = 0.01       # std of per-step wheel speed noise (fraction)

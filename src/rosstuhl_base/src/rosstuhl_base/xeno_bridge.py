@@ -1,0 +1,54 @@
+"""The ROS-free part of xeno_interface: checking Joy input and watching the stop input.
+
+xenocan's engine does the protocol; this module decides what reaches it:
+
+* :func:`joy_command` turns a Joy's axes into (angular, linear) or refuses
+  them (too few axes, non-finite values, out of [-1, 1] by more than
+  rounding): a bad message is never obeyed as something else;
+* :class:`StopWatch` holds the chair stopped while ``global_stop`` says so
+  *or* has not been heard for ``timeout`` seconds (the multiplexer died).
+"""
+import math
+from typing import Optional, Sequence, Tuple
+
+AXIS_TOLERANCE = 1e-3
+
+
+def joy_command(axes: Sequence[float]) -> Tuple[float, float]:
+    """(angular, linear) from ``xeno/joy`` axes [angular, linear] in [-1, 1].
+
+    Raises ValueError for anything else; extra axes are ignored.
+    """
+    if len(axes) < 2:
+        raise ValueError(f"xeno/joy needs axes [angular, linear], got {len(axes)} axes")
+    angular, linear = float(axes[0]), float(axes[1])
+    for name, value in (("angular", angular), ("linear", linear)):
+        if not math.isfinite(value) or abs(value) > 1.0 + AXIS_TOLERANCE:
+            raise ValueError(f"xeno/joy {name} axis must be in [-1, 1], got {value}")
+    return max(-1.0, min(1.0, angular)), max(-1.0, min(1.0, linear))
+
+
+class StopWatch:
+    """The stop input of the xeno interface: the last ``global_stop``, and its age.
+
+    Parameters
+    ----------
+    timeout : float or None
+        Seconds without a ``global_stop`` message after which the chair is
+        stopped; None: the input is not used (the chair is never stopped by it).
+    """
+
+    def __init__(self, timeout: Optional[float] = 0.5):
+        self.timeout = timeout
+        self.stop = True
+        self.last = None
+
+    def report(self, stop: bool, now: float):
+        self.stop, self.last = bool(stop), now
+
+    def stopped(self, now: float) -> bool:
+        if self.timeout is None:
+            return False
+        if self.last is None or now - self.last > self.timeout:
+            return True
+        return self.stop
