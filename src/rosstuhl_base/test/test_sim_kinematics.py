@@ -79,14 +79,17 @@ def test_pty_carries_packets_to_a_serial_reader(tmp_path):
         reader = SerialLink(link, read_timeout=0.2)
         assert reader.read() == b"" and reader.connected   # opened (pyserial flushes on open)
         stream = PacketStream()
-        data = b"".join(encode_packet(i, -i, i) for i in range(10)) + b"\n\r\x00\xa1"
+        # CR, LF, ^C, ^D, XON/XOFF, 0xFF: bytes a cooked tty would translate or swallow.
+        ticks = [(13, 10), (3, 4), (17, 19), (127, -1), (0, 0), (5, -5)]
+        data = b"".join(encode_packet(l, r, i) for i, (l, r) in enumerate(ticks))
+        data += bytes([0xA1])   # the next header confirms the last packet
         assert port.write(data) == len(data)
         got = []
         for _ in range(20):
             got += stream.feed(reader.read())
-            if len(got) == 10:
+            if len(got) == len(ticks):
                 break
-        assert got == [(i, -i) for i in range(10)]   # raw: bytes arrive untranslated
+        assert got == ticks   # raw: bytes arrive untranslated
         reader.close()
     finally:
         port.close()
