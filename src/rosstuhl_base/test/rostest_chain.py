@@ -25,24 +25,7 @@ from std_msgs.msg import Bool
 from std_srvs.srv import Trigger
 
 from rosstuhl_base.msg import SerialStats, XenoStatus
-
-
-class Latest:
-    def __init__(self, topic, msg_type):
-        self.msg, self.count = None, 0
-        rospy.Subscriber(topic, msg_type, self.on_msg, queue_size=1)
-
-    def on_msg(self, msg):
-        self.msg = msg
-        self.count += 1
-
-    def wait(self, predicate, timeout, what):
-        start = time.monotonic()
-        while time.monotonic() - start < timeout:
-            if self.msg is not None and predicate(self.msg):
-                return time.monotonic() - start
-            time.sleep(0.01)
-        raise AssertionError(f"{what}: not within {timeout} s (last: {self.msg})")
+from topic_probe import Latest
 
 
 def position(odom):
@@ -84,6 +67,19 @@ class ChainTest(unittest.TestCase):
             self.user_stop.publish(Bool(stop))
             time.sleep(0.05)
 
+    def until(self, predicate, limit, what, linear=0.0, stop=False):
+        """Keep publishing (``linear``, ``stop``) until the ground truth meets ``predicate``; seconds."""
+        twist = Twist()
+        twist.linear.x = linear
+        start = time.monotonic()
+        while not predicate(self.truth.msg):
+            self.assertLess(time.monotonic() - start, limit, what)
+            if linear:
+                self.cmd.publish(twist)
+            self.user_stop.publish(Bool(stop))
+            time.sleep(0.01)
+        return time.monotonic() - start
+
     def moving(self, m):
         return m.twist.twist.linear.x > 0.3
 
@@ -116,15 +112,7 @@ class ChainTest(unittest.TestCase):
         # A stop halts the chair within 0.5 s.
         self.drive(0.5, 2.0)
         self.truth.wait(self.moving, 1.0, "moving before the stop")
-        twist = Twist()
-        twist.linear.x = 0.5
-        start = time.monotonic()
-        while not self.halted(self.truth.msg):
-            self.assertLess(time.monotonic() - start, 2.0, "no halt after the stop")
-            self.cmd.publish(twist)
-            self.user_stop.publish(Bool(True))
-            time.sleep(0.01)
-        took = time.monotonic() - start
+        took = self.until(self.halted, 2.0, "no halt after the stop", linear=0.5, stop=True)
         rospy.loginfo(f"chain: stop to standstill {took:.3f} s")
         self.assertLess(took, 0.5)
         self.status.wait(lambda m: m.stopped, 1.0, "XenoStatus.stopped")
@@ -134,36 +122,17 @@ class ChainTest(unittest.TestCase):
         publisher = start_node("rostopic", "pub", "-r", "20", "cmd_vel", "geometry_msgs/Twist",
                                "{linear: {x: 0.5}}")
         try:
-            end = time.monotonic() + 8.0
-            while not self.moving(self.truth.msg):
-                self.assertLess(time.monotonic(), end, "rostopic pub never moved the chair")
-                self.user_stop.publish(Bool(False))
-                time.sleep(0.05)
+            self.until(self.moving, 8.0, "rostopic pub never moved the chair")
         finally:
             kill(publisher)
-        start = time.monotonic()
-        while not self.halted(self.truth.msg):
-            self.assertLess(time.monotonic() - start, 2.0, "no halt after killing the Twist publisher")
-            self.user_stop.publish(Bool(False))
-            time.sleep(0.01)
-        rospy.loginfo(f"chain: Twist publisher killed -> standstill {time.monotonic() - start:.3f} s")
+        took = self.until(self.halted, 2.0, "no halt after killing the Twist publisher")
+        rospy.loginfo(f"chain: Twist publisher killed -> standstill {took:.3f} s")
 
         # Killing velocity_controller itself stops the chair (xeno's 0.2 s command timeout).
-        twist.linear.x = 0.5
-        end = time.monotonic() + 5.0
-        while not self.moving(self.truth.msg):
-            self.assertLess(time.monotonic(), end, "not moving before the kill")
-            self.cmd.publish(twist)
-            self.user_stop.publish(Bool(False))
-            time.sleep(0.05)
+        self.until(self.moving, 5.0, "not moving before the kill", linear=0.5)
         kill(self.controller)
-        start = time.monotonic()
-        while not self.halted(self.truth.msg):
-            self.assertLess(time.monotonic() - start, 1.0, "no halt after killing velocity_controller")
-            self.cmd.publish(twist)
-            self.user_stop.publish(Bool(False))
-            time.sleep(0.01)
-        rospy.loginfo(f"chain: velocity_controller killed -> standstill {time.monotonic() - start:.3f} s")
+        took = self.until(self.halted, 1.0, "no halt after killing velocity_controller", linear=0.5)
+        rospy.loginfo(f"chain: velocity_controller killed -> standstill {took:.3f} s")
 
         # Garbage on the CAN transport, to both ends: counted, nothing crashes.
         before = self.status.msg.frames_malformed

@@ -16,26 +16,7 @@ from rosstuhl_base.diff_drive import WheelGeometry
 from rosstuhl_base.encoder_packets import encode_packet
 from rosstuhl_base.msg import SerialStats, XenoStatus
 from rosstuhl_base.pty_port import PtyPort
-
-
-class Latest:
-    """Keep the last message of a topic and when it came."""
-
-    def __init__(self, topic, msg_type):
-        self.msg, self.stamp = None, 0.0
-        rospy.Subscriber(topic, msg_type, self.on_msg, queue_size=1)
-
-    def on_msg(self, msg):
-        self.msg, self.stamp = msg, time.monotonic()
-
-    def wait(self, predicate, timeout):
-        """Wait until ``predicate(msg)`` holds; return the seconds it took (raises on timeout)."""
-        start = time.monotonic()
-        while time.monotonic() - start < timeout:
-            if self.msg is not None and predicate(self.msg):
-                return time.monotonic() - start
-            rospy.sleep(0.01)
-        raise AssertionError(f"condition not met within {timeout} s (last: {self.msg})")
+from topic_probe import Latest
 
 
 def pump(publisher, msg, seconds, rate=20.0):
