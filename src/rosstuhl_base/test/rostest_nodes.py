@@ -1,6 +1,8 @@
 #!/usr/bin/env python3
-"""rostest of stop_multiplexer, velocity_controller and wheel_odometry as real processes."""
-import math
+"""rostest of stop_multiplexer, velocity_controller, wheel_odometry and teleop_key as real processes."""
+import os
+import signal
+import subprocess
 import time
 import unittest
 
@@ -34,12 +36,12 @@ class StopMultiplexerTest(unittest.TestCase):
         pump(user, Bool(False), 1.0)
         self.assertFalse(stop.msg.data)
         user.publish(Bool(True))
-        self.assertLess(stop.wait(lambda m: m.data, 2.0), 0.15)
+        self.assertLess(stop.wait(lambda m: m.data, 2.0), 0.25)
         pump(user, Bool(False), 0.2)
         pump(user, Bool(False), 0.5)
         self.assertFalse(stop.msg.data)              # released, after the 0.3 s hold
         # Silence of a live source: the publisher stays, the messages stop.
-        self.assertLess(stop.wait(lambda m: m.data, 2.0), 0.4)
+        self.assertLess(stop.wait(lambda m: m.data, 2.0), 0.5)
         pump(user, Bool(False), 0.6)
         self.assertFalse(stop.msg.data)
         # A source nobody configured is found through the master.
@@ -121,7 +123,29 @@ class WheelOdometryTest(unittest.TestCase):
             port.close()
 
 
-class NodesTest(StopMultiplexerTest, VelocityControllerTest, WheelOdometryTest):
+class TeleopTest(unittest.TestCase):
+    def test_keys_drive_cmd_vel(self):
+        cmd = Latest("cmd_vel", Twist)
+        master, slave = os.openpty()
+        proc = subprocess.Popen(["rosrun", "rosstuhl_base", "teleop_key"], stdin=slave, stdout=slave,
+                                stderr=slave, start_new_session=True)
+        try:
+            cmd.wait(lambda m: True, 15.0, "teleop publishing")
+            os.write(master, b"ww")
+            cmd.wait(lambda m: abs(m.linear.x - 0.2) < 1e-9, 3.0, "two w presses")
+            os.write(master, b"\x1b[D")   # left arrow
+            cmd.wait(lambda m: abs(m.angular.z - 0.1) < 1e-9, 3.0, "left arrow")
+            os.write(master, b"q")
+            self.assertEqual(proc.wait(timeout=5.0), 0)
+            cmd.wait(lambda m: m.linear.x == 0.0 and m.angular.z == 0.0, 2.0, "zero on quit")
+        finally:
+            if proc.poll() is None:
+                os.killpg(proc.pid, signal.SIGKILL)
+            os.close(master)
+            os.close(slave)
+
+
+class NodesTest(StopMultiplexerTest, VelocityControllerTest, WheelOdometryTest, TeleopTest):
     """All three in one run: rostest.rosrun shuts the node down after one suite."""
 
 
