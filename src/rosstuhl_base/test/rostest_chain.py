@@ -5,7 +5,8 @@ One test method, in order: horn press -> autonomous; 0.5 m/s for 4 s ends near
 2 m (odometry and ground truth); a stop halts the chair within 0.5 s; killing
 the Twist publisher, then velocity_controller itself, stops the chair;
 garbage datagrams on the CAN transport and line noise on the encoder pty are
-counted and crash nothing.
+counted and crash nothing; a second horn press returns to user mode, where
+commands are not obeyed.
 """
 import math
 import os
@@ -154,6 +155,15 @@ class ChainTest(unittest.TestCase):
         rospy.loginfo(f"chain: serial resyncs {self.stats.msg.resyncs}, "
                       f"garbage bytes {self.stats.msg.garbage_bytes}; "
                       f"CAN malformed {self.status.msg.frames_malformed}")
+
+        # A second horn press switches back to user mode: commands are no longer obeyed.
+        self.controller = start_node("rosrun", "rosstuhl_base", "velocity_controller_node")
+        self.until(self.moving, 8.0, "the restarted velocity_controller does not drive", linear=0.5)
+        rospy.ServiceProxy("sim_chair/press_horn", Trigger)()
+        self.status.wait(lambda m: not m.autonomous_mode_enabled, 3.0, "user mode after the horn")
+        self.until(self.halted, 1.0, "still driving in user mode", linear=0.5)
+        self.drive(0.5, 0.5)
+        self.assertTrue(self.halted(self.truth.msg), "a command was obeyed in user mode")
 
 
 if __name__ == "__main__":

@@ -119,6 +119,17 @@ class WheelOdometryTest(unittest.TestCase):
             self.assertEqual(odom.msg.child_frame_id, "base_link")
             self.assertEqual(stats.msg.resyncs, 2)
             self.assertGreaterEqual(stats.msg.garbage_bytes, 10)
+            # The device goes away and comes back (a USB adapter replugged): reopened.
+            port.close()
+            stats.wait(lambda m: not m.connected, 3.0, "disconnect noticed")
+            port = PtyPort(link=rospy.get_param("~encoder_port"))
+            stats.wait(lambda m: m.connected and m.reconnects == 1, 5.0, "reconnected")
+            time.sleep(0.2)
+            before = stats.msg.packets
+            for i in range(10):
+                port.write(encode_packet(1, 1, i))
+                time.sleep(0.02)
+            stats.wait(lambda m: m.packets >= before + 9, 3.0, "packets after the reconnect")
         finally:
             port.close()
 

@@ -8,7 +8,7 @@ import pytest
 xenocan = pytest.importorskip("xenocan")
 
 from rosstuhl_base.encoder_packets import PacketStream
-from rosstuhl_base.sim_controller import SimController
+from rosstuhl_base.sim_controller import CandumpLog, SimController
 
 _bus_names = itertools.count()
 
@@ -16,12 +16,13 @@ _bus_names = itertools.count()
 class Rig:
     """A SimController looping in a thread, a XenoInterface on the same memory bus."""
 
-    def __init__(self, gear=1):
+    def __init__(self, gear=1, frame_log=None):
         bus = f"memory://sim_test_{next(_bus_names)}"
         self.packets = []
         self.stream = PacketStream()
         self.sim = SimController(xenocan.open_transport(bus), gear=gear,
-                                 encoder_sink=lambda p: self.packets.extend(self.stream.feed(p)))
+                                 encoder_sink=lambda p: self.packets.extend(self.stream.feed(p)),
+                                 frame_log=frame_log)
         self.chair = xenocan.XenoInterface(xenocan.open_transport(bus))
         self.running = True
         self.thread = threading.Thread(target=self.loop, daemon=True)
@@ -95,3 +96,21 @@ def test_bad_frames_are_counted_not_obeyed():
     assert sim.counters.frames_malformed >= 1
     assert sim.counters.frames_received == 3
     assert sim.joystick_id == 0x081 and sim.drive == (0, 0)
+
+
+def test_traffic_goes_to_a_candump_log(tmp_path):
+    from xenocan.candump import read_log
+    path = tmp_path / "sim.log"
+    log = CandumpLog(path)
+    with Rig(frame_log=log) as rig:
+        assert rig.wait(lambda: rig.sim.joystick_id == 0x084, 2.0)
+        time.sleep(0.1)   # a few redirected joystick frames
+    log.close()
+    frames = [frame for _, frame in read_log(path)]
+    ids = {frame.can_id for frame in frames}
+    assert {0x000, 0x092, 0x081, 0x084, 0x702, 0x7A0} <= ids
+    sdo = [f for f in frames if f.can_id == 0x702]
+    assert sdo[0].data == bytes([0x2B, 0x00, 0x30, 0x02, 0x84, 0, 0, 0])
+    lines = path.read_text().splitlines()
+    assert any(line.endswith(" R") and "#2B003002" in line for line in lines)   # received SDO
+    assert any(line.endswith(" T") and " 084#" in line for line in lines)       # sent joystick

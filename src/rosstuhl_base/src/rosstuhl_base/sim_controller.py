@@ -19,13 +19,34 @@ Time is passed in (seconds), I/O is the injected transport.
 """
 import math
 import random
+import time
 from dataclasses import dataclass
 from typing import Callable, Optional
 
+import can
 import xenocan
+from xenocan.candump import message_from_frame
 
 from rosstuhl_base.encoder_packets import encode_packet
 from rosstuhl_base.sim_kinematics import ChairModel
+
+
+class CandumpLog:
+    """A ``frame_log`` that writes the sim's traffic to a ``candump -L`` file (python-can's writer).
+
+    Frames the sim received are marked rx, frames it sent tx; timestamps are wall-clock.
+    """
+
+    def __init__(self, path, channel="sim"):
+        self.channel = channel
+        self.writer = can.CanutilsLogWriter(str(path), channel=channel)
+
+    def __call__(self, frame, received):
+        self.writer.on_message_received(message_from_frame(
+            frame, timestamp=time.time(), channel=self.channel, is_rx=received))
+
+    def close(self):
+        self.writer.stop()
 
 
 @dataclass
@@ -50,6 +71,9 @@ class SimController:
         Receives each encoder packet (16 bytes) every ``encoder_period``.
     gear : int
         Gear at power-on (1..max_gear).
+    frame_log : callable(frame, received: bool) or None
+        Sees every frame the sim sends (False) and receives (True), e.g. a
+        candump log writer.
     encoder_garbage_period : float
         If > 0, a burst of random bytes goes down the encoder line this often
         [s] (line noise, to exercise the reader's resynchronisation).
@@ -62,7 +86,8 @@ class SimController:
     horn_frame_period = 0.02    # pressed-horn frames while the button is held [s]
 
     def __init__(self, transport, profile=None, model=None, encoder_sink: Optional[Callable] = None,
-                 gear=1, battery_percent=87, battery_voltage=25.4, encoder_garbage_period=0.0):
+                 gear=1, battery_percent=87, battery_voltage=25.4, encoder_garbage_period=0.0,
+                 frame_log: Optional[Callable] = None):
         self.transport = transport
         self.profile = profile or xenocan.Profile()
         self.codec = xenocan.Codec(self.profile)
@@ -82,6 +107,7 @@ class SimController:
         self.encoder_garbage_period = encoder_garbage_period
         self.garbage_rng = random.Random(1234)
         self.garbage_bytes_sent = 0
+        self.frame_log = frame_log
 
     # --- inputs from the simulation's users -------------------------------------------------
     def press_horn(self, now, duration=0.2):
@@ -102,6 +128,8 @@ class SimController:
     def _send(self, frame):
         if not self.transport.send(frame):
             self.counters.send_errors += 1
+        elif self.frame_log is not None:
+            self.frame_log(frame, False)
 
     def _due(self, name, now, period):
         """Whether the periodic action ``name`` is due; keeps its rhythm, never catches up a backlog."""
@@ -114,6 +142,8 @@ class SimController:
     def handle(self, frame, now):
         """React to one frame from the bus."""
         self.counters.frames_received += 1
+        if self.frame_log is not None:
+            self.frame_log(frame, True)
         d = self.codec.decode(frame)
         kind = d.kind
         if kind == xenocan.Kind.malformed:
