@@ -18,6 +18,6 @@ catkin_package(CATKIN_DEPENDS
 
 catkin_install_python(PROGRAMS
   nodes/stop_multiplexer_node nodes/velocity_controller_node nodes/wheel_odometry_node
-  nodes/xeno_interface_node nodes/sim_chair_node nodes/teleop_key
+  nodes/xeno_interface_node nodes/sim_chair_node nodes/teleop_key nodes/emergency_button_node
   DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 install(DIRECTORY launch DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})

@@ -4,7 +4,19 @@
   <arg name="can" default="socketcan://can0" doc="xenocan transport URL"/>
   <arg name="encoder_port" default="/dev/ttyUSB0" doc="encoder microcontroller, 115200 baud"/>
   <arg name="profile" default="$(find xenocan)/config/xeno.yaml" doc="chair profile (CAN ids, layouts, timings)"/>
-  <arg name="required_stops" default="[]" doc="stop sources that hold the chair until heard, e.g. [emergency_button]"/>
+  <arg name="emergency_port" default="" doc="serial adapter of the emergency button (empty: none)"/>
+  <arg name="emergency_line" default="cd" doc="its modem status line: cd, cts, dsr or ri"/>
+  <arg name="emergency_pressed_level" default="true" doc="the line level that means pressed"/>
+  <arg name="with_button" value="$(eval arg('emergency_port') != '')"/>
+  <arg name="required_stops" default="$(eval '[emergency_button]' if arg('with_button') else '[]')"
+       doc="stop sources that hold the chair until heard (default: the button, if there is one)"/>
+
+  <node if="$(arg with_button)" pkg="rosstuhl_base" type="emergency_button_node" name="emergency_button"
+        respawn="true">
+    <param name="port" value="$(arg emergency_port)"/>
+    <param name="line" value="$(arg emergency_line)"/>
+    <param name="pressed_level" value="$(arg emergency_pressed_level)"/>
+  </node>
 
   <node pkg="rosstuhl_base" type="xeno_interface_node" name="xeno_interface" respawn="true">
     <param name="transport" value="$(arg can)"/>

@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""rostest of stop_multiplexer, velocity_controller, wheel_odometry and teleop_key as real processes."""
+"""rostest of stop_multiplexer, velocity_controller, wheel_odometry, emergency_button, teleop_key."""
 import os
 import signal
 import subprocess
@@ -134,6 +134,17 @@ class WheelOdometryTest(unittest.TestCase):
             port.close()
 
 
+class EmergencyButtonTest(unittest.TestCase):
+    def test_released_line_and_missing_port(self):
+        released = Latest("eb_loop/stop/emergency_button", Bool)
+        missing = Latest("eb_missing/stop/emergency_button", Bool)
+        released.wait(lambda m: m.data is False, 10.0, "loop:// line reads released")
+        missing.wait(lambda m: m.data is True, 10.0, "a missing port is a stop")
+        time.sleep(0.5)
+        self.assertFalse(released.msg.data)
+        self.assertTrue(missing.msg.data)
+
+
 class TeleopTest(unittest.TestCase):
     def test_keys_drive_cmd_vel(self):
         cmd = Latest("cmd_vel", Twist)
@@ -156,7 +167,8 @@ class TeleopTest(unittest.TestCase):
             os.close(slave)
 
 
-class NodesTest(StopMultiplexerTest, VelocityControllerTest, WheelOdometryTest, TeleopTest):
+class NodesTest(StopMultiplexerTest, VelocityControllerTest, WheelOdometryTest, TeleopTest,
+                EmergencyButtonTest):
     """All three in one run: rostest.rosrun shuts the node down after one suite."""
 
 

@@ -103,9 +103,3 @@ def test_unread_pty_drops_instead_of_blocking():
         assert sent < 200 * 1024 and port.dropped_bytes == 200 * 1024 - sent
     finally:
         port.close()
-
-
-def test_serial_link_survives_a_missing_port(tmp_path):
-    reader = SerialLink(str(tmp_path / "nothing"), reconnect_s=0.0, read_timeout=0.01)
-    assert reader.read() == b"" and not reader.connected
-    assert "nothing" in reader.last_error

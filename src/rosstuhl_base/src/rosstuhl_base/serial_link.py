@@ -54,6 +54,23 @@ class SerialLink:
             self.close()
             return b""
 
+    def modem_line(self, name):
+        """The level of modem status line ``name`` ("cd", "cts", "dsr", "ri").
+
+        Raises OSError when the port is not open (yet) or the line cannot be
+        read; the port is then closed and reopened on a later call.
+        """
+        if name not in ("cd", "cts", "dsr", "ri"):
+            raise ValueError(f"not a modem status line: {name!r}")
+        if self.serial is None and not self._open():
+            raise OSError(f"{self.port}: not open ({self.last_error})")
+        try:
+            return bool(getattr(self.serial, name))
+        except (serial.SerialException, OSError) as exc:
+            self.last_error = str(exc)
+            self.close()
+            raise OSError(f"{self.port}: cannot read {name}: {exc}") from None
+
     def close(self):
         if self.serial is not None:
             try:
