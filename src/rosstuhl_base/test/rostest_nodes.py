@@ -117,6 +117,9 @@ class WheelOdometryTest(unittest.TestCase):
             self.assertAlmostEqual(odom.msg.pose.pose.position.y, 0.0, places=9)
             self.assertGreater(odom.msg.twist.twist.linear.x, 0.0)
             self.assertEqual(odom.msg.child_frame_id, "base_link")
+            self.assertEqual(odom.msg.pose.covariance[0], 0.001)
+            self.assertEqual(odom.msg.pose.covariance[35], 0.03)
+            self.assertEqual(odom.msg.twist.covariance[1], 0.0)
             self.assertEqual(stats.msg.resyncs, 2)
             self.assertGreaterEqual(stats.msg.garbage_bytes, 10)
             # The device goes away and comes back (a USB adapter replugged): reopened.
