@@ -93,6 +93,11 @@ Frame XenoProtocol::motion_frame(double now) {
 
 std::vector<Frame> XenoProtocol::on_frame(const Frame& frame, double now) {
   std::vector<Frame> out;
+  if (frame.error) {  // the CAN controller reports trouble (SocketCAN error frame)
+    ++counters_.error_frames;
+    on_receive_error("CAN error frame " + frame.str(), now);
+    return out;
+  }
   Decoded d = codec_.decode(frame);
   if (d.kind == Kind::unknown) {
     ++counters_.frames_unknown;
@@ -123,6 +128,7 @@ std::vector<Frame> XenoProtocol::on_frame(const Frame& frame, double now) {
       user_linear_ = d.linear;
       user_frame_ = frame;
       out.push_back(motion_frame(now));  // one 0x081 per 0x084: the cadence the power module expects
+      last_motion_zero_ = out.back().data[0] == 0 && out.back().data[1] == 0;
       break;
     case Kind::gear_report:
       gear_press_pending_ = false;

@@ -33,7 +33,8 @@ struct Status {
   uint32_t frames_unknown = 0;      // ids the profile does not know: ignored
   uint32_t frames_sent = 0;
   uint32_t send_errors = 0;
-  uint32_t reconnects = 0;          // successful reopenings of the transport
+  uint32_t reconnects = 0;          // times the transport was opened (the first open counts)
+  uint32_t error_frames = 0;        // CAN error frames (bus-off, controller problems): a transfer error
   // details
   bool stop_input = true;        // set_stop()
   bool command_fresh = false;    // a command newer than command_timeout
@@ -91,6 +92,8 @@ class XenoProtocol {
   void set_stop(bool stop);
   // Frames that hand the chair back to its joystick (move it to the active id).
   std::vector<Frame> shutdown_frames() const;
+  // The last 0x081 frame sent was zero motion (or none was sent yet).
+  bool last_motion_zero() const { return last_motion_zero_; }
 
   Status status(double now) const;
   std::vector<Event> take_events();
@@ -134,6 +137,7 @@ class XenoProtocol {
   bool was_connected_ = false;
   bool transfer_error_ = false;
   double next_keep_alive_ = -1e18;
+  bool last_motion_zero_ = true;
   Status counters_;
   std::deque<Event> events_;
 };
