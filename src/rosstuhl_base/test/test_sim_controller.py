@@ -114,3 +114,14 @@ def test_traffic_goes_to_a_candump_log(tmp_path):
     lines = path.read_text().splitlines()
     assert any(line.endswith(" R") and "#2B003002" in line for line in lines)   # received SDO
     assert any(line.endswith(" T") and " 084#" in line for line in lines)       # sent joystick
+
+
+def test_user_mode_drives_by_the_chairs_own_joystick():
+    with Rig(gear=2) as rig:
+        rig.chair.set_stop(False)
+        assert rig.wait(lambda: rig.sim.joystick_id == 0x084, 2.0)
+        rig.sim.set_user_joystick(0.0, 0.5)           # redirected: passed through by the xeno
+        assert rig.wait(lambda: rig.sim.model.linear > 0.4, 2.0)
+        assert not rig.chair.status().autonomous_mode_enabled
+        rig.chair.set_stop(True)                      # the generic stop holds the user too
+        assert rig.wait(lambda: rig.sim.model.linear == 0.0, 1.0)
