@@ -7,6 +7,7 @@
   <arg name="seed" default="0" doc="seed of the sim's noise and slip"/>
   <arg name="encoder_garbage_period" default="0.0" doc="line noise on the encoder pty every ... s (0: none)"/>
   <arg name="encoder_link" default="/tmp/rosstuhl_sim_encoders_$(anon sim)" doc="symlink to the sim's encoder pty"/>
+  <arg name="velocity_controller" default="true" doc="start velocity_controller (tests start their own)"/>
   <arg name="profile" default="$(find xenocan)/config/xeno.yaml" doc="chair profile (CAN ids, layouts, timings)"/>
 
   <node pkg="rosstuhl_base" type="sim_chair_node" name="sim_chair" required="true">
@@ -27,5 +28,6 @@
     <param name="reconnect_s" value="0.2"/>
   </node>
   <node pkg="rosstuhl_base" type="stop_multiplexer_node" name="stop_multiplexer"/>
-  <node pkg="rosstuhl_base" type="velocity_controller_node" name="velocity_controller"/>
+  <node if="$(arg velocity_controller)" pkg="rosstuhl_base" type="velocity_controller_node"
+        name="velocity_controller"/>
 </launch>
