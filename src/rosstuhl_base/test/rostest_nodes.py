@@ -8,6 +8,7 @@ import unittest
 
 import rospy
 import rostest
+import tf2_ros
 from dynamic_reconfigure.client import Client
 from geometry_msgs.msg import Twist
 from nav_msgs.msg import Odometry
@@ -98,6 +99,8 @@ class WheelOdometryTest(unittest.TestCase):
     def test_packets_and_garbage_from_a_pty(self):
         odom = Latest("odom", Odometry)
         stats = Latest("wheel_odometry/stats", SerialStats)
+        tf_buffer = tf2_ros.Buffer()
+        tf2_ros.TransformListener(tf_buffer)
         port = PtyPort(link=rospy.get_param("~encoder_port"))
         try:
             stats.wait(lambda m: m.connected, 10.0)
@@ -117,6 +120,8 @@ class WheelOdometryTest(unittest.TestCase):
             self.assertAlmostEqual(odom.msg.pose.pose.position.y, 0.0, places=9)
             self.assertGreater(odom.msg.twist.twist.linear.x, 0.0)
             self.assertEqual(odom.msg.child_frame_id, "base_link")
+            transform = tf_buffer.lookup_transform("odom", "base_link", rospy.Time(0), rospy.Duration(2.0))
+            self.assertAlmostEqual(transform.transform.translation.x, x, delta=5 * metres_per_tick + 1e-9)
             self.assertEqual(odom.msg.pose.covariance[0], 0.001)
             self.assertEqual(odom.msg.pose.covariance[35], 0.03)
             self.assertEqual(odom.msg.twist.covariance[1], 0.0)
