@@ -16,8 +16,10 @@
   <depend>sensor_msgs</depend>
   <depend>geometry_msgs</depend>
   <depend>nav_msgs</depend>
+  <depend>dynamic_reconfigure</depend>
   <depend>xenocan</depend>
   <exec_depend>python3-serial</exec_depend>
+  <exec_depend>python3-can</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
   <exec_depend>python3-tf2-ros</exec_depend>
