@@ -7,11 +7,19 @@ find_package(catkin REQUIRED COMPONENTS
 
 catkin_python_setup()
 
-add_message_files(FILES MemorySegment.msg AlignerResult.msg)
-add_service_files(FILES Plan.srv AlignerWindow.srv)
+add_message_files(FILES MemorySegment.msg AlignerResult.msg MemoryIndex.msg MemoryLayout.msg
+  Hypothesis.msg PlacesReached.msg LocalizationFailure.msg)
+add_service_files(FILES Plan.srv AlignerWindow.srv StartRecording.srv StopRecording.srv MarkPlace.srv
+  Index.srv LoadMemory.srv)
 add_action_files(FILES FollowRoute.action)
 generate_messages(DEPENDENCIES std_msgs actionlib_msgs)
 
 catkin_package(CATKIN_DEPENDS
   rospy rosbag actionlib actionlib_msgs std_msgs std_srvs sensor_msgs geometry_msgs nav_msgs
   message_runtime omnicam rosstuhl_base)
+
+file(GLOB _nodes nodes/*)
+if(_nodes)
+  catkin_install_python(PROGRAMS ${_nodes} DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+endif()
+install(DIRECTORY launch config OPTIONAL DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})

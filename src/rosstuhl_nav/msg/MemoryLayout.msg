@@ -1,0 +1,7 @@
+# The synthetic visual memory the image aligner has loaded (latched).
+Header header
+int32 size                  # number of snapshots; 0 = nothing loaded
+string[] places             # the plan's places in travel order
+int32[] place_indexes       # index of each place's snapshot in the synthetic memory
+int32[] segment_starts      # first index of each segment
+bool[] segment_reverse      # whether each segment is travelled reversed

@@ -1,0 +1,152 @@
+"""Indexer core: what visual memories and places the storage holds (dissertation 3.2.1).
+
+Times are integer nanoseconds throughout (exact, ROS-free); the node
+converts them to rospy.Time.
+"""
+import os
+from dataclasses import dataclass, field
+from typing import List, Tuple
+
+import numpy as np
+
+from . import bag_io
+from . import spatial_filter
+from . import storage as st
+
+
+@dataclass
+class Segment:
+    """The snapshots of one memory between two consecutive places (indexes inclusive)."""
+    memory: str
+    start_place: str
+    end_place: str
+    start: int          # ns, when the chair was at start_place
+    end: int            # ns
+    start_index: int
+    end_index: int
+
+    @property
+    def snapshot_count(self):
+        return self.end_index - self.start_index + 1
+
+
+@dataclass
+class Memory:
+    """One visual memory: its snapshot stamps and the places visited in it."""
+    name: str
+    stamps: np.ndarray                     # (N,) int64 ns, increasing
+    places: List[Tuple[str, int]] = field(default_factory=list)   # (place, ns) in time order
+
+    @property
+    def place_indexes(self):
+        return [nearest_index(self.stamps, t) for _, t in self.places]
+
+    def segments(self):
+        """Segments between consecutive places (a place repeated back to back makes none)."""
+        out = []
+        idx = self.place_indexes
+        for i in range(len(self.places) - 1):
+            (a, ta), (b, tb) = self.places[i], self.places[i + 1]
+            if a == b or idx[i + 1] <= idx[i]:
+                continue
+            out.append(Segment(self.name, a, b, ta, tb, idx[i], idx[i + 1]))
+        return out
+
+
+def nearest_index(stamps, t):
+    """Index of the stamp nearest to ``t`` (ties to the earlier one); stamps sorted, non-empty."""
+    stamps = np.asarray(stamps, dtype=np.int64)
+    i = int(np.searchsorted(stamps, t))
+    if i == 0:
+        return 0
+    if i >= len(stamps):
+        return len(stamps) - 1
+    return i - 1 if t - stamps[i - 1] <= stamps[i] - t else i
+
+
+def read_snapshot_stamps(path, image_topic=st.IMAGE_TOPIC):
+    """Sorted image stamps (ns) of a snapshots bag; raises BagError on damage."""
+    stamps = [spatial_filter.stamp_ns(msg, t) for _, msg, t in bag_io.read_all(path, topics=[image_topic])]
+    return np.sort(np.asarray(stamps, dtype=np.int64))
+
+
+def read_places(path):
+    """(place, ns) pairs of a places bag in time order; raises BagError on damage."""
+    places = []
+    for _, msg, t in bag_io.read_all(path, topics=[st.PLACE_TOPIC]):
+        if msg._type != "std_msgs/String":
+            raise bag_io.BagError(path, f"topic {st.PLACE_TOPIC} holds {msg._type}, expected std_msgs/String")
+        places.append((msg.data.strip(), t.to_nsec()))
+    return sorted(places, key=lambda p: p[1])
+
+
+class Indexer:
+    """Scans a storage; caches each bag by (size, mtime) so rescans read only what changed.
+
+    After :meth:`scan`, :attr:`memories` lists the readable memories (sorted
+    by name) and :attr:`problems` one line per skipped or degraded bag.
+    """
+
+    def __init__(self, storage, image_topic=st.IMAGE_TOPIC):
+        self.storage = storage
+        self.image_topic = image_topic
+        self._cache = {}
+        self.memories = []
+        self.problems = []
+
+    def signature(self):
+        """What changes when bags appear, vanish or change (cheap: one listdir per folder)."""
+        sig = []
+        for kind in (st.SNAPSHOTS, st.PLACES):
+            folder = self.storage.folder(kind)
+            if not os.path.isdir(folder):
+                continue
+            for name in sorted(os.listdir(folder)):
+                if name.endswith(st.BAG_SUFFIX):
+                    s = os.stat(os.path.join(folder, name))
+                    sig.append((kind, name, s.st_size, s.st_mtime_ns))
+        return tuple(sig)
+
+    def _cached(self, path, reader):
+        s = os.stat(path)
+        key = (path, s.st_size, s.st_mtime_ns)
+        if key not in self._cache:
+            try:
+                self._cache[key] = (reader(path), None)
+            except bag_io.BagError as exc:
+                self._cache[key] = (None, str(exc))
+        return self._cache[key]
+
+    def scan(self):
+        memories, problems = [], []
+        live = set()
+        for name in self.storage.sessions(st.SNAPSHOTS):
+            snap = self.storage.bag_path(st.SNAPSHOTS, name)
+            live.add(snap)
+            stamps, err = self._cached(snap, lambda p: read_snapshot_stamps(p, self.image_topic))
+            if err:
+                problems.append(f"skipped memory {name}: {err}")
+                continue
+            if len(stamps) == 0:
+                problems.append(f"skipped memory {name}: no images on {self.image_topic}")
+                continue
+            places_path = self.storage.bag_path(st.PLACES, name)
+            places = []
+            if not os.path.exists(places_path):
+                problems.append(f"memory {name} has no places bag: no places from it")
+            else:
+                live.add(places_path)
+                places, err = self._cached(places_path, read_places)
+                if err:
+                    problems.append(f"memory {name}: places bag skipped: {err}")
+                    places = []
+            memories.append(Memory(name, stamps, places))
+        self._cache = {k: v for k, v in self._cache.items() if k[0] in live}
+        self.memories, self.problems = memories, problems
+        return memories, problems
+
+    def memory(self, name):
+        for m in self.memories:
+            if m.name == name:
+                return m
+        return None

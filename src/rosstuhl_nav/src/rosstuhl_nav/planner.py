@@ -1,0 +1,92 @@
+"""Planner core: itinerary -> synthetic visual memory definition (dissertation 3.2.2).
+
+An undirected graph whose nodes are places and whose edges are memory
+segments between consecutive places, weighted by their snapshot count
+(snapshots are 0.5 m apart, so weight ~ travel distance).  Each leg of
+the itinerary is a Dijkstra shortest path (networkx).
+"""
+from dataclasses import dataclass, field
+from typing import List
+
+import networkx as nx
+
+
+class PlanningError(Exception):
+    """An itinerary that cannot be planned; the message says why, for the user."""
+
+
+@dataclass
+class PlannedSegment:
+    memory: str
+    start: int          # ns, time at the segment's first place in travel order... see ``reverse``
+    end: int
+    reverse: bool
+    from_place: str
+    to_place: str
+    snapshot_count: int
+
+
+@dataclass
+class Plan:
+    segments: List[PlannedSegment] = field(default_factory=list)
+    places: List[str] = field(default_factory=list)
+
+    @property
+    def snapshot_count(self):
+        return sum(s.snapshot_count for s in self.segments)
+
+
+def build_graph(memories):
+    """Graph of places; between two places only the cheapest segment is kept.
+
+    Parameters
+    ----------
+    memories : iterable of :class:`rosstuhl_nav.indexer.Memory`
+    """
+    graph = nx.Graph()
+    for memory in memories:
+        for place, _ in memory.places:
+            graph.add_node(place)
+        for seg in memory.segments():
+            a, b = seg.start_place, seg.end_place
+            key = (seg.snapshot_count, seg.memory, seg.start)  # deterministic tie-break
+            old = graph.get_edge_data(a, b)
+            if old is None or key < old["key"]:
+                graph.add_edge(a, b, weight=seg.snapshot_count, segment=seg, key=key)
+    return graph
+
+
+def plan(graph, itinerary):
+    """Plan a route through ``itinerary`` (list of place names).
+
+    Returns a :class:`Plan`; raises :class:`PlanningError` for an empty or
+    one-place itinerary, an unknown place, a place repeated back to back,
+    or a leg with no path.  A segment is reversed when it is travelled from
+    its demonstration's end place to its start place; start and end are
+    always the demonstration times (start < end), as the aligner reads them.
+    """
+    itinerary = [str(p).strip() for p in itinerary]
+    if len(itinerary) == 0:
+        raise PlanningError("empty itinerary: give at least two places")
+    if len(itinerary) == 1:
+        raise PlanningError(f"itinerary has only one place ({itinerary[0]!r}): give at least two")
+    unknown = [p for p in itinerary if p not in graph]
+    if unknown:
+        known = ", ".join(sorted(graph.nodes)) or "none"
+        raise PlanningError(f"unknown place(s): {', '.join(map(repr, unknown))} (known: {known})")
+    for a, b in zip(itinerary, itinerary[1:]):
+        if a == b:
+            raise PlanningError(f"place {a!r} is repeated back to back in the itinerary")
+    result = Plan(places=[itinerary[0]])
+    for a, b in zip(itinerary, itinerary[1:]):
+        try:
+            path = nx.dijkstra_path(graph, a, b, weight="weight")
+        except nx.NetworkXNoPath:
+            raise PlanningError(f"no route from {a!r} to {b!r}: no visual memory connects them") from None
+        for u, v in zip(path, path[1:]):
+            seg = graph.edges[u, v]["segment"]
+            reverse = seg.start_place != u
+            result.segments.append(PlannedSegment(seg.memory, seg.start, seg.end, reverse, u, v,
+                                                  seg.snapshot_count))
+            result.places.append(v)
+    return result

@@ -1,0 +1,144 @@
+"""Spatial filter raw -> snapshots: one image per ``distance`` metres of odometry travel (3.2.1)."""
+import os
+
+import genpy
+import numpy as np
+import rosbag
+
+from . import bag_io
+from . import storage as st
+
+
+def stamp_ns(msg, t):
+    """Header stamp of a message in nanoseconds, or the bag time ``t`` if it has none (or zero)."""
+    header = getattr(msg, "header", None)
+    if header is not None and (header.stamp.secs or header.stamp.nsecs):
+        return header.stamp.to_nsec()
+    return t.to_nsec()
+
+
+def travelled(odometry):
+    """Cumulative path length along odometry positions.
+
+    Parameters
+    ----------
+    odometry : (M, 2) array of x, y [m]
+
+    Returns
+    -------
+    (M,) array [m], starting at 0.
+    """
+    odometry = np.asarray(odometry, dtype=float).reshape(-1, 2)
+    if len(odometry) == 0:
+        return np.zeros(0)
+    steps = np.hypot(*np.diff(odometry, axis=0).T)
+    return np.concatenate([[0.0], np.cumsum(steps)])
+
+
+def select_snapshots(odom_stamps, odom_xy, image_stamps, distance=0.5):
+    """Indexes of the images to keep: the first, then each one ``distance`` past the last kept.
+
+    Parameters
+    ----------
+    odom_stamps : (M,) int array, nanoseconds, increasing
+    odom_xy : (M, 2) array of positions [m]
+    image_stamps : (K,) int array, nanoseconds, increasing
+    distance : float
+        Travel between snapshots [m], > 0.
+
+    Returns
+    -------
+    (L,) int array of indexes into ``image_stamps``; empty when there are no
+    images or no odometry (no travel can be measured).
+    """
+    if distance <= 0:
+        raise ValueError(f"snapshot distance must be > 0 m, got {distance}")
+    image_stamps = np.asarray(image_stamps, dtype=np.int64)
+    odom_stamps = np.asarray(odom_stamps, dtype=np.int64)
+    if len(image_stamps) == 0 or len(odom_stamps) == 0:
+        return np.zeros(0, dtype=int)
+    path = travelled(odom_xy)
+    # np.interp clamps outside the odometry's time span: no travel there.
+    at_image = np.interp(image_stamps.astype(float), odom_stamps.astype(float), path)
+    kept = [0]
+    for k in range(1, len(at_image)):
+        # A tiny tolerance so that exactly 0.5 m steps are not lost to rounding.
+        if at_image[k] - at_image[kept[-1]] >= distance - 1e-9:
+            kept.append(k)
+    return np.asarray(kept, dtype=int)
+
+
+def _nearest(stamps, targets):
+    """For each target the index of the nearest stamp (stamps sorted)."""
+    stamps = np.asarray(stamps, dtype=np.int64)
+    targets = np.asarray(targets, dtype=np.int64)
+    right = np.clip(np.searchsorted(stamps, targets), 0, len(stamps) - 1)
+    left = np.clip(right - 1, 0, len(stamps) - 1)
+    pick_left = np.abs(targets - stamps[left]) <= np.abs(stamps[right] - targets)
+    return np.where(pick_left, left, right)
+
+
+def filter_bag(raw_path, snapshots_path, distance=0.5, image_topic=st.IMAGE_TOPIC,
+               odom_topic=st.ODOM_TOPIC):
+    """Write the snapshots bag of a raw bag.
+
+    Keeps the images chosen by :func:`select_snapshots` and, for every
+    other topic, the one message nearest in time to each kept image (its
+    OmniCameraInfo, which has the same stamp, odometry, GPS, ...).  Messages
+    are copied serialized (raw), at the image's stamp as bag time.  The bag
+    is written as ``.active`` and renamed when complete, so a crash never
+    leaves a half snapshots bag under the final name.
+
+    Returns
+    -------
+    int : the number of snapshots written.
+    """
+    stamps = {}
+    odom_xy = []
+    bag = bag_io.open_bag(raw_path)
+    try:
+        for topic, msg, t in bag.read_messages():
+            stamps.setdefault(topic, []).append(stamp_ns(msg, t))
+            if topic == odom_topic:
+                p = msg.pose.pose.position
+                odom_xy.append((p.x, p.y))
+    except Exception as exc:
+        raise bag_io.BagError(raw_path, f"corrupt data ({type(exc).__name__}: {exc})") from None
+    finally:
+        bag.close()
+    images = np.asarray(stamps.get(image_topic, []), dtype=np.int64)
+    odom = np.asarray(stamps.get(odom_topic, []), dtype=np.int64)
+    # Bags are in receive order; stamps may be slightly out of order.
+    order = {topic: np.argsort(np.asarray(s, dtype=np.int64), kind="stable") for topic, s in stamps.items()}
+    if odom_topic in order:
+        odom_sorted, xy_sorted = odom[order[odom_topic]], np.asarray(odom_xy)[order[odom_topic]]
+    else:
+        odom_sorted, xy_sorted = odom, np.zeros((0, 2))
+    image_order = order.get(image_topic, np.zeros(0, dtype=int))
+    chosen_sorted = select_snapshots(odom_sorted, xy_sorted, images[image_order], distance)
+    keep = {}  # topic -> {position in bag order: output stamp}
+    targets = images[image_order][chosen_sorted] if len(images) else np.zeros(0, dtype=np.int64)
+    keep[image_topic] = {int(image_order[i]): int(images[image_order[i]]) for i in chosen_sorted}
+    for topic, s in stamps.items():
+        if topic == image_topic or len(targets) == 0:
+            continue
+        s_sorted = np.asarray(s, dtype=np.int64)[order[topic]]
+        picks = _nearest(s_sorted, targets)
+        keep[topic] = {int(order[topic][p]): int(tgt) for p, tgt in zip(picks, targets)}
+    active = snapshots_path + ".active" if snapshots_path.endswith(st.BAG_SUFFIX) else snapshots_path + ".part"
+    counters = {}
+    with rosbag.Bag(active, "w") as out, bag_io.open_bag(raw_path) as bag:
+        for topic, raw_msg, t in bag.read_messages(raw=True):
+            n = counters.get(topic, 0)
+            counters[topic] = n + 1
+            wanted = keep.get(topic, {})
+            if n in wanted:
+                out.write(topic, raw_msg, ns_to_time(wanted[n]), raw=True)
+    os.replace(active, snapshots_path)
+    return len(keep[image_topic])
+
+
+def ns_to_time(ns):
+    """Nanoseconds -> genpy.Time (what rosbag and rospy take)."""
+    ns = int(ns)
+    return genpy.Time(ns // 10**9, ns % 10**9)

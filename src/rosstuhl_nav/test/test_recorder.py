@@ -1,0 +1,116 @@
+"""Recorder core: sessions, places, filtering on stop, and surviving a kill -9."""
+import math
+import os
+import signal
+import subprocess
+import sys
+import textwrap
+
+import pytest
+import rosbag
+
+from rosstuhl_nav import bag_io, indexer
+from rosstuhl_nav import storage as st
+from rosstuhl_nav.recorder import Recorder, RecorderError
+from rosstuhl_nav.storage import Storage
+
+# Feeds a recorder 3 m of driving (poses 0.1 m apart) with a place at each end.
+FEED = textwrap.dedent("""
+    import os, signal, sys
+    import genpy
+    from nav_msgs.msg import Odometry
+    from sensor_msgs.msg import Image
+    from rosstuhl_nav.recorder import Recorder
+    from rosstuhl_nav.storage import Storage
+    from rosstuhl_nav.synthetic import tiny_image
+    from rosstuhl_nav.image_conversion import array_to_image
+
+    def feed(rec, n=31, t0=100.0, kill_after=None):
+        for k in range(n):
+            t = genpy.Time.from_sec(t0 + 0.1 * k)
+            if k == 0:
+                rec.mark_place("A", t)
+            odom = Odometry()
+            odom.header.stamp = t
+            odom.pose.pose.position.x = 0.1 * k
+            rec.record("odom", odom, t)
+            img = array_to_image(tiny_image(0.1 * k, 0, 0), Image)
+            img.header.stamp = t
+            rec.record("sensors/omnicamera/image_raw", img, t)
+            if k == n - 1:
+                rec.mark_place("B", t)
+            if kill_after is not None and k == kill_after:
+                os.kill(os.getpid(), signal.SIGKILL)
+""")
+
+
+def feed_in_process(tmp_path, kill_after=None, flush_period=0.0):
+    script = FEED + textwrap.dedent(f"""
+        rec = Recorder(Storage({str(tmp_path)!r}), flush_period={flush_period})
+        print(rec.start("demo"), flush=True)
+        feed(rec, kill_after={kill_after!r})
+        print(rec.stop(), flush=True)
+    """)
+    return subprocess.run([sys.executable, "-c", script], stdout=subprocess.PIPE, text=True,
+                          env=dict(os.environ), timeout=60)
+
+
+def test_a_session_writes_raw_places_and_snapshots(tmp_path):
+    proc = feed_in_process(tmp_path)
+    assert proc.returncode == 0
+    session = proc.stdout.splitlines()[0]
+    assert session.startswith("demo_")
+    storage = Storage(str(tmp_path))
+    assert storage.sessions(st.RAW) == storage.sessions(st.PLACES) == storage.sessions(st.SNAPSHOTS) == [session]
+    assert proc.stdout.splitlines()[1] == repr((session, 7))
+    (m,), problems = indexer.Indexer(storage).scan()
+    assert problems == [] and [p for p, _ in m.places] == ["A", "B"] and m.place_indexes == [0, 6]
+
+
+def test_a_killed_recorder_leaves_a_recoverable_session_and_is_never_overwritten(tmp_path):
+    proc = feed_in_process(tmp_path, kill_after=20)          # killed after 2 m of 3
+    assert proc.returncode == -signal.SIGKILL
+    killed = proc.stdout.splitlines()[0]
+    storage = Storage(str(tmp_path))
+    active = storage.bag_path(st.RAW, killed, active=True)
+    assert os.path.exists(active)
+    with pytest.raises(bag_io.BagError, match="unindexed"):
+        bag_io.open_bag(active)
+    # The next start recovers it, then opens a different session.
+    rec = Recorder(storage)
+    new = rec.start("demo")
+    assert new != killed
+    raw = bag_io.read_all(storage.bag_path(st.RAW, killed))
+    xs = [m.pose.pose.position.x for topic, m, _ in raw if topic == "odom"]
+    assert len(xs) == 21 and math.isclose(xs[-1], 2.0)       # flush_period 0: everything before the kill
+    places = bag_io.read_all(storage.bag_path(st.PLACES, killed))
+    assert [m.data for _, m, _ in places] == ["A"]
+    assert len(bag_io.read_all(storage.bag_path(st.SNAPSHOTS, killed), topics=[st.IMAGE_TOPIC])) == 5
+    rec.stop()
+    assert set(storage.sessions(st.RAW)) == {killed, new}
+
+
+def test_session_names_never_repeat(tmp_path):
+    storage = Storage(str(tmp_path))
+    names = {storage.new_session("x") for _ in range(5)}
+    assert len(names) == 5
+    for bad in ("../evil", "a/b", "x.bag", ".hidden"):
+        with pytest.raises(ValueError, match="invalid session name"):
+            storage.new_session(bad)
+
+
+def test_requests_out_of_order_are_refused_clearly(tmp_path):
+    import genpy
+    rec = Recorder(Storage(str(tmp_path)))
+    with pytest.raises(RecorderError, match="not recording"):
+        rec.mark_place("A", genpy.Time(1))
+    with pytest.raises(RecorderError, match="not recording"):
+        rec.stop()
+    assert rec.record("odom", None, genpy.Time(1)) is False
+    rec.start()
+    with pytest.raises(RecorderError, match="already recording"):
+        rec.start()
+    with pytest.raises(RecorderError, match="empty place"):
+        rec.mark_place("  ", genpy.Time(1))
+    session, count = rec.stop()
+    assert count == 0 and os.path.exists(rec.storage.bag_path(st.SNAPSHOTS, session))

@@ -1,0 +1,77 @@
+"""Spatial filter raw -> snapshots on bags the tests write themselves."""
+import numpy as np
+import pytest
+import rosbag
+
+from rosstuhl_nav import spatial_filter, synthetic
+from rosstuhl_nav import storage as st
+from rosstuhl_nav.storage import Storage
+
+from rosstuhl_nav.synthetic import tiny_image
+
+
+def test_select_snapshots_every_half_metre_on_a_line():
+    stamps = np.arange(51) * 10**8
+    xy = np.stack([np.arange(51) * 0.1, np.zeros(51)], axis=1)
+    kept = spatial_filter.select_snapshots(stamps, xy, stamps, 0.5)
+    assert kept.tolist() == list(range(0, 51, 5))
+    assert spatial_filter.select_snapshots(stamps, xy, stamps, 1.0).tolist() == list(range(0, 51, 10))
+
+
+def test_select_snapshots_standing_still_keeps_one_and_no_odometry_keeps_none():
+    stamps = np.arange(20) * 10**8
+    assert spatial_filter.select_snapshots(stamps, np.zeros((20, 2)), stamps).tolist() == [0]
+    assert spatial_filter.select_snapshots([], np.zeros((0, 2)), stamps).tolist() == []
+    with pytest.raises(ValueError, match="distance"):
+        spatial_filter.select_snapshots(stamps, np.zeros((20, 2)), stamps, 0.0)
+
+
+def test_travelled_counts_path_length_not_displacement():
+    # Out 1 m and back: 2 m travelled, 0 m displaced.
+    xy = [(0, 0), (1, 0), (0, 0)]
+    assert spatial_filter.travelled(xy).tolist() == [0.0, 1.0, 2.0]
+
+
+def test_filter_bag_keeps_image_with_its_info_and_odometry(tmp_path):
+    storage = Storage(str(tmp_path))
+    poses = synthetic.route([(0, 0), (3, 0)], step=0.1)          # 31 poses, 3 m
+    count = synthetic.write_session(storage, "s1", None, poses, {0: "A", 30: "B"}, image_fn=tiny_image)
+    assert count == 7                                             # 0, 0.5, ... 3.0 m
+    with rosbag.Bag(storage.bag_path(st.SNAPSHOTS, "s1")) as bag:
+        by_topic = {}
+        for topic, msg, t in bag.read_messages():
+            by_topic.setdefault(topic, []).append((msg, t))
+    assert sorted(by_topic) == sorted([st.IMAGE_TOPIC, st.INFO_TOPIC, st.ODOM_TOPIC])
+    images, infos, odoms = (by_topic[k] for k in (st.IMAGE_TOPIC, st.INFO_TOPIC, st.ODOM_TOPIC))
+    assert len(images) == len(infos) == len(odoms) == 7
+    for (img, t), (info, _), (odom, _) in zip(images, infos, odoms):
+        assert img.header.stamp == info.header.stamp == odom.header.stamp == t
+        assert img.data[0] == int(round(odom.pose.pose.position.x * 10))
+    xs = [o.pose.pose.position.x for o, _ in odoms]
+    assert np.allclose(np.diff(xs), 0.5)
+
+
+def test_filter_bag_downsamples_other_topics_to_one_per_snapshot(tmp_path):
+    from sensor_msgs.msg import NavSatFix
+    storage = Storage(str(tmp_path))
+    poses = synthetic.route([(0, 0), (2, 0)], step=0.1)
+    synthetic.write_session(storage, "s1", None, poses, {}, image_fn=tiny_image)
+    raw = storage.bag_path(st.RAW, "s1")
+    with rosbag.Bag(raw, "a") as bag:  # GPS at 5 Hz, unsynchronised with the camera
+        for k in range(11):
+            fix = NavSatFix(latitude=52.0 + k)
+            bag.write("gps/fix", fix, spatial_filter.ns_to_time(int((1000.0 + 0.2 * k + 0.03) * 1e9)))
+    out = str(tmp_path / "out.bag")
+    assert spatial_filter.filter_bag(raw, out, 0.5) == 5
+    with rosbag.Bag(out) as bag:
+        lats = [m.latitude for _, m, _ in bag.read_messages(topics=["gps/fix"])]
+    assert lats == [52.0, 54.0, 57.0, 59.0, 62.0]  # nearest fix to 0, 0.5, 1, 1.5, 2 s
+
+
+def test_filter_bag_on_a_corrupt_raw_bag_raises_a_clear_error(tmp_path):
+    from rosstuhl_nav.bag_io import BagError
+    bad = tmp_path / "raw.bag"
+    bad.write_bytes(b"#ROSBAG V2.0\n" + b"\x00" * 100)
+    with pytest.raises(BagError, match="raw.bag"):
+        spatial_filter.filter_bag(str(bad), str(tmp_path / "out.bag"))
+    assert not (tmp_path / "out.bag").exists()
