@@ -1,0 +1,142 @@
+"""Localizer core: hypothesis, window, places reached and failure detection (3.2.3, 4.1).
+
+Per aligner result (the VCA of one current view against the snapshots of
+the window) the hypothesis is the snapshot of minimum IDF (equation 4.1),
+changed only after ``min_travel`` metres of odometry since the last
+change.  The window is recentred on it.  Failure detection is the
+threshold classifier of equation 4.2: the localization is a failure when
+the best IDF stays above ``tau`` for longer than ``failure_time``.  With
+``relocalize`` on, the window first widens to the whole memory (global
+localization) while the IDF is above tau, and the hypothesis jumps to the
+global minimum as soon as it is below tau again.
+"""
+import math
+from dataclasses import dataclass, field
+from typing import List, Optional, Tuple
+
+import numpy as np
+
+
+@dataclass
+class LocalizerParams:
+    half_window: int = 5         # snapshots each side of the hypothesis
+    min_travel: float = 0.2      # [m] odometry travel before the hypothesis may change
+    tau: float = math.inf        # IDF threshold of equation 4.2
+    failure_time: float = 3.0    # [s] above tau for longer than this = failure
+    relocalize: bool = False     # widen to the whole memory while above tau
+
+    def check(self):
+        if int(self.half_window) < 0:
+            raise ValueError(f"half_window must be >= 0, got {self.half_window}")
+        if not self.min_travel >= 0:
+            raise ValueError(f"min_travel must be >= 0 m, got {self.min_travel}")
+        if not self.failure_time >= 0:
+            raise ValueError(f"failure_time must be >= 0 s, got {self.failure_time}")
+        if math.isnan(self.tau):
+            raise ValueError("tau must be a number (inf disables failure detection)")
+        return self
+
+
+@dataclass
+class Hypothesis:
+    index: int
+    heading: float
+    idf: float
+    reverse: bool
+    localized: bool
+
+
+@dataclass
+class Update:
+    """What one aligner result changed."""
+    hypothesis: Optional[Hypothesis] = None
+    window: Optional[Tuple[int, int]] = None     # new aligner window [start, end), or None
+    places_reached: List[str] = field(default_factory=list)
+    new_places: List[str] = field(default_factory=list)
+    failure: Optional[str] = None                 # reason, set once when the detector fires
+
+
+class Localizer:
+    """Feed it odometry (:meth:`on_odometry`) and aligner results (:meth:`on_result`)."""
+
+    def __init__(self, params=None):
+        self.params = (params or LocalizerParams()).check()
+        self.set_memory(0, [], [])
+
+    def set_memory(self, size, places, place_indexes):
+        """A new synthetic memory: forget everything."""
+        if len(places) != len(place_indexes):
+            raise ValueError("places and place_indexes differ in length")
+        self.size = int(size)
+        self.places = list(places)
+        self.place_indexes = [int(i) for i in place_indexes]
+        self.hypothesis = None
+        self.reached = 0             # how many places (a prefix) are reached
+        self._travel = 0.0           # since the last change
+        self._last_xy = None
+        self._above_since = None
+        self.failed = False
+        self.global_search = False
+
+    def initial_window(self):
+        return self._window_around(0)
+
+    def _window_around(self, index):
+        h = self.params.half_window
+        return max(0, index - h), min(self.size, index + h + 1)
+
+    def on_odometry(self, x, y):
+        if self._last_xy is not None:
+            self._travel += math.hypot(x - self._last_xy[0], y - self._last_xy[1])
+        self._last_xy = (x, y)
+
+    def on_result(self, stamp, indexes, idfs, headings, reverse):
+        """One aligner result; ``stamp`` in seconds, arrays of one entry per window snapshot."""
+        update = Update(places_reached=self.places[: self.reached])
+        idfs = np.asarray(idfs, dtype=float)
+        if self.size == 0 or len(idfs) == 0 or self.failed:
+            return update
+        best = int(np.argmin(idfs))
+        best_idf = float(idfs[best])
+        above = not best_idf <= self.params.tau
+        if above:
+            if self._above_since is None:
+                self._above_since = stamp
+            duration = stamp - self._above_since
+            if duration > self.params.failure_time:
+                self.failed = True
+                update.failure = (f"localization failure: best IDF {best_idf:.4g} above tau "
+                                  f"{self.params.tau:.4g} for {duration:.1f} s")
+        else:
+            self._above_since = None
+        candidate = Hypothesis(int(indexes[best]), float(headings[best]), best_idf, bool(reverse[best]), not above)
+        previous = self.hypothesis
+        if previous is None or (self.global_search and not above):
+            self.hypothesis = candidate
+            self._travel = 0.0
+        elif candidate.index != previous.index and self._travel >= self.params.min_travel:
+            self.hypothesis = candidate
+            self._travel = 0.0
+        else:
+            # Keep the index; refresh heading and IDF from this view where it was compared.
+            where = np.flatnonzero(np.asarray(indexes) == previous.index)
+            if len(where):
+                k = int(where[0])
+                self.hypothesis = Hypothesis(previous.index, float(headings[k]), float(idfs[k]),
+                                             bool(reverse[k]), not above)
+            else:
+                self.hypothesis = Hypothesis(previous.index, previous.heading, previous.idf, previous.reverse,
+                                             not above)
+        update.hypothesis = self.hypothesis
+        want_global = self.params.relocalize and above and not self.failed
+        if want_global:
+            window = (0, self.size)
+        else:
+            window = self._window_around(self.hypothesis.index)
+        self.global_search = want_global
+        update.window = window
+        while self.reached < len(self.places) and self.hypothesis.index >= self.place_indexes[self.reached]:
+            update.new_places.append(self.places[self.reached])
+            self.reached += 1
+        update.places_reached = self.places[: self.reached]
+        return update

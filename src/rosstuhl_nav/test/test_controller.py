@@ -1,0 +1,60 @@
+"""Route-following controller heuristic (3.2.3)."""
+import math
+
+import pytest
+
+from rosstuhl_nav.controller import Controller, ControllerParams, steering_heading, velocity, wrap_angle
+
+P = ControllerParams()
+
+
+def test_straight_ahead_is_full_speed():
+    assert velocity(0.0) == (P.max_linear, 0.0)
+
+
+def test_beyond_30_degrees_rotates_in_place_towards_the_heading():
+    assert velocity(math.radians(31)) == (0.0, P.rotate_speed)
+    assert velocity(math.radians(-100)) == (0.0, -P.rotate_speed)
+
+
+def test_below_30_degrees_linear_is_inversely_and_angular_directly_proportional():
+    v10, w10 = velocity(math.radians(10))
+    v20, w20 = velocity(math.radians(20))
+    assert v10 == pytest.approx(2 * v20) and v10 == pytest.approx(P.max_linear * 0.5)
+    assert w10 == pytest.approx(math.radians(10) * P.angular_gain) and w20 == pytest.approx(2 * w10)
+    vn, wn = velocity(math.radians(-20))
+    assert vn == pytest.approx(v20) and wn == pytest.approx(-w20)
+    assert velocity(math.radians(29.9))[0] > 0
+    assert velocity(math.radians(2))[0] == P.max_linear  # bounded
+
+
+def test_reversed_segments_add_pi():
+    assert steering_heading(math.pi, True) == pytest.approx(0.0)
+    assert steering_heading(math.radians(-170), True) == pytest.approx(math.radians(10))
+    assert velocity(math.pi - 0.01, reverse=True)[1] == pytest.approx(-0.01 * P.angular_gain)
+    assert velocity(0.0, reverse=True) == (0.0, P.rotate_speed)   # snapshot faces us: turn around
+
+
+def test_wrap_angle():
+    assert wrap_angle(3 * math.pi) == pytest.approx(math.pi)
+    assert wrap_angle(-math.pi) == pytest.approx(math.pi)
+    assert wrap_angle(-0.5) == pytest.approx(-0.5)
+
+
+def test_stale_missing_or_failed_hypotheses_stop():
+    c = Controller()
+    assert c.command(0.0) == (0.0, 0.0)
+    c.on_hypothesis(10.0, 0.0, False)
+    assert c.command(10.2) == (P.max_linear, 0.0)
+    assert c.command(10.0 + P.timeout + 0.01) == (0.0, 0.0)
+    c.on_hypothesis(11.0, 0.0, False, localized=False)
+    assert c.command(11.0) == (0.0, 0.0)
+    c.on_hypothesis(12.0, float("nan"), False)
+    assert c.command(12.0) == (0.0, 0.0)
+
+
+@pytest.mark.parametrize("field, value", [("max_linear", -1), ("timeout", 0), ("rotate_speed", float("nan")),
+                                          ("full_speed_heading", 1.0)])
+def test_bad_parameters_are_refused(field, value):
+    with pytest.raises(ValueError, match=field):
+        ControllerParams(**{field: value}).check()

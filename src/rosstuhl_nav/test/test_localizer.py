@@ -1,0 +1,88 @@
+"""Localizer core: hypothesis rule, window, places, failure detection, relocalization."""
+import math
+
+import numpy as np
+import pytest
+
+from rosstuhl_nav.localizer import Localizer, LocalizerParams
+
+
+def result(loc, stamp, centre, window, sharp=1.0, floor=0.0):
+    """A V-shaped IDF curve over ``window`` with its minimum at ``centre``."""
+    idx = np.arange(*window)
+    idfs = floor + sharp * np.abs(idx - centre)
+    return loc.on_result(stamp, idx, idfs, 0.01 * idx, np.zeros(len(idx), bool))
+
+
+def make(size=20, **kw):
+    loc = Localizer(LocalizerParams(**kw))
+    loc.set_memory(size, ["A", "B", "C"], [0, 10, size - 1])
+    return loc
+
+
+def test_first_result_sets_the_hypothesis_and_recentres_the_window():
+    loc = make(half_window=3)
+    assert loc.initial_window() == (0, 4)
+    u = result(loc, 0.0, 2, (0, 4))
+    assert u.hypothesis.index == 2 and u.window == (0, 6)
+    assert u.new_places == ["A"] and u.places_reached == ["A"]
+    assert u.hypothesis.heading == pytest.approx(0.02)
+
+
+def test_hypothesis_changes_only_after_min_travel():
+    loc = make(half_window=3)
+    loc.on_odometry(0.0, 0.0)
+    result(loc, 0.0, 2, (0, 6))
+    loc.on_odometry(0.15, 0.0)
+    assert result(loc, 0.1, 4, (0, 6)).hypothesis.index == 2          # 0.15 m < 0.2 m
+    loc.on_odometry(0.25, 0.0)
+    u = result(loc, 0.2, 4, (0, 6))
+    assert u.hypothesis.index == 4 and u.window == (1, 8)
+    assert result(loc, 0.3, 5, (1, 8)).hypothesis.index == 4          # travel counter reset
+
+
+def test_places_are_reached_in_order_and_stay_reached():
+    loc = make(half_window=2, min_travel=0.0)
+    reached = []
+    window = loc.initial_window()
+    for k in range(20):
+        u = result(loc, k, min(k, 19), window)
+        reached += u.new_places
+        window = u.window
+    assert reached == ["A", "B", "C"]
+    u = result(loc, 30, 15, (13, 18))     # a jump back does not un-reach places
+    assert u.places_reached == ["A", "B", "C"] and u.new_places == []
+
+
+def test_failure_fires_once_after_failure_time_above_tau():
+    loc = make(tau=0.5, failure_time=2.0)
+    assert result(loc, 0.0, 0, (0, 6)).failure is None
+    for t in (1.0, 2.0, 3.0):                         # above tau from t = 1
+        u = result(loc, t, 0, (0, 6), floor=1.0)
+        assert u.failure is None and not u.hypothesis.localized
+    u = result(loc, 3.5, 0, (0, 6), floor=1.0)
+    assert u.failure and "above tau" in u.failure
+    assert result(loc, 4.0, 0, (0, 6), floor=1.0).failure is None   # once
+
+
+def test_a_good_view_resets_the_failure_timer():
+    loc = make(tau=0.5, failure_time=2.0)
+    for t in np.arange(0, 10, 0.5):
+        floor = 1.0 if int(t) % 2 else 0.0           # 1 s above, 1 s below
+        assert result(loc, t, 0, (0, 6), floor=floor).failure is None
+
+
+def test_relocalization_searches_globally_and_jumps_when_below_tau():
+    loc = make(size=40, half_window=3, tau=0.5, failure_time=10.0, relocalize=True)
+    result(loc, 0.0, 2, (0, 6))
+    u = result(loc, 1.0, 2, (0, 6), floor=1.0)        # lost: widen to everything
+    assert u.window == (0, 40)
+    u = result(loc, 2.0, 30, (0, 40))                 # found again far ahead, no travel needed
+    assert u.hypothesis.index == 30 and u.window == (27, 34) and u.hypothesis.localized
+
+
+def test_no_memory_or_empty_result_changes_nothing():
+    loc = Localizer()
+    assert loc.on_result(0.0, [], [], [], []).hypothesis is None
+    with pytest.raises(ValueError):
+        LocalizerParams(tau=math.nan).check()
