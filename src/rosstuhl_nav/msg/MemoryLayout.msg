@@ -1,5 +1,5 @@
 # The synthetic visual memory the image aligner has loaded (latched).
-Header header
+Header header               # stamp: identifies the load (LoadMemory response stamp)
 int32 size                  # number of snapshots; 0 = nothing loaded
 string[] places             # the plan's places in travel order
 int32[] place_indexes       # index of each place's snapshot in the synthetic memory

@@ -60,14 +60,16 @@ class World:
     def panorama(self, x, y, yaw, width=360, height=120, el_min_deg=-60.0, el_max_deg=60.0):
         """Grey panorama seen from (x, y) heading ``yaw`` [rad].
 
-        Column j looks at azimuth ``yaw + 2 pi j / width`` (counter-clockwise),
-        row 0 at ``el_max_deg``, the last row at ``el_min_deg``.
+        Column ``width / 2`` looks straight ahead and azimuth grows to the
+        left (omnicam's convention, eq. 4.15): column j looks at
+        ``yaw + 2 pi (width / 2 - j) / width``.  Row 0 is at ``el_max_deg``,
+        the last row at ``el_min_deg``.
 
         Returns
         -------
         (height, width) float32 array in [0, 255].
         """
-        az = yaw + 2 * np.pi * np.arange(width) / width                         # (W,)
+        az = yaw + 2 * np.pi * (width / 2 - np.arange(width)) / width          # (W,)
         el = np.radians(np.linspace(el_max_deg, el_min_deg, height))[:, None]    # (H, 1)
         d = np.stack([np.cos(az), np.sin(az)], axis=1)                          # (W, 2)
         # Ray-circle intersections in the plane: nearest pillar per column.
@@ -122,7 +124,7 @@ class World:
             rho = np.hypot(dx, dy)
             el = 90.0 - rho / (size / 2.0) * (OMNI_FOV_DEG / 2.0)
             az = np.mod(np.arctan2(dy, dx), 2 * np.pi)
-            map_x = (az / (2 * np.pi) * pano_w).astype(np.float32)
+            map_x = np.mod(pano_w / 2 - az / (2 * np.pi) * pano_w, pano_w).astype(np.float32)
             map_y = ((el_max - el) / (el_max - el_min) * (pano_h - 1)).astype(np.float32)
             map_y[rho > size / 2.0] = -10               # outside the ring: black
             self._omni_maps = (size, map_x, map_y)

@@ -1,0 +1,80 @@
+"""Image aligner core on memories the tests write (panoramas rendered in a seeded world)."""
+import math
+
+import numpy as np
+import pytest
+
+from rosstuhl_nav import aligner, indexer, planner, synthetic
+from rosstuhl_nav.storage import Storage
+
+WORLD = synthetic.World(7, avoid=synthetic.route([(0, 0), (6, 0)])[:, :2])
+
+
+def pano(x, y, yaw):
+    """Low-resolution panorama (5 deg/px) stored directly as the 'omnidirectional' image."""
+    return WORLD.panorama(x, y, yaw, width=72, height=24, el_min_deg=-40, el_max_deg=50).astype(np.uint8)
+
+
+def identity(image, info):
+    return image
+
+
+@pytest.fixture(scope="module")
+def storage(tmp_path_factory):
+    s = Storage(str(tmp_path_factory.mktemp("store")))
+    poses = synthetic.route([(0, 0), (6, 0)], step=0.1)
+    synthetic.write_session(s, "m", WORLD, poses, {0: "A", 30: "B", 60: "C"}, image_fn=pano)
+    return s
+
+
+def planned(storage, itinerary):
+    p = planner.plan(planner.build_graph(indexer.Indexer(storage).scan()[0]), itinerary)
+    return aligner.load_synthetic_memory(storage, p.segments, p.places, identity), p
+
+
+def test_segments_concatenate_with_the_junction_once(storage):
+    mem, p = planned(storage, ["A", "C"])
+    assert p.places == ["A", "B", "C"] and mem.size == 13
+    assert mem.place_indexes == [0, 6, 12] and mem.segment_starts == [0, 7]
+    assert np.all(np.diff(mem.stamps) > 0) and not mem.reverse.any()
+    assert mem.images.shape == (13, 24, 72)
+
+
+def test_reversed_segments_are_loaded_in_reverse_order(storage):
+    fwd, _ = planned(storage, ["A", "C"])
+    rev, p = planned(storage, ["C", "A"])
+    assert p.places == ["C", "B", "A"] and rev.reverse.all()
+    assert np.array_equal(rev.stamps, fwd.stamps[::-1])
+    assert np.array_equal(rev.images, fwd.images[::-1])
+
+
+def test_align_finds_the_snapshot_and_the_heading(storage):
+    mem, _ = planned(storage, ["A", "C"])
+    al = aligner.ImageAligner(identity, idf="sad")
+    assert al.load(mem) == (0, 11)
+    assert al.set_window(0, -1) == (0, 13)
+    # 2.1 m along the route, turned 20 deg to the left of the snapshots.
+    idx, headings, idfs, stamps, reverse = al.align(pano(2.1, 0.0, math.radians(20)), None)
+    best = int(np.argmin(idfs))
+    assert idx[best] == 4
+    assert headings[best] == pytest.approx(math.radians(-20), abs=math.radians(5.1))
+    assert stamps[best] == mem.stamps[4]
+
+
+def test_window_is_clamped_and_bad_plans_are_refused(storage):
+    mem, p = planned(storage, ["A", "C"])
+    al = aligner.ImageAligner(identity)
+    assert al.align(np.zeros((24, 72), np.uint8), None) is None      # nothing loaded
+    al.load(mem)
+    assert al.set_window(-5, 99) == (0, 13)
+    assert al.set_window(10, 3) == (10, 13)
+    idx, *_ = al.align(pano(5.0, 0, 0), None)
+    assert idx.tolist() == [10, 11, 12]
+    with pytest.raises(aligner.PlanLoadError, match="not found"):
+        seg = p.segments[0]
+        seg.memory = "gone"
+        aligner.load_synthetic_memory(storage, [seg], ["A", "B"], identity)
+    with pytest.raises(aligner.PlanLoadError, match="places"):
+        aligner.load_synthetic_memory(storage, p.segments, ["A"], identity)
+    with pytest.raises(ValueError, match="unknown IDF"):
+        aligner.ImageAligner(identity, idf="xyz")
