@@ -5,7 +5,7 @@ converts them to rospy.Time.
 """
 import os
 from dataclasses import dataclass, field
-from typing import List, Tuple
+from typing import List, Optional, Tuple
 
 import numpy as np
 
@@ -36,9 +36,18 @@ class Memory:
     name: str
     stamps: np.ndarray                     # (N,) int64 ns, increasing
     places: List[Tuple[str, int]] = field(default_factory=list)   # (place, ns) in time order
+    known_indexes: Optional[List[int]] = None   # place indexes as the indexer computed them
+
+    @classmethod
+    def from_index(cls, name, snapshot_count, places, place_stamps, place_indexes):
+        """A memory as the indexer service describes it (no snapshot stamps but the places')."""
+        return cls(name, np.zeros(int(snapshot_count), dtype=np.int64), list(zip(places, place_stamps)),
+                   [int(i) for i in place_indexes])
 
     @property
     def place_indexes(self):
+        if self.known_indexes is not None:
+            return list(self.known_indexes)
         return [nearest_index(self.stamps, t) for _, t in self.places]
 
     def segments(self):
