@@ -12,15 +12,16 @@ def image_to_array(msg):
     """
     if msg.encoding not in _ENCODINGS:
         raise ValueError(f"unsupported image encoding {msg.encoding!r}; one of {sorted(_ENCODINGS)}")
-    dtype, channels = _ENCODINGS[msg.encoding]
-    dtype = np.dtype(dtype).newbyteorder(">" if msg.is_bigendian else "<")
+    base, channels = _ENCODINGS[msg.encoding]
+    dtype = np.dtype(base).newbyteorder(">" if msg.is_bigendian else "<")
     itemsize = dtype.itemsize * channels
     if msg.step < msg.width * itemsize or len(msg.data) < msg.step * msg.height:
         raise ValueError(f"image data of {len(msg.data)} bytes does not hold {msg.height} rows of step "
                          f"{msg.step} ({msg.width} px {msg.encoding})")
     rows = np.frombuffer(bytes(msg.data), dtype=np.uint8, count=msg.step * msg.height).reshape(msg.height, msg.step)
     arr = rows[:, : msg.width * itemsize].copy().view(dtype).reshape(msg.height, msg.width, channels)
-    arr = arr.astype(dtype.newbyteorder("="))
+    # The canonical dtype object: pybind11 code (omnicam) compares dtypes by identity.
+    arr = arr.astype(np.dtype(base))
     return arr[:, :, 0] if channels == 1 else arr
 
 

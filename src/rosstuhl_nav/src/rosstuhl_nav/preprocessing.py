@@ -48,4 +48,4 @@ def model_from_info(info):
     if info is None:
         return None
     from omnicam import models
-    return models.from_camera_info(info)
+    return models.from_msg(info)

@@ -120,10 +120,12 @@ class World:
         if self._omni_maps is None or self._omni_maps[0] != size:
             c = (size - 1) / 2.0
             v, u = np.mgrid[0:size, 0:size].astype(np.float32)
-            dx, dy = u - c, c - v                       # dy up in the image
+            dx, dy = u - c, v - c                       # image axes: x right, y down
             rho = np.hypot(dx, dy)
             el = 90.0 - rho / (size / 2.0) * (OMNI_FOV_DEG / 2.0)
-            az = np.mod(np.arctan2(dy, dx), 2 * np.pi)
+            # omnicam's layout (models.py): azimuth psi (+ = left) lies at
+            # rho * (cos(psi + pi/2), sin(psi + pi/2)) from the pole.
+            az = np.mod(np.arctan2(dy, dx) - np.pi / 2, 2 * np.pi)
             map_x = np.mod(pano_w / 2 - az / (2 * np.pi) * pano_w, pano_w).astype(np.float32)
             map_y = ((el_max - el) / (el_max - el_min) * (pano_h - 1)).astype(np.float32)
             map_y[rho > size / 2.0] = -10               # outside the ring: black
@@ -139,7 +141,7 @@ def omni_model(size=OMNI_SIZE):
     """Fields of the OmniCameraInfo that describe :meth:`World.omni_image` (naive model)."""
     c = (size - 1) / 2.0
     return dict(model="ROSStuhl synthetic", version="synthetic-1", optics="fisheye",
-                fov=math.radians(OMNI_FOV_DEG), pole=[c, c], radius=size / 2.0 * (90.0 / (OMNI_FOV_DEG / 2.0)),
+                fov=math.radians(OMNI_FOV_DEG), pole=[c, c], radius=size / 2.0,
                 border_radius=size / 2.0, orientation="upward", projection="naive", width=size, height=size)
 
 

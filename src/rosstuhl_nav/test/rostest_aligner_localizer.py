@@ -1,0 +1,104 @@
+#!/usr/bin/env python3
+"""rostest: a re-drive of a taught route through image_aligner + localizer.
+
+The hypothesis must advance monotonically and reach every place; views of
+another world must make the failure detector fire.
+"""
+import threading
+import unittest
+
+import rospy
+import rostest
+
+from replay_world import FOREIGN_SEED, PLACES, Camera, build_storage, plan_segments, repeat_poses
+from rosstuhl_nav import synthetic
+from rosstuhl_nav.msg import Hypothesis, LocalizationFailure, PlacesReached
+from rosstuhl_nav.srv import LoadMemory
+
+
+class Replay(unittest.TestCase):
+    @classmethod
+    def setUpClass(cls):
+        cls.storage, cls.world = build_storage(rospy.get_param("~storage_root"))
+        cls.cam = Camera()
+        cls.lock = threading.Condition()
+        cls.hyps, cls.places, cls.failures = {}, [], []
+        rospy.Subscriber("visual_navigation/localizer/hypothesis", Hypothesis, cls.on_hyp)
+        rospy.Subscriber("visual_navigation/localizer/places_reached", PlacesReached, cls.on_places)
+        rospy.Subscriber("visual_navigation/localizer/failure", LocalizationFailure, cls.on_failure)
+        rospy.wait_for_service("visual_navigation/aligner/load", 30)
+        cls.load = rospy.ServiceProxy("visual_navigation/aligner/load", LoadMemory)
+        cls.cam.wait_for_subscribers()
+
+    @classmethod
+    def on_hyp(cls, msg):
+        with cls.lock:
+            cls.hyps[msg.header.stamp] = msg
+            cls.lock.notify_all()
+
+    @classmethod
+    def on_places(cls, msg):
+        with cls.lock:
+            cls.places.append((msg.header.stamp, list(msg.places)))
+
+    @classmethod
+    def on_failure(cls, msg):
+        with cls.lock:
+            cls.failures.append((rospy.Time.now(), msg))
+
+    def load_route(self):
+        segments, places = plan_segments(self.storage, list(PLACES))
+        reply = self.load(segments, places)
+        self.assertTrue(reply.success, reply.message)
+        rospy.sleep(0.5)   # the localizer resets on the latched layout
+        return reply
+
+    def drive(self, world, poses):
+        """Publish one view per pose and wait for its hypothesis; returns them in order."""
+        out = []
+        for pose in poses:
+            stamp = self.cam.publish(world, pose)
+            with self.lock:
+                self.assertTrue(self.lock.wait_for(lambda: stamp in self.hyps, timeout=5.0),
+                                "no hypothesis for a view within 5 s")
+                out.append(self.hyps[stamp])
+        return out
+
+    def test_1_redrive_advances_monotonically_and_reaches_every_place(self):
+        reply = self.load_route()
+        hyps = self.drive(self.world, repeat_poses())
+        idx = [h.index for h in hyps]
+        rospy.loginfo("hypotheses: %s", idx)
+        self.assertEqual(idx, sorted(idx), f"hypothesis went backwards: {idx}")
+        self.assertEqual(idx[-1], reply.size - 1)
+        self.assertTrue(all(h.localized for h in hyps), [round(h.idf, 2) for h in hyps])
+        rospy.sleep(0.3)
+        with self.lock:
+            reached = [p for s, p in self.places if s == reply.stamp]
+            self.assertEqual(reached[-1], list(PLACES))
+            self.assertEqual(self.failures, [])
+
+    def test_2_foreign_views_make_the_failure_detector_fire(self):
+        reply = self.load_route()
+        foreign = synthetic.World(FOREIGN_SEED)
+        start = rospy.Time.now()
+        rate = rospy.Rate(10)
+        for pose in repeat_poses()[:40]:
+            self.cam.publish(foreign, pose)
+            with self.lock:
+                if self.failures:
+                    break
+            rate.sleep()
+        with self.lock:
+            self.assertEqual(len(self.failures), 1, "the failure detector did not fire")
+            when, msg = self.failures[0]
+        self.assertEqual(msg.header.stamp, reply.stamp)
+        self.assertIn("above tau", msg.reason)
+        # failure_time is 1 s: it must fire after it, and soon after.
+        self.assertGreater((when - start).to_sec(), 1.0)
+        self.assertLess((when - start).to_sec(), 3.0)
+
+
+if __name__ == "__main__":
+    rospy.init_node("replay_test")
+    rostest.rosrun("rosstuhl_nav", "aligner_localizer", Replay)
