@@ -1,0 +1,125 @@
+#!/usr/bin/env python3
+"""rostest: FollowRoute end to end without a chair.
+
+indexer, planner, image_aligner, localizer, route_following_controller and
+route_following_server run for real; this node plays the camera (a re-drive
+of the taught route in the synthetic world), odometry and the chair's
+XenoStatus, and is the action client.
+"""
+import threading
+import unittest
+
+import actionlib
+import rospy
+import rostest
+from actionlib_msgs.msg import GoalStatus
+from geometry_msgs.msg import Twist
+from rosstuhl_base.msg import XenoStatus
+from std_msgs.msg import Bool
+
+from replay_world import PLACES, Camera, build_storage, repeat_poses
+from rosstuhl_nav.msg import FollowRouteAction, FollowRouteGoal
+from rosstuhl_nav.srv import Index
+
+
+class RouteFollowingTest(unittest.TestCase):
+    @classmethod
+    def setUpClass(cls):
+        cls.storage, cls.world = build_storage(rospy.get_param("~storage_root"))
+        rospy.wait_for_service("visual_navigation/index", 30)
+        answer = rospy.ServiceProxy("visual_navigation/index", Index)(True)
+        assert [m.name for m in answer.memories] == ["taught"], answer
+        cls.cam = Camera()
+        cls.lock = threading.Lock()
+        cls.stops, cls.cmds = [], []
+        rospy.Subscriber("stop/route_following", Bool, cls.on_stop)
+        rospy.Subscriber("cmd_vel", Twist, cls.on_cmd)
+        cls.status = rospy.Publisher("xeno/status", XenoStatus, queue_size=1)
+        cls.client = actionlib.SimpleActionClient("visual_navigation/follow_route", FollowRouteAction)
+        assert cls.client.wait_for_server(rospy.Duration(30))
+        cls.cam.wait_for_subscribers()
+
+    @classmethod
+    def on_stop(cls, msg):
+        with cls.lock:
+            cls.stops.append((rospy.get_time(), msg.data))
+
+    @classmethod
+    def on_cmd(cls, msg):
+        with cls.lock:
+            cls.cmds.append((rospy.get_time(), msg.linear.x, msg.angular.z))
+
+    def drive(self, poses, until, autonomous=True, rate_hz=8.0):
+        """Play the camera along ``poses`` until ``until()`` is true."""
+        rate = rospy.Rate(rate_hz)
+        for pose in poses:
+            self.status.publish(XenoStatus(autonomous_mode_enabled=autonomous, can_connected=True))
+            self.cam.publish(self.world, pose)
+            if until():
+                return True
+            rate.sleep()
+        return until()
+
+    def first_stop_after(self, t0):
+        with self.lock:
+            return next((t for t, data in self.stops if data and t >= t0), None)
+
+    def test_1_goal_feedback_success(self):
+        feedback = []
+        self.client.send_goal(FollowRouteGoal(itinerary=list(PLACES)), feedback_cb=feedback.append)
+        t0 = rospy.get_time()
+        done = self.drive(repeat_poses(), lambda: self.client.get_state() not in (GoalStatus.PENDING,
+                                                                                 GoalStatus.ACTIVE))
+        self.assertTrue(done, "the route was not finished by the end of the re-drive")
+        self.assertEqual(self.client.get_state(), GoalStatus.SUCCEEDED, self.client.get_goal_status_text())
+        result = self.client.get_result()
+        self.assertEqual((result.success, result.reason, list(result.places_reached)),
+                         (True, "reached C", list(PLACES)))
+        self.assertTrue(feedback)
+        indexes = [f.snapshot_index for f in feedback if f.snapshot_index >= 0]
+        self.assertEqual(indexes, sorted(indexes))
+        self.assertEqual(list(feedback[-1].places_reached), ["A", "B"])
+        self.assertIsNotNone(self.first_stop_after(t0))
+        with self.lock:
+            moving = [c for c in self.cmds if c[0] > t0 and c[1] > 0.0]
+        self.assertTrue(moving, "the controller never commanded a forward velocity")
+
+    def test_2_cancel_stops_within_half_a_second(self):
+        feedback = []
+        self.client.send_goal(FollowRouteGoal(itinerary=list(PLACES)), feedback_cb=feedback.append)
+        self.drive(repeat_poses()[:20], lambda: len(feedback) >= 3)
+        self.assertGreaterEqual(len(feedback), 3)
+        t0 = rospy.get_time()
+        self.client.cancel_goal()
+        deadline = t0 + 2.0
+        while self.first_stop_after(t0) is None and rospy.get_time() < deadline:
+            rospy.sleep(0.01)
+        stop = self.first_stop_after(t0)
+        self.assertIsNotNone(stop, "no stop after the cancel")
+        self.assertLess(stop - t0, 0.5)
+        self.assertTrue(self.client.wait_for_result(rospy.Duration(5)))
+        self.assertEqual(self.client.get_state(), GoalStatus.PREEMPTED)
+        self.assertEqual(self.client.get_result().reason, "cancelled")
+
+    def test_3_unknown_place_aborts_with_the_planner_message(self):
+        self.client.send_goal(FollowRouteGoal(itinerary=["A", "Atlantis"]))
+        t0 = rospy.get_time()
+        self.assertTrue(self.client.wait_for_result(rospy.Duration(10)))
+        self.assertEqual(self.client.get_state(), GoalStatus.ABORTED)
+        self.assertIn("unknown place(s): 'Atlantis'", self.client.get_result().reason)
+        self.assertIsNotNone(self.first_stop_after(t0))
+
+    def test_4_leaving_autonomous_mode_aborts(self):
+        self.client.send_goal(FollowRouteGoal(itinerary=list(PLACES)))
+        poses = repeat_poses()
+        self.drive(poses[:4], lambda: False)
+        t0 = rospy.get_time()
+        self.drive(poses[4:12], lambda: self.client.get_state() == GoalStatus.ABORTED, autonomous=False)
+        self.assertEqual(self.client.get_state(), GoalStatus.ABORTED)
+        self.assertEqual(self.client.get_result().reason, "the chair left autonomous mode")
+        self.assertIsNotNone(self.first_stop_after(t0))
+
+
+if __name__ == "__main__":
+    rospy.init_node("route_following_test")
+    rostest.rosrun("rosstuhl_nav", "route_following", RouteFollowingTest)
