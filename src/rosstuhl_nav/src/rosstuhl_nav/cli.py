@@ -1,0 +1,67 @@
+"""``rosrun rosstuhl_nav memory ...`` / ``python3 -m rosstuhl_nav ...``: storage tools without ROS running.
+
+    memory list    [--storage ROOT]                 memories, places, problems (what the indexer sees)
+    memory recover [--storage ROOT]                 repair what a killed recorder left
+    memory export  [--storage ROOT] SESSION DIR     snapshots bag -> visual memory folder
+    memory import  [--storage ROOT] DIR SESSION     visual memory folder -> snapshots (+ places) bag
+    memory demo    [--storage ROOT]                 write a synthetic taught route (places A, B, C)
+
+Errors go to stderr with exit status 1 (no traceback for a user's mistake).
+"""
+import argparse
+import os
+import sys
+
+from . import bag_io, indexer, visual_memory_folder
+from .recorder import Recorder
+from .storage import Storage, default_root
+
+
+def main(argv=None):
+    parser = argparse.ArgumentParser(prog="memory", description="ROSStuhl visual memory storage tools")
+    parser.add_argument("--storage", default=default_root(), help="storage root (default: %(default)s)")
+    sub = parser.add_subparsers(dest="command", required=True)
+    sub.add_parser("list")
+    sub.add_parser("recover")
+    p = sub.add_parser("export")
+    p.add_argument("session")
+    p.add_argument("folder")
+    p = sub.add_parser("import")
+    p.add_argument("folder")
+    p.add_argument("session")
+    sub.add_parser("demo")
+    args = parser.parse_args(argv)
+    storage = Storage(args.storage)
+    try:
+        if args.command == "list":
+            memories, problems = indexer.Indexer(storage).scan()
+            for m in memories:
+                places = ", ".join(f"{p}@{i}" for (p, _), i in zip(m.places, m.place_indexes))
+                print(f"{m.name}: {len(m.stamps)} snapshots; places {places or '-'}")
+            for line in problems:
+                print(f"problem: {line}", file=sys.stderr)
+        elif args.command == "recover":
+            recovered, problems = Recorder(storage).recover()
+            for path in recovered:
+                print(f"recovered {path}")
+            for line in problems:
+                print(f"problem: {line}", file=sys.stderr)
+            return 1 if problems else 0
+        elif args.command == "export":
+            n = visual_memory_folder.export_memory(storage, args.session, args.folder)
+            print(f"exported {n} snapshots of {args.session} to {args.folder}")
+        elif args.command == "import":
+            n = visual_memory_folder.import_memory(args.folder, storage, args.session)
+            print(f"imported {n} snapshots from {args.folder} as {args.session}")
+        elif args.command == "demo":
+            from . import synthetic
+            poses = synthetic.route([(0, 0), (5, 0), (8, 3)], step=0.1)
+            world = synthetic.World(11, avoid=poses[:, :2])
+            name = storage.new_session("demo")
+            n = synthetic.write_session(storage, name, world, poses, {0: "A", 50: "B", len(poses) - 1: "C"})
+            os.remove(storage.bag_path("raw", name, active=True))   # the reservation: write_session wrote the bag
+            print(f"wrote session {name}: {n} snapshots, places A, B, C")
+    except (visual_memory_folder.FolderError, bag_io.BagError, ValueError, OSError) as exc:
+        print(f"memory: {exc}", file=sys.stderr)
+        return 1
+    return 0

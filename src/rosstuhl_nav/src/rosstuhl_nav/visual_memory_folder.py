@@ -1,0 +1,219 @@
+"""Export / import between a snapshots bag and the toolbox's visual memory folder (5.4).
+
+The folder (what ``omnicam localize --memory DIR`` and the offline
+evaluations read)::
+
+    DIR/000000.png ...   the snapshots in travel order (names sort in that order)
+    DIR/odometry.csv     file,stamp,x,y,z,qx,qy,qz,qw       one row per snapshot
+    DIR/gps.csv          file,stamp,latitude,longitude,altitude   (only when the bag has NavSatFix)
+    DIR/places.csv       file,stamp,place                   (only when places are known)
+    DIR/camera.yaml      the OmniCameraInfo of the first snapshot, omnicam's YAML calibration format
+
+Stamps are seconds with nine decimals (exact nanoseconds).  PNGs are
+written losslessly in the image's own encoding (8-bit grey or BGR,
+16-bit grey).
+"""
+import csv
+import os
+
+import numpy as np
+
+from . import bag_io, indexer, spatial_filter
+from . import storage as st
+from .image_conversion import array_to_image, image_to_array
+
+
+class FolderError(Exception):
+    """A folder that cannot be imported (or exported into); the message says what is wrong."""
+
+
+def format_stamp(ns):
+    ns = int(ns)
+    return f"{ns // 10**9}.{ns % 10**9:09d}"
+
+
+def parse_stamp(text):
+    text = text.strip()
+    whole, _, frac = text.partition(".")
+    if not whole.lstrip("-").isdigit() or (frac and not frac.isdigit()) or len(frac) > 9:
+        raise ValueError(f"not a stamp in seconds: {text!r}")
+    return int(whole) * 10**9 + int((frac or "0").ljust(9, "0"))
+
+
+def export_memory(storage, session, folder):
+    """Write snapshots/<session>.bag (and its places) as a visual memory folder.
+
+    Returns the number of snapshots written.  Refuses a folder that already
+    holds PNGs, so an export never mixes two memories.
+    """
+    import cv2
+    import yaml
+    path = storage.bag_path(st.SNAPSHOTS, session)
+    if not os.path.exists(path):
+        raise FolderError(f"no snapshots bag {path}")
+    os.makedirs(folder, exist_ok=True)
+    if any(f.endswith(".png") for f in os.listdir(folder)):
+        raise FolderError(f"{folder} already holds PNG files: export into an empty folder")
+    images, odoms, fixes, info = [], {}, {}, None
+    for topic, msg, t in bag_io.read_all(path):
+        stamp = spatial_filter.stamp_ns(msg, t)
+        if topic == st.IMAGE_TOPIC:
+            images.append((stamp, msg))
+        elif msg._type == "nav_msgs/Odometry":
+            odoms[stamp] = msg
+        elif msg._type == "sensor_msgs/NavSatFix":
+            fixes[stamp] = msg
+        elif msg._type == "omnicam/OmniCameraInfo" and info is None:
+            info = msg
+    images.sort(key=lambda p: p[0])
+    names = []
+    for k, (stamp, msg) in enumerate(images):
+        name = f"{k:06d}.png"
+        arr = image_to_array(msg)
+        if not cv2.imwrite(os.path.join(folder, name), arr):
+            raise FolderError(f"could not write {name} ({msg.encoding}) into {folder}")
+        names.append(name)
+    stamps = [s for s, _ in images]
+
+    def nearest(table, stamp):
+        if not table:
+            return None
+        keys = sorted(table)
+        return table[keys[indexer.nearest_index(keys, stamp)]]
+
+    with open(os.path.join(folder, "odometry.csv"), "w", newline="") as f:
+        w = csv.writer(f)
+        w.writerow(["file", "stamp", "x", "y", "z", "qx", "qy", "qz", "qw"])
+        for name, stamp in zip(names, stamps):
+            o = nearest(odoms, stamp)
+            if o is None:
+                continue
+            p, q = o.pose.pose.position, o.pose.pose.orientation
+            w.writerow([name, format_stamp(stamp), repr(p.x), repr(p.y), repr(p.z), repr(q.x), repr(q.y),
+                        repr(q.z), repr(q.w)])
+    if fixes:
+        with open(os.path.join(folder, "gps.csv"), "w", newline="") as f:
+            w = csv.writer(f)
+            w.writerow(["file", "stamp", "latitude", "longitude", "altitude"])
+            for name, stamp in zip(names, stamps):
+                g = nearest(fixes, stamp)
+                w.writerow([name, format_stamp(stamp), repr(g.latitude), repr(g.longitude), repr(g.altitude)])
+    places_path = storage.bag_path(st.PLACES, session)
+    if os.path.exists(places_path) and stamps:
+        with open(os.path.join(folder, "places.csv"), "w", newline="") as f:
+            w = csv.writer(f)
+            w.writerow(["file", "stamp", "place"])
+            for place, t in indexer.read_places(places_path):
+                w.writerow([names[indexer.nearest_index(stamps, t)], format_stamp(t), place])
+    if info is not None:
+        from omnicam import models
+        with open(os.path.join(folder, "camera.yaml"), "w") as f:
+            yaml.safe_dump(models.from_msg(info).to_dict(), f, sort_keys=True)
+    return len(names)
+
+
+def _read_csv(path, columns):
+    with open(path, newline="") as f:
+        rows = list(csv.DictReader(f))
+    if rows and not set(columns) <= set(rows[0]):
+        raise FolderError(f"{path}: needs columns {', '.join(columns)}, has {', '.join(rows[0])}")
+    return rows
+
+
+def import_memory(folder, storage, session, period=1.0):
+    """Write a visual memory folder as snapshots/<session>.bag (and places/ if places.csv exists).
+
+    Snapshots without a stamp in odometry.csv get one ``period`` seconds
+    apart.  Never overwrites an existing session.  Returns the snapshot count.
+    """
+    import cv2
+    import rosbag
+    from nav_msgs.msg import Odometry
+    from sensor_msgs.msg import Image, NavSatFix
+    from std_msgs.msg import String
+    st.check_session_name(session)
+    if not os.path.isdir(folder):
+        raise FolderError(f"{folder} is not a folder")
+    names = sorted(f for f in os.listdir(folder) if f.lower().endswith(".png"))
+    if not names:
+        raise FolderError(f"{folder} holds no PNG snapshots")
+    storage.ensure()
+    for kind in (st.SNAPSHOTS, st.PLACES):
+        if os.path.exists(storage.bag_path(kind, session)):
+            raise FolderError(f"session {session!r} already exists in {storage.folder(kind)}: pick another name")
+    rows = {}
+    odo_path = os.path.join(folder, "odometry.csv")
+    if os.path.exists(odo_path):
+        rows = {r["file"]: r for r in _read_csv(odo_path, ["file", "stamp", "x", "y"])}
+    gps = {}
+    if os.path.exists(os.path.join(folder, "gps.csv")):
+        gps = {r["file"]: r for r in _read_csv(os.path.join(folder, "gps.csv"),
+                                                ["file", "latitude", "longitude", "altitude"])}
+    info = None
+    if os.path.exists(os.path.join(folder, "camera.yaml")):
+        from omnicam import models
+        try:
+            info = models.load_calibration(os.path.join(folder, "camera.yaml")).to_msg()
+        except ValueError as exc:
+            raise FolderError(str(exc)) from None
+    try:
+        stamps = [parse_stamp(rows[n]["stamp"]) if n in rows else None for n in names]
+    except ValueError as exc:
+        raise FolderError(f"{odo_path}: {exc}") from None
+    start = max([s for s in stamps if s is not None], default=0) + int(period * 1e9)
+    for k, s in enumerate(stamps):
+        if s is None:
+            stamps[k] = start + k * int(period * 1e9)
+    if any(b <= a for a, b in zip(stamps, stamps[1:])):
+        raise FolderError(f"{odo_path}: stamps must increase in file-name order")
+    target = storage.bag_path(st.SNAPSHOTS, session)
+    try:
+        with rosbag.Bag(target + ".active", "w") as bag:
+            for name, stamp in zip(names, stamps):
+                arr = cv2.imread(os.path.join(folder, name), cv2.IMREAD_UNCHANGED)
+                if arr is None:
+                    raise FolderError(f"{os.path.join(folder, name)}: not a readable PNG")
+                t = spatial_filter.ns_to_time(stamp)
+                img = array_to_image(arr, Image)
+                img.header.stamp = t
+                bag.write(st.IMAGE_TOPIC, img, t)
+                if info is not None:
+                    info.header.stamp = t
+                    bag.write(st.INFO_TOPIC, info, t)
+                if name in rows:
+                    r = rows[name]
+                    o = Odometry()
+                    o.header.stamp = t
+                    o.header.frame_id = "odom"
+                    p, q = o.pose.pose.position, o.pose.pose.orientation
+                    try:
+                        p.x, p.y = float(r["x"]), float(r["y"])
+                        p.z = float(r.get("z") or 0.0)
+                        q.x, q.y, q.z = (float(r.get(k) or 0.0) for k in ("qx", "qy", "qz"))
+                        q.w = float(r.get("qw") or 1.0)
+                    except ValueError as exc:
+                        raise FolderError(f"{odo_path}, {name}: {exc}") from None
+                    bag.write(st.ODOM_TOPIC, o, t)
+                if name in gps:
+                    g = gps[name]
+                    bag.write("gps/fix", NavSatFix(header=img.header, latitude=float(g["latitude"]),
+                                                   longitude=float(g["longitude"]), altitude=float(g["altitude"])), t)
+        places_csv = os.path.join(folder, "places.csv")
+        if os.path.exists(places_csv):
+            by_name = dict(zip(names, stamps))
+            marks = []
+            for r in _read_csv(places_csv, ["file", "place"]):
+                if r["file"] not in by_name:
+                    raise FolderError(f"{places_csv}: {r['file']} is not a snapshot of the folder")
+                marks.append((r["place"], parse_stamp(r["stamp"]) if r.get("stamp") else by_name[r["file"]]))
+            with rosbag.Bag(storage.bag_path(st.PLACES, session), "w") as bag:
+                for place, stamp in sorted(marks, key=lambda m: m[1]):
+                    bag.write(st.PLACE_TOPIC, String(data=place), spatial_filter.ns_to_time(stamp))
+    except BaseException:
+        # Nothing half-written stays behind under the session's name.
+        for leftover in (target + ".active", storage.bag_path(st.PLACES, session)):
+            if os.path.exists(leftover):
+                os.remove(leftover)
+        raise
+    os.replace(target + ".active", target)
+    return len(names)

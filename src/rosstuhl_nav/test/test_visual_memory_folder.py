@@ -1,0 +1,82 @@
+"""Export / import between snapshots bags and the toolbox's visual memory folder."""
+import csv
+import os
+
+import numpy as np
+import pytest
+
+from rosstuhl_nav import aligner, indexer, synthetic
+from rosstuhl_nav import storage as st
+from rosstuhl_nav.storage import Storage
+from rosstuhl_nav.visual_memory_folder import (FolderError, export_memory, format_stamp, import_memory,
+                                               parse_stamp)
+
+
+@pytest.fixture(scope="module")
+def taught(tmp_path_factory):
+    s = Storage(str(tmp_path_factory.mktemp("store")))
+    poses = synthetic.route([(0, 0), (3, 0)], step=0.1)
+    world = synthetic.World(3, n_pillars=20, avoid=poses[:, :2])
+    synthetic.write_session(s, "taught", world, poses, {0: "A", 15: "B", 30: "C"}, t0=1000.05)
+    return s
+
+
+def test_stamps_round_trip_exactly():
+    for ns in (0, 1, 10**9, 1000 * 10**9 + 50_000_001):
+        assert parse_stamp(format_stamp(ns)) == ns
+    assert parse_stamp("12.5") == 12_500_000_000
+    for bad in ("x", "1.2.3", "1.0000000001", ""):
+        with pytest.raises(ValueError):
+            parse_stamp(bad)
+
+
+def test_export_then_import_gives_the_same_memory(taught, tmp_path):
+    folder = str(tmp_path / "vm")
+    assert export_memory(taught, "taught", folder) == 7
+    files = sorted(os.listdir(folder))
+    assert files[:7] == [f"{k:06d}.png" for k in range(7)]
+    assert set(files[7:]) == {"odometry.csv", "places.csv", "camera.yaml"}
+    with open(os.path.join(folder, "odometry.csv")) as f:
+        rows = list(csv.DictReader(f))
+    assert [float(r["x"]) for r in rows] == pytest.approx([0, 0.5, 1, 1.5, 2, 2.5, 3])
+    assert import_memory(folder, taught, "copy") == 7
+    a = aligner.read_snapshots(taught.bag_path(st.SNAPSHOTS, "taught"))
+    b = aligner.read_snapshots(taught.bag_path(st.SNAPSHOTS, "copy"))
+    assert [s for s, _, _ in a] == [s for s, _, _ in b]
+    for (_, ia, fa), (_, ib, fb) in zip(a, b):
+        assert bytes(ia.data) == bytes(ib.data) and ia.encoding == ib.encoding
+        assert (fb.projection, fb.width, list(fb.pole)) == (fa.projection, fa.width, list(fa.pole))
+        assert fb.fov == pytest.approx(fa.fov) and fb.radius == pytest.approx(fa.radius)
+    memories = {m.name: m for m in indexer.Indexer(taught).scan()[0]}
+    assert memories["copy"].places == memories["taught"].places
+    assert memories["copy"].place_indexes == memories["taught"].place_indexes == [0, 3, 6]
+
+
+def test_import_of_a_bare_folder_of_pngs(taught, tmp_path):
+    import cv2
+    for k in range(3):
+        cv2.imwrite(str(tmp_path / f"img{k}.png"), np.full((4, 6), k, np.uint8))
+    assert import_memory(str(tmp_path), taught, "bare") == 3
+    snaps = aligner.read_snapshots(taught.bag_path(st.SNAPSHOTS, "bare"))
+    assert [img.data[0] for _, img, _ in snaps] == [0, 1, 2]
+    assert np.all(np.diff([s for s, _, _ in snaps]) == 10**9)
+
+
+def test_bad_folders_are_refused_and_leave_nothing(taught, tmp_path):
+    with pytest.raises(FolderError, match="no PNG"):
+        import_memory(str(tmp_path), taught, "x")
+    (tmp_path / "000000.png").write_bytes(b"not a png")
+    with pytest.raises(FolderError, match="not a readable PNG"):
+        import_memory(str(tmp_path), taught, "x")
+    assert not os.path.exists(taught.bag_path(st.SNAPSHOTS, "x") + ".active")
+    assert "x" not in taught.sessions(st.SNAPSHOTS)
+    with pytest.raises(FolderError, match="already exists"):
+        import_memory(str(tmp_path), taught, "taught")
+    out = tmp_path / "again"
+    export_memory(taught, "taught", str(out))
+    with pytest.raises(FolderError, match="already holds PNG"):
+        export_memory(taught, "taught", str(out))
+    with open(out / "odometry.csv", "a") as f:
+        f.write("000001.png,1.0,0,0,0,0,0,0,1\n")     # a stamp going backwards
+    with pytest.raises(FolderError, match="stamps must increase"):
+        import_memory(str(out), taught, "y")
