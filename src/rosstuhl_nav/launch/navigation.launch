@@ -1,0 +1,49 @@
+<launch>
+  <!-- The route-following system of ROSStuhl (dissertation 3.2): storage and recorder,
+       indexer, planner, image aligner, localizer, controller and the FollowRoute server.
+       Every name is relative: push the whole system into a namespace with <group ns>.
+       See docs/navigation.md for every topic, service and parameter. -->
+  <!-- Empty: $ROS_HOME/rosstuhl (~/.ros/rosstuhl when ROS_HOME is unset). -->
+  <arg name="storage_root" default=""/>
+  <!-- A YAML file with `pipeline:` (Figure 3.11 list) and `idf:` (ssd, sad, pld). -->
+  <arg name="pipeline_file" default="$(find rosstuhl_nav)/config/pipeline_lbp.yaml"/>
+  <arg name="snapshot_distance" default="0.5"/>
+  <arg name="half_window" default="5"/>
+  <arg name="min_travel" default="0.2"/>
+  <!-- Failure detection (4.1): tau < 0 switches it off; tau depends on pipeline and scene. -->
+  <arg name="tau" default="-1.0"/>
+  <arg name="failure_time" default="3.0"/>
+  <arg name="relocalize" default="false"/>
+  <arg name="threads" default="0"/>
+  <arg name="require_autonomous_mode" default="true"/>
+  <arg name="max_linear" default="0.5"/>
+
+  <rosparam command="load" file="$(arg pipeline_file)" ns="visual_navigation"/>
+
+  <node pkg="rosstuhl_nav" type="recorder_node" name="recorder" respawn="true">
+    <param name="storage_root" value="$(arg storage_root)"/>
+    <param name="snapshot_distance" value="$(arg snapshot_distance)"/>
+  </node>
+  <node pkg="rosstuhl_nav" type="indexer_node" name="indexer" respawn="true">
+    <param name="storage_root" value="$(arg storage_root)"/>
+  </node>
+  <node pkg="rosstuhl_nav" type="planner_node" name="planner" respawn="true"/>
+  <node pkg="rosstuhl_nav" type="image_aligner_node" name="image_aligner" respawn="true">
+    <param name="storage_root" value="$(arg storage_root)"/>
+    <param name="half_window" value="$(arg half_window)"/>
+    <param name="threads" value="$(arg threads)"/>
+  </node>
+  <node pkg="rosstuhl_nav" type="localizer_node" name="localizer" respawn="true">
+    <param name="half_window" value="$(arg half_window)"/>
+    <param name="min_travel" value="$(arg min_travel)"/>
+    <param name="tau" value="$(arg tau)"/>
+    <param name="failure_time" value="$(arg failure_time)"/>
+    <param name="relocalize" value="$(arg relocalize)"/>
+  </node>
+  <node pkg="rosstuhl_nav" type="route_following_controller_node" name="route_following_controller" respawn="true">
+    <param name="max_linear" value="$(arg max_linear)"/>
+  </node>
+  <node pkg="rosstuhl_nav" type="route_following_server_node" name="route_following_server" respawn="true">
+    <param name="require_autonomous_mode" value="$(arg require_autonomous_mode)"/>
+  </node>
+</launch>
