@@ -83,6 +83,10 @@ class RouteFollowingTest(unittest.TestCase):
         with self.lock:
             moving = [c for c in self.cmds if c[0] > t0 and c[1] > 0.0]
         self.assertTrue(moving, "the controller never commanded a forward velocity")
+        # The aligner is unloaded at the end: no fresh hypotheses, so the controller sends zeros.
+        rospy.sleep(1.0)
+        with self.lock:
+            self.assertEqual(self.cmds[-1][1:], (0.0, 0.0))
 
     def test_2_cancel_stops_within_half_a_second(self):
         feedback = []
