@@ -17,7 +17,8 @@ from geometry_msgs.msg import Twist
 from rosstuhl_base.msg import XenoStatus
 from std_msgs.msg import Bool
 
-from replay_world import PLACES, Camera, build_storage, repeat_poses
+from replay_world import FOREIGN_SEED, PLACES, Camera, build_storage, repeat_poses
+from rosstuhl_nav import synthetic
 from rosstuhl_nav.msg import FollowRouteAction, FollowRouteGoal
 from rosstuhl_nav.srv import Index
 
@@ -49,12 +50,12 @@ class RouteFollowingTest(unittest.TestCase):
         with cls.lock:
             cls.cmds.append((rospy.get_time(), msg.linear.x, msg.angular.z))
 
-    def drive(self, poses, until, autonomous=True, rate_hz=8.0):
+    def drive(self, poses, until, autonomous=True, rate_hz=8.0, world=None):
         """Play the camera along ``poses`` until ``until()`` is true."""
         rate = rospy.Rate(rate_hz)
         for pose in poses:
             self.status.publish(XenoStatus(autonomous_mode_enabled=autonomous, can_connected=True))
-            self.cam.publish(self.world, pose)
+            self.cam.publish(world or self.world, pose)
             if until():
                 return True
             rate.sleep()
@@ -121,6 +122,18 @@ class RouteFollowingTest(unittest.TestCase):
         self.drive(poses[4:12], lambda: self.client.get_state() == GoalStatus.ABORTED, autonomous=False)
         self.assertEqual(self.client.get_state(), GoalStatus.ABORTED)
         self.assertEqual(self.client.get_result().reason, "the chair left autonomous mode")
+        self.assertIsNotNone(self.first_stop_after(t0))
+
+    def test_5_localization_failure_aborts(self):
+        self.client.send_goal(FollowRouteGoal(itinerary=list(PLACES)))
+        poses = repeat_poses()
+        self.drive(poses[:3], lambda: False)
+        t0 = rospy.get_time()
+        foreign = synthetic.World(FOREIGN_SEED)
+        self.drive(poses[3:], lambda: self.client.get_state() == GoalStatus.ABORTED, world=foreign)
+        self.assertEqual(self.client.get_state(), GoalStatus.ABORTED)
+        self.assertTrue(self.client.get_result().reason.startswith("localization failure: best IDF"),
+                        self.client.get_result().reason)
         self.assertIsNotNone(self.first_stop_after(t0))
 
 

@@ -101,3 +101,12 @@ def test_memories_described_by_the_indexer_service_plan_the_same(campus):
     a = planner.plan(planner.build_graph(memories), ["A", "D", "B"])
     b = planner.plan(planner.build_graph(described), ["A", "D", "B"])
     assert a == b
+
+
+def test_two_places_marked_at_one_snapshot_stay_connected(tmp_path):
+    s = Storage(str(tmp_path))
+    session(s, "m", [(0, 0), (2, 0)], {0: "A", 1: "B", -1: "C"}, 1000.0)   # A and B 0.1 m apart
+    p = planner.plan(graph_of(s), ["B", "C"])
+    assert p.places == ["B", "C"]
+    p = planner.plan(graph_of(s), ["A", "C"])
+    assert [seg.snapshot_count for seg in p.segments] == [1, 5]

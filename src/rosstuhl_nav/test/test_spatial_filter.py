@@ -75,3 +75,19 @@ def test_filter_bag_on_a_corrupt_raw_bag_raises_a_clear_error(tmp_path):
     with pytest.raises(BagError, match="raw.bag"):
         spatial_filter.filter_bag(str(bad), str(tmp_path / "out.bag"))
     assert not (tmp_path / "out.bag").exists()
+
+
+def test_raw_stamps_match_deserialized_ones(tmp_path):
+    from nav_msgs.msg import Odometry
+    from std_msgs.msg import String
+    path = str(tmp_path / "b.bag")
+    odom = Odometry()
+    odom.header.stamp = spatial_filter.ns_to_time(5 * 10**9 + 7)
+    with rosbag.Bag(path, "w") as bag:
+        bag.write("odom", odom, spatial_filter.ns_to_time(9 * 10**9))
+        bag.write("s", String(data="x"), spatial_filter.ns_to_time(3 * 10**9))
+        bag.write("odom", Odometry(), spatial_filter.ns_to_time(4 * 10**9))      # zero stamp: bag time
+    with rosbag.Bag(path) as bag:
+        raw = [spatial_filter.raw_stamp_ns(m, t) for _, m, t in bag.read_messages(raw=True)]
+        full = [spatial_filter.stamp_ns(m, t) for _, m, t in bag.read_messages()]
+    assert raw == full == [3 * 10**9, 4 * 10**9, 5 * 10**9 + 7]

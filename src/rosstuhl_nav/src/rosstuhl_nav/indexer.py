@@ -51,12 +51,16 @@ class Memory:
         return [nearest_index(self.stamps, t) for _, t in self.places]
 
     def segments(self):
-        """Segments between consecutive places (a place repeated back to back makes none)."""
+        """Segments between consecutive places (a place repeated back to back makes none).
+
+        Two places marked at the same snapshot make a one-snapshot segment,
+        so they stay connected.
+        """
         out = []
         idx = self.place_indexes
         for i in range(len(self.places) - 1):
             (a, ta), (b, tb) = self.places[i], self.places[i + 1]
-            if a == b or idx[i + 1] <= idx[i]:
+            if a == b:
                 continue
             out.append(Segment(self.name, a, b, ta, tb, idx[i], idx[i + 1]))
         return out
@@ -75,7 +79,7 @@ def nearest_index(stamps, t):
 
 def read_snapshot_stamps(path, image_topic=st.IMAGE_TOPIC):
     """Sorted image stamps (ns) of a snapshots bag; raises BagError on damage."""
-    stamps = [spatial_filter.stamp_ns(msg, t) for _, msg, t in bag_io.read_all(path, topics=[image_topic])]
+    stamps = [spatial_filter.raw_stamp_ns(raw, t) for _, raw, t in bag_io.read_all(path, topics=[image_topic], raw=True)]
     return np.sort(np.asarray(stamps, dtype=np.int64))
 
 

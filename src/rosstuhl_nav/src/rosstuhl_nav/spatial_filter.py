@@ -1,5 +1,6 @@
 """Spatial filter raw -> snapshots: one image per ``distance`` metres of odometry travel (3.2.1)."""
 import os
+import struct
 
 import genpy
 import numpy as np
@@ -14,6 +15,20 @@ def stamp_ns(msg, t):
     header = getattr(msg, "header", None)
     if header is not None and (header.stamp.secs or header.stamp.nsecs):
         return header.stamp.to_nsec()
+    return t.to_nsec()
+
+
+def raw_stamp_ns(raw, t):
+    """:func:`stamp_ns` of a message read with ``raw=True``, without deserializing it.
+
+    A std_msgs/Header is serialized first (uint32 seq, uint32 secs, uint32
+    nsecs), so the stamp of a 1 MB image costs 8 bytes of parsing.
+    """
+    _, data, _, _, pytype = raw
+    if getattr(pytype, "_has_header", False) and len(data) >= 12:
+        secs, nsecs = struct.unpack_from("<II", data, 4)
+        if secs or nsecs:
+            return secs * 10**9 + nsecs
     return t.to_nsec()
 
 
@@ -97,9 +112,11 @@ def filter_bag(raw_path, snapshots_path, distance=0.5, image_topic=st.IMAGE_TOPI
     odom_xy = []
     bag = bag_io.open_bag(raw_path)
     try:
-        for topic, msg, t in bag.read_messages():
-            stamps.setdefault(topic, []).append(stamp_ns(msg, t))
-            if topic == odom_topic:
+        for topic, raw, t in bag.read_messages(raw=True):
+            stamps.setdefault(topic, []).append(raw_stamp_ns(raw, t))
+            if topic == odom_topic:   # the only messages that need deserializing
+                msg = raw[4]()
+                msg.deserialize(raw[1])
                 p = msg.pose.pose.position
                 odom_xy.append((p.x, p.y))
     except Exception as exc:
