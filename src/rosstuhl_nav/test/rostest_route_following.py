@@ -101,6 +101,7 @@ class RouteFollowingTest(unittest.TestCase):
             rospy.sleep(0.01)
         stop = self.first_stop_after(t0)
         self.assertIsNotNone(stop, "no stop after the cancel")
+        rospy.loginfo("cancel -> stop: %.1f ms", 1000 * (stop - t0))
         self.assertLess(stop - t0, 0.5)
         self.assertTrue(self.client.wait_for_result(rospy.Duration(5)))
         self.assertEqual(self.client.get_state(), GoalStatus.PREEMPTED)
@@ -135,6 +136,18 @@ class RouteFollowingTest(unittest.TestCase):
         self.assertTrue(self.client.get_result().reason.startswith("localization failure: best IDF"),
                         self.client.get_result().reason)
         self.assertIsNotNone(self.first_stop_after(t0))
+
+    def test_6_cancel_while_loading_then_follow_again(self):
+        self.client.send_goal(FollowRouteGoal(itinerary=list(PLACES)))
+        rospy.sleep(0.05)
+        t0 = rospy.get_time()
+        self.client.cancel_goal()
+        self.assertTrue(self.client.wait_for_result(rospy.Duration(5)))
+        stop = self.first_stop_after(t0)
+        self.assertIsNotNone(stop)
+        self.assertLess(stop - t0, 0.5)
+        self.assertEqual(self.client.get_state(), GoalStatus.PREEMPTED)
+        self.test_1_goal_feedback_success()   # the late load was cleaned up, not left behind
 
 
 if __name__ == "__main__":

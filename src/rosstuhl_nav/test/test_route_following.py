@@ -44,3 +44,13 @@ def test_aborts():
 def test_autonomous_mode_check_can_be_disabled():
     rf = RouteFollowing(["A", "B"], require_autonomous=False)
     assert rf.on_status(False) is None
+
+
+def test_places_heard_before_the_load_reply_count():
+    rf = RouteFollowing(["A", "B"])
+    rf.on_plan(True, "", ["A", "B"])
+    assert rf.on_places_reached(7, ["A"]) is None          # the load's reply is still on its way
+    assert rf.on_places_reached(6, ["A", "B"]) is None     # an older load's
+    assert rf.on_loaded(True, "", 7) is None
+    assert rf.reached == ["A"]
+    assert rf.on_places_reached(7, ["A", "B"]).success

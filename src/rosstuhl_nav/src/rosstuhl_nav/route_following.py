@@ -42,6 +42,7 @@ class RouteFollowing:
         self.reached = []
         self.hypothesis = None    # (index, heading, idf)
         self._outcome = None
+        self._early = {}          # load stamp -> places, heard before the load's answer came back
 
     def _end(self, success, reason):
         if self._outcome is None:
@@ -61,11 +62,20 @@ class RouteFollowing:
         if not success:
             return self._end(False, f"image aligner could not load the plan: {message}")
         self.load_stamp = stamp
+        if stamp in self._early:
+            return self.on_places_reached(stamp, self._early.pop(stamp))
         return None
 
     def on_places_reached(self, stamp, places):
-        """A PlacesReached message; ignored unless it belongs to this goal's load."""
-        if self.load_stamp is None or stamp != self.load_stamp or self._outcome:
+        """A PlacesReached message; ignored unless it belongs to this goal's load.
+
+        The localizer may answer the aligner's new layout before the load
+        service's reply reaches us, so messages heard before it are kept.
+        """
+        if self.load_stamp is None and not self._outcome:
+            self._early[stamp] = list(places)
+            return None
+        if stamp != self.load_stamp or self._outcome:
             return None
         self.reached = list(places)
         if self.places and len(self.reached) >= len(self.places):
