@@ -31,9 +31,15 @@ else()
 endif()
 
 pybind11_add_module(omnicam_native MODULE NO_EXTRAS cpp/bindings.cpp ${omnicam_sources})
-target_compile_options(omnicam_native PRIVATE -O3 -Wall -Wextra)
+# No FMA contraction: every SIMD path must round exactly like the portable one.
+target_compile_options(omnicam_native PRIVATE -O3 -Wall -Wextra -ffp-contract=off)
 target_link_libraries(omnicam_native PRIVATE pthread)
 set_target_properties(omnicam_native PROPERTIES
   OUTPUT_NAME _native
   LIBRARY_OUTPUT_DIRECTORY ${CATKIN_DEVEL_PREFIX}/${CATKIN_PACKAGE_PYTHON_DESTINATION})
 install(TARGETS omnicam_native LIBRARY DESTINATION ${CATKIN_PACKAGE_PYTHON_DESTINATION})
+
+catkin_install_python(PROGRAMS nodes/omnicam nodes/camera nodes/omnicam_info_publisher nodes/pipeline_node
+  bench/omnicam_bench.py
+  DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+install(DIRECTORY config launch DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
