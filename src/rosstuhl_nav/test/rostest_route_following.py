@@ -115,27 +115,23 @@ class RouteFollowingTest(unittest.TestCase):
         self.assertIn("unknown place(s): 'Atlantis'", self.client.get_result().reason)
         self.assertIsNotNone(self.first_stop_after(t0))
 
-    def test_4_leaving_autonomous_mode_aborts(self):
-        self.client.send_goal(FollowRouteGoal(itinerary=list(PLACES)))
-        poses = repeat_poses()
-        self.drive(poses[:4], lambda: False)
-        t0 = rospy.get_time()
-        self.drive(poses[4:12], lambda: self.client.get_state() == GoalStatus.ABORTED, autonomous=False)
-        self.assertEqual(self.client.get_state(), GoalStatus.ABORTED)
-        self.assertEqual(self.client.get_result().reason, "the chair left autonomous mode")
-        self.assertIsNotNone(self.first_stop_after(t0))
-
-    def test_5_localization_failure_aborts(self):
+    def abort_midway(self, **trouble):
+        """Start the route, drive 3 views well, then drive with ``trouble``; returns the abort reason."""
         self.client.send_goal(FollowRouteGoal(itinerary=list(PLACES)))
         poses = repeat_poses()
         self.drive(poses[:3], lambda: False)
         t0 = rospy.get_time()
-        foreign = synthetic.World(FOREIGN_SEED)
-        self.drive(poses[3:], lambda: self.client.get_state() == GoalStatus.ABORTED, world=foreign)
+        self.drive(poses[3:], lambda: self.client.get_state() == GoalStatus.ABORTED, **trouble)
         self.assertEqual(self.client.get_state(), GoalStatus.ABORTED)
-        self.assertTrue(self.client.get_result().reason.startswith("localization failure: best IDF"),
-                        self.client.get_result().reason)
         self.assertIsNotNone(self.first_stop_after(t0))
+        return self.client.get_result().reason
+
+    def test_4_leaving_autonomous_mode_aborts(self):
+        self.assertEqual(self.abort_midway(autonomous=False), "the chair left autonomous mode")
+
+    def test_5_localization_failure_aborts(self):
+        reason = self.abort_midway(world=synthetic.World(FOREIGN_SEED))
+        self.assertTrue(reason.startswith("localization failure: best IDF"), reason)
 
     def test_6_cancel_while_loading_then_follow_again(self):
         self.client.send_goal(FollowRouteGoal(itinerary=list(PLACES)))
