@@ -4,9 +4,11 @@
 The hypothesis must advance monotonically and reach every place; views of
 another world must make the failure detector fire.
 """
+import math
 import threading
 import unittest
 
+import numpy as np
 import rospy
 import rostest
 
@@ -46,8 +48,8 @@ class Replay(unittest.TestCase):
         with cls.lock:
             cls.failures.append((rospy.Time.now(), msg))
 
-    def load_route(self):
-        segments, places = plan_segments(self.storage, list(PLACES))
+    def load_route(self, itinerary=PLACES):
+        segments, places = plan_segments(self.storage, list(itinerary))
         reply = self.load(segments, places)
         self.assertTrue(reply.success, reply.message)
         rospy.sleep(0.5)   # the localizer resets on the latched layout
@@ -77,6 +79,29 @@ class Replay(unittest.TestCase):
             reached = [p for s, p in self.places if s == reply.stamp]
             self.assertEqual(reached[-1], list(PLACES))
             self.assertEqual(self.failures, [])
+
+    def test_1b_reversed_route_advances_with_headings_near_pi(self):
+        reply = self.load_route(PLACES[::-1])
+        forward = repeat_poses()
+        # ... continued back past A: the first segment runs along +x, 0.15 m to its left.
+        past_start = np.array([[0.0, 0.15, forward[0, 2]], [-0.25, 0.15, forward[0, 2]]])
+        poses = np.concatenate([forward[::-1], past_start])
+        poses[:, 2] += math.pi                      # driving the taught route backwards, facing forwards
+        hyps = self.drive(self.world, poses[1:])
+        idx = [h.index for h in hyps]
+        rospy.loginfo("reversed hypotheses: %s", idx)
+        self.assertEqual(idx, sorted(idx), f"hypothesis went backwards: {idx}")
+        self.assertEqual(idx[-1], reply.size - 1)
+        self.assertTrue(all(h.reverse and h.localized for h in hyps))
+        # The snapshots look the other way: the heading is about pi (the controller adds pi),
+        # give or take the route's 45 deg corner where a view and its snapshot face differently.
+        off = [abs(abs(h.heading) - math.pi) for h in hyps]
+        degrees = [round(math.degrees(h.heading)) for h in hyps]
+        self.assertTrue(all(o < math.radians(50) for o in off), degrees)
+        self.assertLessEqual(sum(o > math.radians(15) for o in off), 2, degrees)
+        rospy.sleep(0.3)
+        with self.lock:
+            self.assertEqual([p for s, p in self.places if s == reply.stamp][-1], list(PLACES[::-1]))
 
     def test_2_foreign_views_make_the_failure_detector_fire(self):
         reply = self.load_route()
