@@ -62,6 +62,7 @@ def test_failure_fires_once_after_failure_time_above_tau():
         assert u.failure is None and not u.hypothesis.localized
     u = result(loc, 3.5, 0, (0, 6), floor=1.0)
     assert u.failure and "above tau" in u.failure
+    assert (u.failure_idf, u.failure_duration) == (1.0, 2.5)
     assert result(loc, 4.0, 0, (0, 6), floor=1.0).failure is None   # once
 
 

@@ -54,6 +54,8 @@ class Update:
     places_reached: List[str] = field(default_factory=list)
     new_places: List[str] = field(default_factory=list)
     failure: Optional[str] = None                 # reason, set once when the detector fires
+    failure_idf: float = math.nan                 # the best IDF then
+    failure_duration: float = 0.0                 # how long it had been above tau [s]
 
 
 class Localizer:
@@ -107,6 +109,7 @@ class Localizer:
                 self.failed = True
                 update.failure = (f"localization failure: best IDF {best_idf:.4g} above tau "
                                   f"{self.params.tau:.4g} for {duration:.1f} s")
+                update.failure_idf, update.failure_duration = best_idf, duration
         else:
             self._above_since = None
         candidate = Hypothesis(int(indexes[best]), float(headings[best]), best_idf, bool(reverse[best]), not above)
