@@ -50,16 +50,27 @@ class RouteFollowingTest(unittest.TestCase):
         with cls.lock:
             cls.cmds.append((rospy.get_time(), msg.linear.x, msg.angular.z))
 
-    def drive(self, poses, until, autonomous=True, rate_hz=8.0, world=None):
-        """Play the camera along ``poses`` until ``until()`` is true."""
+    def drive(self, poses, until, autonomous=True, rate_hz=8.0, world=None, settle=3.0):
+        """Play the camera along ``poses`` until ``until()`` is true.
+
+        Then it keeps showing the last view for up to ``settle`` seconds: on a
+        loaded machine the aligner drops views, and the end must still be seen.
+        """
         rate = rospy.Rate(rate_hz)
-        for pose in poses:
+        deadline = None
+        k = 0
+        while True:
+            pose = poses[min(k, len(poses) - 1)]
             self.status.publish(XenoStatus(autonomous_mode_enabled=autonomous, can_connected=True))
             self.cam.publish(world or self.world, pose)
             if until():
                 return True
+            k += 1
+            if k >= len(poses):
+                deadline = deadline or rospy.get_time() + settle
+                if rospy.get_time() > deadline:
+                    return until()
             rate.sleep()
-        return until()
 
     def first_stop_after(self, t0):
         with self.lock:
@@ -119,7 +130,7 @@ class RouteFollowingTest(unittest.TestCase):
         """Start the route, drive 3 views well, then drive with ``trouble``; returns the abort reason."""
         self.client.send_goal(FollowRouteGoal(itinerary=list(PLACES)))
         poses = repeat_poses()
-        self.drive(poses[:3], lambda: False)
+        self.drive(poses[:3], lambda: False, settle=0.0)
         t0 = rospy.get_time()
         self.drive(poses[3:], lambda: self.client.get_state() == GoalStatus.ABORTED, **trouble)
         self.assertEqual(self.client.get_state(), GoalStatus.ABORTED)
