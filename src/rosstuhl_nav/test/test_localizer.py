@@ -87,3 +87,16 @@ def test_no_memory_or_empty_result_changes_nothing():
     assert loc.on_result(0.0, [], [], [], []).hypothesis is None
     with pytest.raises(ValueError):
         LocalizerParams(tau=math.nan).check()
+
+
+@pytest.mark.parametrize("indexes, idfs, headings, reverse, message", [
+    ([0, 1], [1.0], [0.0, 0.0], [False, False], "differ in length"),
+    ([0], [math.nan], [0.0], [False], "NaN"),
+    ([25], [1.0], [0.0], [False], "outside the memory"),
+])
+def test_malformed_results_are_refused_without_changing_anything(indexes, idfs, headings, reverse, message):
+    loc = make()
+    result(loc, 0.0, 2, (0, 6))
+    with pytest.raises(ValueError, match=message):
+        loc.on_result(1.0, indexes, idfs, headings, reverse)
+    assert loc.hypothesis.index == 2

@@ -93,9 +93,20 @@ class Localizer:
         self._last_xy = (x, y)
 
     def on_result(self, stamp, indexes, idfs, headings, reverse):
-        """One aligner result; ``stamp`` in seconds, arrays of one entry per window snapshot."""
+        """One aligner result; ``stamp`` in seconds, arrays of one entry per window snapshot.
+
+        Raises ValueError for arrays of different lengths, NaN IDFs or
+        indexes outside the loaded memory (nothing is changed then).
+        """
         update = Update(places_reached=self.places[: self.reached])
         idfs = np.asarray(idfs, dtype=float)
+        if not len(indexes) == len(idfs) == len(headings) == len(reverse):
+            raise ValueError(f"aligner result arrays differ in length: {len(indexes)} indexes, {len(idfs)} idfs, "
+                             f"{len(headings)} headings, {len(reverse)} reverse flags")
+        if np.isnan(idfs).any():
+            raise ValueError("aligner result holds NaN IDFs")
+        if len(indexes) and (min(indexes) < 0 or max(indexes) >= self.size):
+            raise ValueError(f"aligner result indexes outside the memory of {self.size} snapshots")
         if self.size == 0 or len(idfs) == 0 or self.failed:
             return update
         best = int(np.argmin(idfs))
