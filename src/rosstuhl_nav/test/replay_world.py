@@ -2,6 +2,8 @@
 import math
 import os
 import shutil
+import threading
+import unittest
 
 import numpy as np
 import rospy
@@ -84,3 +86,56 @@ class Camera:
         img.header.stamp = stamp
         self.image.publish(img)
         return stamp
+
+
+class LocalizerCase(unittest.TestCase):
+    """image_aligner + localizer under test: a camera, the localizer's outputs, the load service."""
+
+    @classmethod
+    def setUpClass(cls):
+        from rosstuhl_nav.msg import Hypothesis, LocalizationFailure, PlacesReached
+        from rosstuhl_nav.srv import LoadMemory
+        cls.storage, cls.world = build_storage(rospy.get_param("~storage_root"))
+        cls.cam = Camera()
+        cls.lock = threading.Condition()
+        cls.hyps, cls.places, cls.failures = {}, [], []
+        rospy.Subscriber("visual_navigation/localizer/hypothesis", Hypothesis, cls.on_hyp)
+        rospy.Subscriber("visual_navigation/localizer/places_reached", PlacesReached, cls.on_places)
+        rospy.Subscriber("visual_navigation/localizer/failure", LocalizationFailure, cls.on_failure)
+        rospy.wait_for_service("visual_navigation/aligner/load", 30)
+        cls.load = rospy.ServiceProxy("visual_navigation/aligner/load", LoadMemory)
+        cls.cam.wait_for_subscribers()
+
+    @classmethod
+    def on_hyp(cls, msg):
+        with cls.lock:
+            cls.hyps[msg.header.stamp] = msg
+            cls.lock.notify_all()
+
+    @classmethod
+    def on_places(cls, msg):
+        with cls.lock:
+            cls.places.append((msg.header.stamp, list(msg.places)))
+
+    @classmethod
+    def on_failure(cls, msg):
+        with cls.lock:
+            cls.failures.append((rospy.Time.now(), msg))
+
+    def load_route(self, itinerary=PLACES):
+        segments, places = plan_segments(self.storage, list(itinerary))
+        reply = self.load(segments, places)
+        self.assertTrue(reply.success, reply.message)
+        rospy.sleep(0.5)   # the localizer resets on the latched layout
+        return reply
+
+    def drive(self, world, poses):
+        """Publish one view per pose and wait for its hypothesis; returns them in order."""
+        out = []
+        for pose in poses:
+            stamp = self.cam.publish(world, pose)
+            with self.lock:
+                self.assertTrue(self.lock.wait_for(lambda: stamp in self.hyps, timeout=5.0),
+                                "no hypothesis for a view within 5 s")
+                out.append(self.hyps[stamp])
+        return out

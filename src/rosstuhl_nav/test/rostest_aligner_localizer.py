@@ -5,67 +5,16 @@ The hypothesis must advance monotonically and reach every place; views of
 another world must make the failure detector fire.
 """
 import math
-import threading
-import unittest
 
 import numpy as np
 import rospy
 import rostest
 
-from replay_world import FOREIGN_SEED, PLACES, Camera, build_storage, plan_segments, repeat_poses
+from replay_world import FOREIGN_SEED, PLACES, LocalizerCase, repeat_poses
 from rosstuhl_nav import synthetic
-from rosstuhl_nav.msg import Hypothesis, LocalizationFailure, PlacesReached
-from rosstuhl_nav.srv import LoadMemory
 
 
-class Replay(unittest.TestCase):
-    @classmethod
-    def setUpClass(cls):
-        cls.storage, cls.world = build_storage(rospy.get_param("~storage_root"))
-        cls.cam = Camera()
-        cls.lock = threading.Condition()
-        cls.hyps, cls.places, cls.failures = {}, [], []
-        rospy.Subscriber("visual_navigation/localizer/hypothesis", Hypothesis, cls.on_hyp)
-        rospy.Subscriber("visual_navigation/localizer/places_reached", PlacesReached, cls.on_places)
-        rospy.Subscriber("visual_navigation/localizer/failure", LocalizationFailure, cls.on_failure)
-        rospy.wait_for_service("visual_navigation/aligner/load", 30)
-        cls.load = rospy.ServiceProxy("visual_navigation/aligner/load", LoadMemory)
-        cls.cam.wait_for_subscribers()
-
-    @classmethod
-    def on_hyp(cls, msg):
-        with cls.lock:
-            cls.hyps[msg.header.stamp] = msg
-            cls.lock.notify_all()
-
-    @classmethod
-    def on_places(cls, msg):
-        with cls.lock:
-            cls.places.append((msg.header.stamp, list(msg.places)))
-
-    @classmethod
-    def on_failure(cls, msg):
-        with cls.lock:
-            cls.failures.append((rospy.Time.now(), msg))
-
-    def load_route(self, itinerary=PLACES):
-        segments, places = plan_segments(self.storage, list(itinerary))
-        reply = self.load(segments, places)
-        self.assertTrue(reply.success, reply.message)
-        rospy.sleep(0.5)   # the localizer resets on the latched layout
-        return reply
-
-    def drive(self, world, poses):
-        """Publish one view per pose and wait for its hypothesis; returns them in order."""
-        out = []
-        for pose in poses:
-            stamp = self.cam.publish(world, pose)
-            with self.lock:
-                self.assertTrue(self.lock.wait_for(lambda: stamp in self.hyps, timeout=5.0),
-                                "no hypothesis for a view within 5 s")
-                out.append(self.hyps[stamp])
-        return out
-
+class Replay(LocalizerCase):
     def test_1_redrive_advances_monotonically_and_reaches_every_place(self):
         reply = self.load_route()
         hyps = self.drive(self.world, repeat_poses())
