@@ -106,3 +106,12 @@ def test_a_bag_damaged_inside_a_chunk_is_rejected_as_a_whole(tmp_path):
     p.write_bytes(bytes(data))
     with pytest.raises(bag_io.BagError):
         bag_io.read_all(str(p))
+
+
+def test_an_unreadable_bag_is_a_problem_not_a_crash(tmp_path):
+    storage = Storage(str(tmp_path))
+    line_session(storage, "m1", 1, {0: "A", 1: "B"})
+    os.symlink(str(tmp_path / "nowhere.bag"), storage.bag_path(st.SNAPSHOTS, "dangling"))
+    memories, problems = indexer.Indexer(storage).scan()
+    assert [m.name for m in memories] == ["m1"]
+    assert len(problems) == 1 and "dangling" in problems[0]

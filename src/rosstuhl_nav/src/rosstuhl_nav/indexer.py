@@ -116,12 +116,18 @@ class Indexer:
                 continue
             for name in sorted(os.listdir(folder)):
                 if name.endswith(st.BAG_SUFFIX):
-                    s = os.stat(os.path.join(folder, name))
+                    try:
+                        s = os.stat(os.path.join(folder, name))
+                    except OSError:
+                        continue
                     sig.append((kind, name, s.st_size, s.st_mtime_ns))
         return tuple(sig)
 
     def _cached(self, path, reader):
-        s = os.stat(path)
+        try:
+            s = os.stat(path)
+        except OSError as exc:   # removed or unreadable between listing and reading
+            return None, f"{path}: {exc.strerror}"
         key = (path, s.st_size, s.st_mtime_ns)
         if key not in self._cache:
             try:
