@@ -18,13 +18,21 @@ using namespace omnicam;
 
 namespace {
 
+// Equivalence, not identity: an array decoded from a message carries a
+// byte-order-tagged dtype ('<u2') that equals the native one but is another
+// object.  A non-native byte order is not equivalent and stays refused.
+template <typename T>
+bool has_dtype(const py::array& a) {
+  return py::isinstance<py::array_t<T>>(a);
+}
+
 Images view(const py::array& a, size_t expect_ndim) {
   if (size_t(a.ndim()) != expect_ndim) throw std::invalid_argument("wrong number of dimensions");
   if (!(a.flags() & py::array::c_style)) throw std::invalid_argument("array must be C-contiguous");
   Images im{a.data(), Dtype::U8, 1, 0, 0};
-  if (a.dtype().is(py::dtype::of<uint8_t>())) im.dtype = Dtype::U8;
-  else if (a.dtype().is(py::dtype::of<uint16_t>())) im.dtype = Dtype::U16;
-  else if (a.dtype().is(py::dtype::of<float>())) im.dtype = Dtype::F32;
+  if (has_dtype<uint8_t>(a)) im.dtype = Dtype::U8;
+  else if (has_dtype<uint16_t>(a)) im.dtype = Dtype::U16;
+  else if (has_dtype<float>(a)) im.dtype = Dtype::F32;
   else throw std::invalid_argument("dtype must be uint8, uint16 or float32");
   if (expect_ndim == 3) im.count = size_t(a.shape(0));
   im.height = size_t(a.shape(expect_ndim - 2));
@@ -99,8 +107,8 @@ py::array py_plan_apply(const RemapPlan& plan, const py::array& image) {
   if (!(image.flags() & py::array::c_style)) throw std::invalid_argument("image must be C-contiguous");
   if (size_t(image.shape(0)) != plan.src_h() || size_t(image.shape(1)) != plan.src_w())
     throw std::invalid_argument("image size differs from the one the remap plan was made for");
-  if (image.dtype().is(py::dtype::of<uint8_t>())) return plan_apply<uint8_t>(plan, image);
-  if (image.dtype().is(py::dtype::of<float>())) return plan_apply<float>(plan, image);
+  if (has_dtype<uint8_t>(image)) return plan_apply<uint8_t>(plan, image);
+  if (has_dtype<float>(image)) return plan_apply<float>(plan, image);
   throw std::invalid_argument("image dtype must be uint8 or float32");
 }
 

@@ -91,3 +91,19 @@ def test_to_display():
     np.testing.assert_array_equal(to_display(labels, max_label=5), [[0, 255], [153, 51]])
     np.testing.assert_array_equal(to_display(np.array([[-1.0, 1.0]], np.float32)), [[0, 255]])
     np.testing.assert_array_equal(to_display(np.zeros((2, 2), np.float32)), np.zeros((2, 2)))
+
+
+def test_decoded_messages_feed_the_kernels():
+    """What from_image_msg returns goes through remap and the VCA without conversion."""
+    from omnicam import models, unwrap, vca
+    rng = np.random.default_rng(5)
+    array = rng.integers(0, 255, (160, 200)).astype(np.uint8)
+    msg = Image()
+    msg.deserialize(_serialize(to_image_msg(array)))
+    decoded = from_image_msg(msg)
+    model = models.NaiveModel(width=200, height=160, pole=(99.5, 80.0), radius=75.0, border_radius=80.0,
+                              fov_rad=np.radians(200), model="synthetic")
+    pano, _ = unwrap.unwrap(decoded, model, 72)
+    np.testing.assert_array_equal(pano, unwrap.unwrap(array, model, 72)[0])
+    shift, d = vca.compare(pano, np.roll(pano, 5, axis=1))
+    assert d == 0.0 and shift in (5, pano.shape[1] - 5)

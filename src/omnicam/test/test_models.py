@@ -184,3 +184,14 @@ def test_unwrap_refuses_wrong_image():
         unwrap.unwrap(np.full((160, 200), np.nan, np.float32), m)
     with pytest.raises(ValueError, match="outside"):
         unwrap.unwrap(np.zeros((160, 200), np.uint8), m.with_vfov(-80, -60))
+
+
+@pytest.mark.parametrize("dtype", ["<u1", "=u1", "<f4", "=f4"])
+def test_unwrap_takes_equivalent_byte_order_tagged_dtypes(dtype):
+    """Images decoded from messages carry '<u1'-style dtypes: equal to the native ones, other objects."""
+    m = naive()
+    rng = np.random.default_rng(3)
+    native = rng.integers(0, 255, (160, 200)).astype(np.dtype(dtype).newbyteorder("="))
+    tagged = native.astype(np.dtype(dtype))
+    assert tagged.dtype == native.dtype
+    np.testing.assert_array_equal(unwrap.unwrap(tagged, m, 72)[0], unwrap.unwrap(native, m, 72)[0])
