@@ -9,7 +9,7 @@ import numpy as np
 import rospy
 
 from rosstuhl_nav import indexer, planner, synthetic
-from rosstuhl_nav.image_conversion import array_to_image
+from omnicam.image_msg import to_image_msg
 from rosstuhl_nav.storage import Storage
 
 CORNERS = [(0.0, 0.0), (5.0, 0.0), (8.0, 3.0)]   # 5 m straight, then 4.2 m at 45 deg
@@ -82,7 +82,7 @@ class Camera:
         info = OmniCameraInfo(**self.model)
         info.header.stamp = stamp
         self.info.publish(info)
-        img = array_to_image(world.omni_image(*pose), Image)
+        img = to_image_msg(world.omni_image(*pose), msg_class=Image)
         img.header.stamp = stamp
         self.image.publish(img)
         return stamp

@@ -21,7 +21,7 @@ from sensor_msgs.msg import Image
 
 from rosstuhl_nav import bag_io
 from rosstuhl_nav import storage as st
-from rosstuhl_nav.image_conversion import array_to_image
+from omnicam.image_msg import to_image_msg
 from rosstuhl_nav.srv import Index, MarkPlace, Plan, StartRecording, StopRecording
 from rosstuhl_nav.synthetic import tiny_image
 
@@ -63,7 +63,7 @@ class StorageTest(unittest.TestCase):
             o.header.stamp = stamp
             o.pose.pose.position.x = x0 + 0.1 * k
             self.odom.publish(o)
-            img = array_to_image(tiny_image(x0 + 0.1 * k, 0, 0), Image)
+            img = to_image_msg(tiny_image(x0 + 0.1 * k, 0, 0), msg_class=Image)
             img.header.stamp = stamp
             self.image.publish(img)
             rate.sleep()

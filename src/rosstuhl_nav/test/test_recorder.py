@@ -23,7 +23,7 @@ FEED = textwrap.dedent("""
     from rosstuhl_nav.recorder import Recorder
     from rosstuhl_nav.storage import Storage
     from rosstuhl_nav.synthetic import tiny_image
-    from rosstuhl_nav.image_conversion import array_to_image
+    from omnicam.image_msg import to_image_msg
 
     def feed(rec, n=31, t0=100.0, kill_after=None):
         for k in range(n):
@@ -34,7 +34,7 @@ FEED = textwrap.dedent("""
             odom.header.stamp = t
             odom.pose.pose.position.x = 0.1 * k
             rec.record("odom", odom, t)
-            img = array_to_image(tiny_image(0.1 * k, 0, 0), Image)
+            img = to_image_msg(tiny_image(0.1 * k, 0, 0), msg_class=Image)
             img.header.stamp = t
             rec.record("sensors/omnicamera/image_raw", img, t)
             if k == n - 1:

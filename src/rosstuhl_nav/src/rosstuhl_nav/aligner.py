@@ -13,7 +13,7 @@ import numpy as np
 
 from . import bag_io, indexer, spatial_filter
 from . import storage as st
-from .image_conversion import image_to_array
+from omnicam.image_msg import from_image_msg
 
 
 @dataclass
@@ -96,7 +96,7 @@ def load_synthetic_memory(storage, segments, places, preprocess):
         ends.append(len(chosen) - 1)
     if segments and not chosen:
         raise PlanLoadError("the plan's segments hold no snapshots")
-    images = [np.asarray(preprocess(image_to_array(img), info)) for _, _, img, info, _ in chosen]
+    images = [np.asarray(preprocess(from_image_msg(img), info)) for _, _, img, info, _ in chosen]
     if images and any(im.shape != images[0].shape for im in images):
         raise PlanLoadError("the pipeline made snapshots of different sizes: "
                            f"{sorted({im.shape for im in images})}")

@@ -5,9 +5,16 @@ The pipeline is the rosparam list of one-key mappings of Figure 3.11
 empty list compares the grey images as they come (useful when the camera
 already delivers panoramas, e.g. in simulation).
 """
+import cv2
 import numpy as np
+from omnicam.pipeline import Pipeline
 
-from .image_conversion import to_gray
+
+def to_gray(image):
+    """Grey levels (H, W) of a mono (H, W) or BGR (H, W, 3) image."""
+    if image.ndim == 2:
+        return image
+    return cv2.cvtColor(image, cv2.COLOR_BGR2GRAY)
 
 
 class PipelineError(Exception):
@@ -27,10 +34,6 @@ def make_preprocessor(spec):
         raise PipelineError(f"the pipeline must be a list of one-key mappings, got {type(spec).__name__}")
     if not spec:
         return lambda image, info: to_gray(np.asarray(image))
-    try:
-        from omnicam.pipeline import Pipeline
-    except ImportError as exc:
-        raise PipelineError(f"omnicam.pipeline is not available ({exc}): only an empty pipeline works") from None
     try:
         pipeline = Pipeline.from_list(spec)
     except Exception as exc:

@@ -194,7 +194,7 @@ def write_session(storage, name, world, poses, places, t0=1000.0, rate=10.0, dis
     from sensor_msgs.msg import Image
     from std_msgs.msg import String
     from omnicam.msg import OmniCameraInfo
-    from .image_conversion import array_to_image
+    from omnicam.image_msg import to_image_msg
 
     storage.ensure()
     render = image_fn or world.omni_image
@@ -209,7 +209,7 @@ def write_session(storage, name, world, poses, places, t0=1000.0, rate=10.0, dis
             odom.pose.pose.position.x, odom.pose.pose.position.y = float(x), float(y)
             odom.pose.pose.orientation.z, odom.pose.pose.orientation.w = math.sin(yaw / 2), math.cos(yaw / 2)
             raw.write(st.ODOM_TOPIC, odom, t)
-            img = array_to_image(render(x, y, yaw), Image)
+            img = to_image_msg(render(x, y, yaw), msg_class=Image)
             img.header.stamp = t
             raw.write(st.IMAGE_TOPIC, img, t)
             info = OmniCameraInfo(**model)

@@ -20,7 +20,7 @@ import numpy as np
 
 from . import bag_io, indexer, spatial_filter
 from . import storage as st
-from .image_conversion import array_to_image, image_to_array
+from omnicam.image_msg import from_image_msg, to_image_msg
 
 
 class FolderError(Exception):
@@ -69,7 +69,7 @@ def export_memory(storage, session, folder):
     names = []
     for k, (stamp, msg) in enumerate(images):
         name = f"{k:06d}.png"
-        arr = image_to_array(msg)
+        arr = from_image_msg(msg)
         if not cv2.imwrite(os.path.join(folder, name), arr):
             raise FolderError(f"could not write {name} ({msg.encoding}) into {folder}")
         names.append(name)
@@ -174,7 +174,7 @@ def import_memory(folder, storage, session, period=1.0):
                 if arr is None:
                     raise FolderError(f"{os.path.join(folder, name)}: not a readable PNG")
                 t = spatial_filter.ns_to_time(stamp)
-                img = array_to_image(arr, Image)
+                img = to_image_msg(arr, msg_class=Image)
                 img.header.stamp = t
                 bag.write(st.IMAGE_TOPIC, img, t)
                 if info is not None:
