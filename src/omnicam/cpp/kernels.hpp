@@ -23,11 +23,33 @@ using CurveU8 = void (*)(const uint8_t* q, const uint8_t* snaps, size_t n, size_
 using CurveU16 = void (*)(const uint16_t* q, const uint16_t* snaps, size_t n, size_t width, uint64_t* out);
 using CurveF32 = void (*)(const float* q, const float* snaps, size_t n, size_t width, double* out);
 
+// PLD on uint8 labels over bit planes (where the CPU has the instructions;
+// null otherwise).  An image of n pixels (n a multiple of 64) is n / 64
+// groups of 64 pixels; each group is 8 uint64 planes, plane p holding bit p
+// of the group's 64 labels (in a fixed pixel order).  Two labels differ iff
+// some plane differs, so the unequal count of a group is
+// popcount(OR over p of (a_p XOR b_p)).
+//
+// to_planes: len bytes of src (len <= groups * 64, the rest taken as zero)
+// into groups * 8 uint64: plane p of group j at dst[j * group_stride + p * plane_stride].
+using ToPlanes = void (*)(const uint8_t* src, size_t len, size_t groups, uint64_t* dst,
+                          size_t group_stride, size_t plane_stride);
+// Snapshots are compared kPlaneGroup at a time.
+constexpr size_t kPlaneGroup = 8;
+// q: shift blocks of 8 shifts, uint64 q[((sb * groups + j) * 8 + p) * 8 + l] =
+//    plane p of group j of the query rolled by shift 8 sb + l;
+// snaps: kPlaneGroup snapshots, snaps[(g * groups + j) * 8 + p].
+// Both 64-byte aligned.  out[(g * sblocks + sb) * 8 + l] = unequal count of
+// snapshot g against shift 8 sb + l.
+using PldPlanes = void (*)(const uint64_t* q, const uint64_t* snaps, size_t groups, size_t sblocks, uint64_t* out);
+
 struct Table {
   const char* name;
   CurveU8 sad_u8, ssd_u8, pld_u8;
   CurveU16 pld_u16;
   CurveF32 sad_f32, ssd_f32;
+  ToPlanes to_planes;   // null where the bit-plane PLD is not available
+  PldPlanes pld_planes;
 };
 
 const Table& scalar_table();

@@ -4,6 +4,8 @@
 // CPU reports both.
 #include <immintrin.h>
 
+#include <algorithm>
+
 #include "kernels.hpp"
 
 namespace omnicam {
@@ -27,10 +29,93 @@ struct V512 {
 
 #include "kernels_simd.inc"
 
+// --- PLD over bit planes (kernels.hpp) ---------------------------------------
+// Needs AVX512-VPOPCNTDQ, GFNI and AVX512-VBMI besides F and BW, checked at
+// run time (avx512_table); these functions alone are compiled for them.
+#define OMNICAM_PLANES_TARGET __attribute__((target("avx512f,avx512bw,avx512vpopcntdq,gfni,avx512vbmi")))
+
+// 64 labels -> 8 qwords, qword p = bit p of every label.  gf2p8affineqb with
+// the labels as the matrix and byte j of the vector = 1 << j transposes each
+// 8 x 8 bit block (qword i, byte j = bit j of labels 8 i .. 8 i + 7, label
+// 8 i + 7 - k in bit k); vpermb then gathers byte j of every qword into qword j.
+OMNICAM_PLANES_TARGET inline __m512i planes64(__m512i labels) {
+  const __m512i sel = _mm512_set1_epi64(int64_t(0x8040201008040201ULL));
+  const __m512i t = _mm512_gf2p8affine_epi64_epi8(sel, labels, 0);
+  alignas(64) static const uint8_t perm[64] = {
+      0, 8,  16, 24, 32, 40, 48, 56, 1, 9,  17, 25, 33, 41, 49, 57, 2, 10, 18, 26, 34, 42,
+      50, 58, 3, 11, 19, 27, 35, 43, 51, 59, 4, 12, 20, 28, 36, 44, 52, 60, 5, 13, 21, 29,
+      37, 45, 53, 61, 6, 14, 22, 30, 38, 46, 54, 62, 7, 15, 23, 31, 39, 47, 55, 63};
+  return _mm512_permutexvar_epi8(_mm512_load_si512(perm), t);
+}
+
+OMNICAM_PLANES_TARGET void to_planes(const uint8_t* src, size_t len, size_t groups, uint64_t* dst,
+                                     size_t group_stride, size_t plane_stride) {
+  for (size_t j = 0; j < groups; ++j) {
+    const size_t k = j * 64;
+    __m512i x;
+    if (k + 64 <= len) x = _mm512_loadu_si512(src + k);
+    else if (k < len) x = _mm512_maskz_loadu_epi8(__mmask64(~0ULL >> (64 - (len - k))), src + k);
+    else x = _mm512_setzero_si512();
+    const __m512i p = planes64(x);
+    uint64_t* d = dst + j * group_stride;
+    if (plane_stride == 1) {
+      _mm512_storeu_si512(d, p);
+    } else {
+      alignas(64) uint64_t tmp[8];
+      _mm512_store_si512(tmp, p);
+      for (size_t b = 0; b < 8; ++b) d[b * plane_stride] = tmp[b];
+    }
+  }
+}
+
+// Groups are taken in tiles of kTile (kPlaneGroup x kTile x 64 bytes of
+// snapshot planes stay in L1 while every shift block streams past them).
+constexpr size_t kTile = 16;
+
+OMNICAM_PLANES_TARGET void pld_planes(const uint64_t* q, const uint64_t* snaps, size_t groups, size_t sblocks,
+                                      uint64_t* out) {
+  constexpr size_t G = kPlaneGroup;
+  const size_t gs = groups * 8;  // uint64 per snapshot
+  for (size_t i = 0; i < G * sblocks * 8; ++i) out[i] = 0;
+  for (size_t j0 = 0; j0 < groups; j0 += kTile) {
+    const size_t j1 = std::min(groups, j0 + kTile);
+    for (size_t sb = 0; sb < sblocks; ++sb) {
+      __m512i cnt[G];
+#pragma GCC unroll 8
+      for (size_t g = 0; g < G; ++g) cnt[g] = _mm512_setzero_si512();
+      for (size_t j = j0; j < j1; ++j) {
+        const uint64_t* a = q + (sb * groups + j) * 64;
+        const uint64_t* b = snaps + j * 8;
+        __m512i acc[G];
+        const __m512i a0 = _mm512_load_si512(a);
+#pragma GCC unroll 8
+        for (size_t g = 0; g < G; ++g) acc[g] = _mm512_xor_si512(a0, _mm512_set1_epi64(int64_t(b[g * gs])));
+#pragma GCC unroll 8
+        for (size_t p = 1; p < 8; ++p) {
+          const __m512i ap = _mm512_load_si512(a + p * 8);
+#pragma GCC unroll 8
+          for (size_t g = 0; g < G; ++g)
+            acc[g] = _mm512_ternarylogic_epi64(acc[g], ap, _mm512_set1_epi64(int64_t(b[g * gs + p])), 0xF6);
+        }
+#pragma GCC unroll 8
+        for (size_t g = 0; g < G; ++g) cnt[g] = _mm512_add_epi64(cnt[g], _mm512_popcnt_epi64(acc[g]));
+      }
+#pragma GCC unroll 8
+      for (size_t g = 0; g < G; ++g) {
+        uint64_t* o = out + (g * sblocks + sb) * 8;
+        _mm512_storeu_si512(o, _mm512_add_epi64(_mm512_loadu_si512(o), cnt[g]));
+      }
+    }
+  }
+}
+
 }  // namespace
 
 const Table& avx512_table() {
-  static const Table t{"avx512", simd_sad_u8<V512>, g_ssd_u8, simd_pld_u8<V512>, g_pld_u16, g_sad_f32, g_ssd_f32};
+  static const bool planes = __builtin_cpu_supports("avx512vpopcntdq") && __builtin_cpu_supports("gfni") &&
+                             __builtin_cpu_supports("avx512vbmi");
+  static const Table t{"avx512",  simd_sad_u8<V512>, g_ssd_u8,  simd_pld_u8<V512>,          g_pld_u16,
+                       g_sad_f32, g_ssd_f32,         planes ? to_planes : nullptr, planes ? pld_planes : nullptr};
   return t;
 }
 

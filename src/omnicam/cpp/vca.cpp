@@ -151,6 +151,72 @@ void run(const Images& query, const Images& memory, Kernel kernel, double scale,
   for (size_t i = 0; i < count; ++i) D[i] = double(best[i]) * scale;
 }
 
+// PLD on uint8 labels over bit planes (kernels.hpp), where the table has it.
+// Same contract as run(); shift blocks are multiples of 8 shifts (one
+// vector lane per shift), snapshots taken kPlaneGroup at a time and turned
+// into planes straight from `memory`.
+void run_pld_planes(const Images& query, const Images& memory, const kernels::Table& t, double scale,
+                    unsigned threads, size_t block_bytes, int64_t* S, double* D, double* curves) {
+  constexpr size_t G = kernels::kPlaneGroup;
+  const size_t h = query.height, w = query.width, hw = h * w, count = memory.count;
+  const size_t n = (hw + 63) / 64 * 64, groups = n / 64;
+  const size_t w8 = (w + 7) / 8 * 8;
+  const size_t block = std::min(w8, std::max<size_t>(8, block_bytes / n / 8 * 8));
+  Aligned<uint64_t> q(block * groups * 8);
+  Aligned<uint8_t> row(n);
+  const uint8_t* src = static_cast<const uint8_t*>(query.data);
+  const uint8_t* mem = static_cast<const uint8_t*>(memory.data);
+  const size_t ngroups = (count + G - 1) / G;
+  std::vector<uint64_t> best(count);
+
+  if (threads == 0) threads = std::max(1u, std::thread::hardware_concurrency());
+  threads = unsigned(std::min<size_t>(threads, ngroups));
+
+  for (size_t s0 = 0; s0 < w; s0 += block) {
+    const size_t bw = std::min(block, w - s0), sblocks = (bw + 7) / 8;
+    std::memset(static_cast<void*>(q.ptr), 0, block * groups * 8 * sizeof(uint64_t));
+    for (size_t r = 0; r < bw; ++r) {
+      rolled_queries(src, h, w, n, s0 + r, 1, row.ptr);
+      t.to_planes(row.ptr, n, groups, q.ptr + (r / 8) * groups * 64 + r % 8, 64, 8);
+    }
+    auto work = [&](size_t begin, size_t end) {
+      Aligned<uint64_t> snaps(G * groups * 8);
+      Aligned<uint64_t> counts(G * sblocks * 8);
+      for (size_t grp = begin; grp < end; ++grp) {
+        const size_t first = grp * G, m = std::min(G, count - first);
+        for (size_t g = 0; g < G; ++g)
+          t.to_planes(mem + (first + g) * hw, g < m ? hw : 0, groups, snaps.ptr + g * groups * 8, 8, 1);
+        t.pld_planes(q.ptr, snaps.ptr, groups, sblocks, counts.ptr);
+        for (size_t g = 0; g < m; ++g) {
+          const uint64_t* c = counts.ptr + g * sblocks * 8;
+          const size_t i = first + g;
+          const size_t b = size_t(std::min_element(c, c + bw) - c);
+          if (s0 == 0 || c[b] < best[i]) {
+            best[i] = c[b];
+            S[i] = int64_t(s0 + b);
+          }
+          if (curves)
+            for (size_t s = 0; s < bw; ++s) curves[i * w + s0 + s] = double(c[s]) * scale;
+        }
+      }
+    };
+    if (threads <= 1) {
+      work(0, ngroups);
+      continue;
+    }
+    std::vector<std::thread> pool;
+    const size_t per = ngroups / threads, extra = ngroups % threads;
+    size_t begin = 0;
+    for (unsigned th = 0; th < threads; ++th) {
+      const size_t end = begin + per + (th < extra ? 1 : 0);
+      pool.emplace_back(work, begin, end);
+      begin = end;
+    }
+    for (auto& th : pool) th.join();
+  }
+  for (size_t i = 0; i < count; ++i) D[i] = double(best[i]) * scale;
+}
+
 }  // namespace
 
 std::vector<std::string> simd_levels() {
@@ -178,6 +244,7 @@ void localize(const Images& query, const Images& memory, Idf idf, unsigned threa
     case Dtype::U8:
       if (idf == Idf::SAD) return run<uint8_t, uint64_t>(query, memory, t.sad_u8, mean, threads, block_bytes, S, D, curves);
       if (idf == Idf::SSD) return run<uint8_t, uint64_t>(query, memory, t.ssd_u8, mean, threads, block_bytes, S, D, curves);
+      if (t.pld_planes) return run_pld_planes(query, memory, t, percent, threads, block_bytes, S, D, curves);
       return run<uint8_t, uint64_t>(query, memory, t.pld_u8, percent, threads, block_bytes, S, D, curves);
     case Dtype::U16:
       if (idf != Idf::PLD) throw std::invalid_argument("uint16 images (labels) take only the 'pld' IDF");
