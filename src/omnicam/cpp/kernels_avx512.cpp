@@ -72,10 +72,11 @@ OMNICAM_PLANES_TARGET void to_planes(const uint8_t* src, size_t len, size_t grou
 // snapshot planes stay in L1 while every shift block streams past them).
 constexpr size_t kTile = 16;
 
-OMNICAM_PLANES_TARGET void pld_planes(const uint64_t* q, const uint64_t* snaps, size_t groups, size_t sblocks,
+// no-tree-pre: with it GCC 12 adds 8 register moves of the counters to the
+// inner loop (80 vector uops otherwise, all of them work).
+OMNICAM_PLANES_TARGET __attribute__((optimize("no-tree-pre"))) void pld_planes(const uint64_t* q, const uint64_t* snaps, size_t groups, size_t sblocks,
                                       uint64_t* out) {
   constexpr size_t G = kPlaneGroup;
-  const size_t gs = groups * 8;  // uint64 per snapshot
   for (size_t i = 0; i < G * sblocks * 8; ++i) out[i] = 0;
   for (size_t j0 = 0; j0 < groups; j0 += kTile) {
     const size_t j1 = std::min(groups, j0 + kTile);
@@ -85,17 +86,17 @@ OMNICAM_PLANES_TARGET void pld_planes(const uint64_t* q, const uint64_t* snaps, 
       for (size_t g = 0; g < G; ++g) cnt[g] = _mm512_setzero_si512();
       for (size_t j = j0; j < j1; ++j) {
         const uint64_t* a = q + (sb * groups + j) * 64;
-        const uint64_t* b = snaps + j * 8;
+        const uint64_t* b = snaps + j * 64;
         __m512i acc[G];
         const __m512i a0 = _mm512_load_si512(a);
 #pragma GCC unroll 8
-        for (size_t g = 0; g < G; ++g) acc[g] = _mm512_xor_si512(a0, _mm512_set1_epi64(int64_t(b[g * gs])));
+        for (size_t g = 0; g < G; ++g) acc[g] = _mm512_xor_si512(a0, _mm512_set1_epi64(int64_t(b[g])));
 #pragma GCC unroll 8
         for (size_t p = 1; p < 8; ++p) {
           const __m512i ap = _mm512_load_si512(a + p * 8);
 #pragma GCC unroll 8
           for (size_t g = 0; g < G; ++g)
-            acc[g] = _mm512_ternarylogic_epi64(acc[g], ap, _mm512_set1_epi64(int64_t(b[g * gs + p])), 0xF6);
+            acc[g] = _mm512_ternarylogic_epi64(acc[g], ap, _mm512_set1_epi64(int64_t(b[p * 8 + g])), 0xF6);
         }
 #pragma GCC unroll 8
         for (size_t g = 0; g < G; ++g) cnt[g] = _mm512_add_epi64(cnt[g], _mm512_popcnt_epi64(acc[g]));

@@ -83,8 +83,11 @@ void rolled_queries(const T* query, size_t h, size_t w, size_t n, size_t first, 
   for (size_t r = 0; r < rows; ++r) {
     const size_t s = first + r;
     T* row = out + r * n;
-    for (size_t i = 0; i < h; ++i)
-      for (size_t j = 0; j < w; ++j) row[i * w + (j + s) % w] = query[i * w + j];
+    const size_t d = s % w;  // query[i, j] goes to row[i, (j + d) % w]
+    for (size_t i = 0; i < h; ++i) {
+      std::memcpy(row + i * w + d, query + i * w, (w - d) * sizeof(T));
+      std::memcpy(row + i * w, query + i * w + (w - d), d * sizeof(T));
+    }
   }
 }
 
@@ -185,7 +188,7 @@ void run_pld_planes(const Images& query, const Images& memory, const kernels::Ta
       for (size_t grp = begin; grp < end; ++grp) {
         const size_t first = grp * G, m = std::min(G, count - first);
         for (size_t g = 0; g < G; ++g)
-          t.to_planes(mem + (first + g) * hw, g < m ? hw : 0, groups, snaps.ptr + g * groups * 8, 8, 1);
+          t.to_planes(mem + (first + g) * hw, g < m ? hw : 0, groups, snaps.ptr + g, 8 * G, G);
         t.pld_planes(q.ptr, snaps.ptr, groups, sblocks, counts.ptr);
         for (size_t g = 0; g < m; ++g) {
           const uint64_t* c = counts.ptr + g * sblocks * 8;

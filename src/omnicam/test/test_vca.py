@@ -229,3 +229,50 @@ def test_rotational_idfs_of_a_memory():
     np.testing.assert_allclose(c, np.stack([reference.curve(q, x, "sad") for x in m]))
     d, s = vca.localize(q, m, "sad")
     np.testing.assert_array_equal(s, c.argmin(axis=1))
+
+
+def counts(pld, pixels):
+    """PLD in percent back to the number of unequal labels."""
+    return np.rint(np.asarray(pld) * pixels / 100.0).astype(np.int64)
+
+
+@pytest.mark.parametrize("shape,n", [((1, 1), 1), ((2, 9), 9), ((5, 13), 8), ((36, 144), 37), ((7, 200), 17),
+                                     ((33, 31), 3), ((40, 50), 16)])
+def test_pld_uint8_curves_exact_on_all_paths(simd_paths, shape, n):
+    """Whole PLD curves, uint8 labels using all 256 values (0 and 255 included), widths not a
+    multiple of 8 and images not a multiple of 64 pixels (the bit-plane kernel's lanes and tails)."""
+    rng = np.random.default_rng(shape[0] * 1000 + shape[1] + n)
+    m = rng.integers(0, 256, (n,) + shape, dtype=np.uint8)
+    flat = m.reshape(n, -1)
+    flat[:, 0] = 0
+    flat[:, -1] = 255
+    q = np.roll(m[n // 2], 3, axis=1).copy()
+    q[rng.random(shape) < 0.3] = 255
+    ref = np.stack([reference.curve(q, s, "pld") for s in m])
+    for level in simd_paths:
+        vca.set_simd_level(level)
+        for threads in (1, 2):
+            c = vca.rotational_idfs(q, m, "pld", threads=threads)
+            np.testing.assert_array_equal(counts(c, q.size), counts(ref, q.size), err_msg=f"{level} {shape} {n} {threads}")
+            np.testing.assert_allclose(c, ref, rtol=1e-12)
+            d, s = vca.localize(q, m, "pld", threads=threads)
+            np.testing.assert_array_equal(s, np.argmin(ref, axis=1))
+            np.testing.assert_allclose(d, ref.min(axis=1), rtol=1e-12)
+
+
+@pytest.mark.parametrize("bit", range(8))
+def test_pld_uint8_every_bit_counts(simd_paths, bit):
+    """Labels that differ in one bit only (each bit plane on its own), and constant images."""
+    rng = np.random.default_rng(bit)
+    shape = (9, 70)
+    base = rng.integers(0, 256, shape, dtype=np.uint8)
+    flip = rng.random((10,) + shape) < np.linspace(0, 1, 10)[:, None, None]
+    m = np.where(flip, base ^ np.uint8(1 << bit), base).astype(np.uint8)
+    m[0] = 0
+    m[1] = 255
+    for q in (base, np.zeros(shape, np.uint8), np.full(shape, 255, np.uint8)):
+        ref = np.stack([reference.curve(q, s, "pld") for s in m])
+        for level in simd_paths:
+            vca.set_simd_level(level)
+            c = vca.rotational_idfs(q, m, "pld")
+            np.testing.assert_array_equal(counts(c, q.size), counts(ref, q.size), err_msg=f"{level} {bit}")
