@@ -38,7 +38,7 @@ using ToPlanes = void (*)(const uint8_t* src, size_t len, size_t groups, uint64_
 constexpr size_t kPlaneGroup = 8;
 // q: shift blocks of 8 shifts, uint64 q[((sb * groups + j) * 8 + p) * 8 + l] =
 //    plane p of group j of the query rolled by shift 8 sb + l;
-// snaps: kPlaneGroup snapshots interleaved, snaps[(j * 8 + p) * kPlaneGroup + g].
+// snaps: kPlaneGroup snapshots interleaved by group, snaps[(j * kPlaneGroup + g) * 8 + p].
 // Both 64-byte aligned.  out[(g * sblocks + sb) * 8 + l] = unequal count of
 // snapshot g against shift 8 sb + l.
 using PldPlanes = void (*)(const uint64_t* q, const uint64_t* snaps, size_t groups, size_t sblocks, uint64_t* out);

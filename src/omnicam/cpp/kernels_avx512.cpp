@@ -90,13 +90,13 @@ OMNICAM_PLANES_TARGET __attribute__((optimize("no-tree-pre"))) void pld_planes(c
         __m512i acc[G];
         const __m512i a0 = _mm512_load_si512(a);
 #pragma GCC unroll 8
-        for (size_t g = 0; g < G; ++g) acc[g] = _mm512_xor_si512(a0, _mm512_set1_epi64(int64_t(b[g])));
+        for (size_t g = 0; g < G; ++g) acc[g] = _mm512_xor_si512(a0, _mm512_set1_epi64(int64_t(b[g * 8])));
 #pragma GCC unroll 8
         for (size_t p = 1; p < 8; ++p) {
           const __m512i ap = _mm512_load_si512(a + p * 8);
 #pragma GCC unroll 8
           for (size_t g = 0; g < G; ++g)
-            acc[g] = _mm512_ternarylogic_epi64(acc[g], ap, _mm512_set1_epi64(int64_t(b[p * 8 + g])), 0xF6);
+            acc[g] = _mm512_ternarylogic_epi64(acc[g], ap, _mm512_set1_epi64(int64_t(b[g * 8 + p])), 0xF6);
         }
 #pragma GCC unroll 8
         for (size_t g = 0; g < G; ++g) cnt[g] = _mm512_add_epi64(cnt[g], _mm512_popcnt_epi64(acc[g]));

@@ -188,7 +188,7 @@ void run_pld_planes(const Images& query, const Images& memory, const kernels::Ta
       for (size_t grp = begin; grp < end; ++grp) {
         const size_t first = grp * G, m = std::min(G, count - first);
         for (size_t g = 0; g < G; ++g)
-          t.to_planes(mem + (first + g) * hw, g < m ? hw : 0, groups, snaps.ptr + g, 8 * G, G);
+          t.to_planes(mem + (first + g) * hw, g < m ? hw : 0, groups, snaps.ptr + g * 8, 8 * G, 1);
         t.pld_planes(q.ptr, snaps.ptr, groups, sblocks, counts.ptr);
         for (size_t g = 0; g < m; ++g) {
           const uint64_t* c = counts.ptr + g * sblocks * 8;
