@@ -151,5 +151,5 @@ PYBIND11_MODULE(_native, m) {
   m.def("simd_levels", &simd_levels, "instruction-set paths this CPU can run, best last");
   m.def("simd_level", &simd_level, "the path in use");
   m.def("set_simd_level", &set_simd_level, py::arg("level"),
-        "use 'scalar', 'avx2', 'avx512' or 'auto' (the best); OMNICAM_SIMD sets the start value");
+        "use 'scalar', 'avx2', 'avx512bw', 'avx512' or 'auto' (the best); OMNICAM_SIMD sets the start value");
 }

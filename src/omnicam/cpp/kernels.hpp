@@ -54,7 +54,8 @@ struct Table {
 
 const Table& scalar_table();
 const Table& avx2_table();
-const Table& avx512_table();
+const Table& avx512_table();    // AVX-512BW, plus the bit-plane PLD where the CPU has it
+const Table& avx512bw_table();  // AVX-512BW only (the PLD of kernels_simd.inc)
 
 }  // namespace kernels
 }  // namespace omnicam

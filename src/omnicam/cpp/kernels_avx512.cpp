@@ -120,5 +120,11 @@ const Table& avx512_table() {
   return t;
 }
 
+const Table& avx512bw_table() {
+  static const Table t{"avx512bw", simd_sad_u8<V512>, g_ssd_u8, simd_pld_u8<V512>, g_pld_u16,
+                       g_sad_f32,  g_ssd_f32,         nullptr,  nullptr};
+  return t;
+}
+
 }  // namespace kernels
 }  // namespace omnicam

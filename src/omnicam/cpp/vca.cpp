@@ -25,7 +25,7 @@ bool cpu_has(const std::string& level) {
 #if defined(__x86_64__) || defined(__i386__)
   __builtin_cpu_init();
   if (level == "avx2") return __builtin_cpu_supports("avx2") && __builtin_cpu_supports("popcnt");
-  if (level == "avx512")
+  if (level == "avx512" || level == "avx512bw")
     return __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512bw") &&
            __builtin_cpu_supports("popcnt");
 #endif
@@ -35,6 +35,7 @@ bool cpu_has(const std::string& level) {
 const kernels::Table* table_for(const std::string& level) {
 #if defined(__x86_64__) || defined(__i386__)
   if (level == "avx512") return &kernels::avx512_table();
+  if (level == "avx512bw") return &kernels::avx512bw_table();
   if (level == "avx2") return &kernels::avx2_table();
 #endif
   if (level == "scalar") return &kernels::scalar_table();
@@ -224,7 +225,9 @@ void run_pld_planes(const Images& query, const Images& memory, const kernels::Ta
 
 std::vector<std::string> simd_levels() {
   std::vector<std::string> out{"scalar"};
-  for (const char* l : {"avx2", "avx512"})
+  // "avx512bw": the AVX-512BW kernels without the bit-plane PLD (kernels.hpp),
+  // to compare and test them where "avx512" has it.
+  for (const char* l : {"avx2", "avx512bw", "avx512"})
     if (cpu_has(l) && table_for(l)) out.emplace_back(l);
   return out;
 }

@@ -31,7 +31,8 @@ struct Images {
 void localize(const Images& query, const Images& memory, Idf idf, unsigned threads,
               int64_t* S, double* D, double* curves, size_t block_bytes = size_t(16) << 20);
 
-// Instruction-set dispatch: "scalar", "avx2", "avx512".
+// Instruction-set dispatch: "scalar", "avx2", "avx512bw" (AVX-512BW without
+// the bit-plane PLD), "avx512" (with it where the CPU has VPOPCNTDQ, GFNI, VBMI).
 std::vector<std::string> simd_levels();  // the ones this CPU can run, best last
 std::string simd_level();
 void set_simd_level(const std::string& name);  // throws std::invalid_argument
