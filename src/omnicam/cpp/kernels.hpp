@@ -32,7 +32,8 @@ using CurveF32 = void (*)(const float* q, const float* snaps, size_t n, size_t w
 //
 // to_planes: len bytes of src (len <= groups * 64, the rest taken as zero)
 // into groups * 8 uint64: plane p of group j at dst[j * group_stride + p * plane_stride].
-using ToPlanes = void (*)(const uint8_t* src, size_t len, size_t groups, uint64_t* dst,
+// Returns the planes that have a set bit (bit p for plane p).
+using ToPlanes = unsigned (*)(const uint8_t* src, size_t len, size_t groups, uint64_t* dst,
                           size_t group_stride, size_t plane_stride);
 // Snapshots are compared kPlaneGroup at a time.
 constexpr size_t kPlaneGroup = 8;
@@ -40,8 +41,11 @@ constexpr size_t kPlaneGroup = 8;
 //    plane p of group j of the query rolled by shift 8 sb + l;
 // snaps: kPlaneGroup snapshots interleaved by group, snaps[(j * kPlaneGroup + g) * 8 + p].
 // Both 64-byte aligned.  out[(g * sblocks + sb) * 8 + l] = unequal count of
-// snapshot g against shift 8 sb + l.
-using PldPlanes = void (*)(const uint64_t* q, const uint64_t* snaps, size_t groups, size_t sblocks, uint64_t* out);
+// snapshot g against shift 8 sb + l, comparing planes 0 .. planes - 1 only:
+// exact when every higher plane is zero in the query and all kPlaneGroup
+// snapshots (labels below 2^planes), since equal planes add nothing.
+using PldPlanes = void (*)(const uint64_t* q, const uint64_t* snaps, size_t groups, size_t sblocks,
+                           unsigned planes, uint64_t* out);
 
 struct Table {
   const char* name;

@@ -48,8 +48,9 @@ OMNICAM_PLANES_TARGET inline __m512i planes64(__m512i labels) {
   return _mm512_permutexvar_epi8(_mm512_load_si512(perm), t);
 }
 
-OMNICAM_PLANES_TARGET void to_planes(const uint8_t* src, size_t len, size_t groups, uint64_t* dst,
-                                     size_t group_stride, size_t plane_stride) {
+OMNICAM_PLANES_TARGET unsigned to_planes(const uint8_t* src, size_t len, size_t groups, uint64_t* dst,
+                                         size_t group_stride, size_t plane_stride) {
+  __m512i any = _mm512_setzero_si512();
   for (size_t j = 0; j < groups; ++j) {
     const size_t k = j * 64;
     __m512i x;
@@ -57,6 +58,7 @@ OMNICAM_PLANES_TARGET void to_planes(const uint8_t* src, size_t len, size_t grou
     else if (k < len) x = _mm512_maskz_loadu_epi8(__mmask64(~0ULL >> (64 - (len - k))), src + k);
     else x = _mm512_setzero_si512();
     const __m512i p = planes64(x);
+    any = _mm512_or_si512(any, p);
     uint64_t* d = dst + j * group_stride;
     if (plane_stride == 1) {
       _mm512_storeu_si512(d, p);
@@ -66,6 +68,7 @@ OMNICAM_PLANES_TARGET void to_planes(const uint8_t* src, size_t len, size_t grou
       for (size_t b = 0; b < 8; ++b) d[b * plane_stride] = tmp[b];
     }
   }
+  return _mm512_test_epi64_mask(any, any);
 }
 
 // Groups are taken in tiles of kTile (kPlaneGroup x kTile x 64 bytes of
@@ -74,8 +77,11 @@ constexpr size_t kTile = 16;
 
 // no-tree-pre: with it GCC 12 adds 8 register moves of the counters to the
 // inner loop (80 vector uops otherwise, all of them work).
-OMNICAM_PLANES_TARGET __attribute__((optimize("no-tree-pre"))) void pld_planes(const uint64_t* q, const uint64_t* snaps, size_t groups, size_t sblocks,
-                                      uint64_t* out) {
+// P: planes compared (0 .. P - 1), a template argument so the plane loop
+// unrolls completely.
+template <size_t P>
+OMNICAM_PLANES_TARGET __attribute__((optimize("no-tree-pre"))) void pld_planes_p(
+    const uint64_t* q, const uint64_t* snaps, size_t groups, size_t sblocks, uint64_t* out) {
   constexpr size_t G = kPlaneGroup;
   for (size_t i = 0; i < G * sblocks * 8; ++i) out[i] = 0;
   for (size_t j0 = 0; j0 < groups; j0 += kTile) {
@@ -92,7 +98,7 @@ OMNICAM_PLANES_TARGET __attribute__((optimize("no-tree-pre"))) void pld_planes(c
 #pragma GCC unroll 8
         for (size_t g = 0; g < G; ++g) acc[g] = _mm512_xor_si512(a0, _mm512_set1_epi64(int64_t(b[g * 8])));
 #pragma GCC unroll 8
-        for (size_t p = 1; p < 8; ++p) {
+        for (size_t p = 1; p < P; ++p) {
           const __m512i ap = _mm512_load_si512(a + p * 8);
 #pragma GCC unroll 8
           for (size_t g = 0; g < G; ++g)
@@ -107,6 +113,21 @@ OMNICAM_PLANES_TARGET __attribute__((optimize("no-tree-pre"))) void pld_planes(c
         _mm512_storeu_si512(o, _mm512_add_epi64(_mm512_loadu_si512(o), cnt[g]));
       }
     }
+  }
+}
+
+OMNICAM_PLANES_TARGET void pld_planes(const uint64_t* q, const uint64_t* snaps, size_t groups, size_t sblocks,
+                                      unsigned planes, uint64_t* out) {
+  switch (planes) {
+    case 0: for (size_t i = 0; i < kPlaneGroup * sblocks * 8; ++i) out[i] = 0; return;
+    case 1: return pld_planes_p<1>(q, snaps, groups, sblocks, out);
+    case 2: return pld_planes_p<2>(q, snaps, groups, sblocks, out);
+    case 3: return pld_planes_p<3>(q, snaps, groups, sblocks, out);
+    case 4: return pld_planes_p<4>(q, snaps, groups, sblocks, out);
+    case 5: return pld_planes_p<5>(q, snaps, groups, sblocks, out);
+    case 6: return pld_planes_p<6>(q, snaps, groups, sblocks, out);
+    case 7: return pld_planes_p<7>(q, snaps, groups, sblocks, out);
+    default: return pld_planes_p<8>(q, snaps, groups, sblocks, out);
   }
 }
 

@@ -179,18 +179,23 @@ void run_pld_planes(const Images& query, const Images& memory, const kernels::Ta
   for (size_t s0 = 0; s0 < w; s0 += block) {
     const size_t bw = std::min(block, w - s0), sblocks = (bw + 7) / 8;
     std::memset(static_cast<void*>(q.ptr), 0, block * groups * 8 * sizeof(uint64_t));
+    unsigned query_planes = 0;  // the planes with a set bit (the same for every shift)
     for (size_t r = 0; r < bw; ++r) {
       rolled_queries(src, h, w, n, s0 + r, 1, row.ptr);
-      t.to_planes(row.ptr, n, groups, q.ptr + (r / 8) * groups * 64 + r % 8, 64, 8);
+      query_planes |= t.to_planes(row.ptr, n, groups, q.ptr + (r / 8) * groups * 64 + r % 8, 64, 8);
     }
     auto work = [&](size_t begin, size_t end) {
       Aligned<uint64_t> snaps(G * groups * 8);
       Aligned<uint64_t> counts(G * sblocks * 8);
       for (size_t grp = begin; grp < end; ++grp) {
         const size_t first = grp * G, m = std::min(G, count - first);
+        unsigned used = query_planes;
         for (size_t g = 0; g < G; ++g)
-          t.to_planes(mem + (first + g) * hw, g < m ? hw : 0, groups, snaps.ptr + g * 8, 8 * G, 1);
-        t.pld_planes(q.ptr, snaps.ptr, groups, sblocks, counts.ptr);
+          used |= t.to_planes(mem + (first + g) * hw, g < m ? hw : 0, groups, snaps.ptr + g * 8, 8 * G, 1);
+        // Planes above the highest set bit are zero everywhere: skip them.
+        unsigned planes = 0;
+        while (used >> planes) ++planes;
+        t.pld_planes(q.ptr, snaps.ptr, groups, sblocks, planes, counts.ptr);
         for (size_t g = 0; g < m; ++g) {
           const uint64_t* c = counts.ptr + g * sblocks * 8;
           const size_t i = first + g;

@@ -276,3 +276,23 @@ def test_pld_uint8_every_bit_counts(simd_paths, bit):
             vca.set_simd_level(level)
             c = vca.rotational_idfs(q, m, "pld")
             np.testing.assert_array_equal(counts(c, q.size), counts(ref, q.size), err_msg=f"{level} {bit}")
+
+
+@pytest.mark.parametrize("bits", range(9))
+def test_pld_uint8_few_label_bits(simd_paths, bits):
+    """Labels below 2^bits (the bit-plane kernel compares only the planes in use, chosen per
+    group of snapshots), mixed with groups whose snapshots, or only the query, use higher bits."""
+    rng = np.random.default_rng(100 + bits)
+    shape = (6, 45)
+    top = 1 << bits
+    m = rng.integers(0, top, (20,) + shape, dtype=np.uint8)
+    m[17] = rng.choice([0, 128], shape)  # one group with bit 7 only
+    for q in (rng.integers(0, top, shape, dtype=np.uint8), np.full(shape, 255, np.uint8),
+              rng.choice([0, top // 2], shape).astype(np.uint8)):
+        ref = np.stack([reference.curve(q, s, "pld") for s in m])
+        for level in simd_paths:
+            vca.set_simd_level(level)
+            c = vca.rotational_idfs(q, m[:16], "pld")
+            np.testing.assert_array_equal(counts(c, q.size), counts(ref[:16], q.size), err_msg=f"{level} {bits}")
+            c = vca.rotational_idfs(q, m, "pld", threads=2)
+            np.testing.assert_array_equal(counts(c, q.size), counts(ref, q.size), err_msg=f"{level} {bits}")
