@@ -73,7 +73,7 @@ OMNICAM_PLANES_TARGET unsigned to_planes(const uint8_t* src, size_t len, size_t 
 
 // Groups are taken in tiles of kTile (kPlaneGroup x kTile x 64 bytes of
 // snapshot planes stay in L1 while every shift block streams past them).
-constexpr size_t kTile = 16;
+constexpr size_t kTile = 64;
 
 // no-tree-pre: with it GCC 12 adds 8 register moves of the counters to the
 // inner loop (80 vector uops otherwise, all of them work).
