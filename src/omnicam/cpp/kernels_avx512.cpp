@@ -33,6 +33,11 @@ struct V512 {
 // Needs AVX512-VPOPCNTDQ, GFNI and AVX512-VBMI besides F and BW, checked at
 // run time (avx512_table); these functions alone are compiled for them.
 #define OMNICAM_PLANES_TARGET __attribute__((target("avx512f,avx512bw,avx512vpopcntdq,gfni,avx512vbmi")))
+#if defined(__GNUC__) && !defined(__clang__)
+#define OMNICAM_NO_TREE_PRE __attribute__((optimize("no-tree-pre")))
+#else
+#define OMNICAM_NO_TREE_PRE
+#endif
 
 // 64 labels -> 8 qwords, qword p = bit p of every label.  gf2p8affineqb with
 // the labels as the matrix and byte j of the vector = 1 << j transposes each
@@ -75,12 +80,12 @@ OMNICAM_PLANES_TARGET unsigned to_planes(const uint8_t* src, size_t len, size_t 
 // snapshot planes stay in L1 while every shift block streams past them).
 constexpr size_t kTile = 64;
 
-// no-tree-pre: with it GCC 12 adds 8 register moves of the counters to the
-// inner loop (80 vector uops otherwise, all of them work).
+// no-tree-pre: without it GCC 12 adds 8 register moves of the counters to
+// the inner loop (80 vector uops otherwise, all of them work).
 // P: planes compared (0 .. P - 1), a template argument so the plane loop
 // unrolls completely.
 template <size_t P>
-OMNICAM_PLANES_TARGET __attribute__((optimize("no-tree-pre"))) void pld_planes_p(
+OMNICAM_PLANES_TARGET OMNICAM_NO_TREE_PRE void pld_planes_p(
     const uint64_t* q, const uint64_t* snaps, size_t groups, size_t sblocks, uint64_t* out) {
   constexpr size_t G = kPlaneGroup;
   for (size_t i = 0; i < G * sblocks * 8; ++i) out[i] = 0;
