@@ -236,8 +236,10 @@ def counts(pld, pixels):
     return np.rint(np.asarray(pld) * pixels / 100.0).astype(np.int64)
 
 
-@pytest.mark.parametrize("shape,n", [((1, 1), 1), ((2, 9), 9), ((5, 13), 8), ((36, 144), 37), ((7, 200), 17),
-                                     ((33, 31), 3), ((40, 50), 16)])
+# Bit planes are used from 32 snapshots on (vca.cpp): counts on both sides.
+@pytest.mark.parametrize("shape,n", [((1, 1), 1), ((1, 1), 33), ((2, 9), 9), ((2, 9), 41), ((5, 13), 40),
+                                     ((36, 144), 37), ((7, 200), 17), ((7, 200), 33), ((33, 31), 35),
+                                     ((40, 50), 16), ((40, 50), 48)])
 def test_pld_uint8_curves_exact_on_all_paths(simd_paths, shape, n):
     """Whole PLD curves, uint8 labels using all 256 values (0 and 255 included), widths not a
     multiple of 8 and images not a multiple of 64 pixels (the bit-plane kernel's lanes and tails)."""
@@ -266,7 +268,7 @@ def test_pld_uint8_every_bit_counts(simd_paths, bit):
     rng = np.random.default_rng(bit)
     shape = (9, 70)
     base = rng.integers(0, 256, shape, dtype=np.uint8)
-    flip = rng.random((10,) + shape) < np.linspace(0, 1, 10)[:, None, None]
+    flip = rng.random((40,) + shape) < np.linspace(0, 1, 40)[:, None, None]
     m = np.where(flip, base ^ np.uint8(1 << bit), base).astype(np.uint8)
     m[0] = 0
     m[1] = 255
@@ -285,14 +287,14 @@ def test_pld_uint8_few_label_bits(simd_paths, bits):
     rng = np.random.default_rng(100 + bits)
     shape = (6, 45)
     top = 1 << bits
-    m = rng.integers(0, top, (20,) + shape, dtype=np.uint8)
-    m[17] = rng.choice([0, 128], shape)  # one group with bit 7 only
+    m = rng.integers(0, top, (44,) + shape, dtype=np.uint8)
+    m[41] = rng.choice([0, 128], shape)  # one group with bit 7 only
     for q in (rng.integers(0, top, shape, dtype=np.uint8), np.full(shape, 255, np.uint8),
               rng.choice([0, top // 2], shape).astype(np.uint8)):
         ref = np.stack([reference.curve(q, s, "pld") for s in m])
         for level in simd_paths:
             vca.set_simd_level(level)
-            c = vca.rotational_idfs(q, m[:16], "pld")
-            np.testing.assert_array_equal(counts(c, q.size), counts(ref[:16], q.size), err_msg=f"{level} {bits}")
+            c = vca.rotational_idfs(q, m[:40], "pld")
+            np.testing.assert_array_equal(counts(c, q.size), counts(ref[:40], q.size), err_msg=f"{level} {bits}")
             c = vca.rotational_idfs(q, m, "pld", threads=2)
             np.testing.assert_array_equal(counts(c, q.size), counts(ref, q.size), err_msg=f"{level} {bits}")
