@@ -180,7 +180,7 @@ void run_pld_planes(const Images& query, const Images& memory, const kernels::Ta
 
   for (size_t s0 = 0; s0 < w; s0 += block) {
     const size_t bw = std::min(block, w - s0), sblocks = (bw + 7) / 8;
-    std::memset(static_cast<void*>(q.ptr), 0, block * groups * 8 * sizeof(uint64_t));
+    // (Lanes of shifts past bw keep older planes: their counts are not read.)
     unsigned query_planes = 0;  // the planes with a set bit (the same for every shift)
     for (size_t r = 0; r < bw; ++r) {
       rolled_queries(src, h, w, n, s0 + r, 1, row.ptr);
