@@ -35,6 +35,10 @@ using CurveF32 = void (*)(const float* q, const float* snaps, size_t n, size_t w
 // Returns the planes that have a set bit (bit p for plane p).
 using ToPlanes = unsigned (*)(const uint8_t* src, size_t len, size_t groups, uint64_t* dst,
                           size_t group_stride, size_t plane_stride);
+// query_planes: rows (1 .. 8 rolled query rows of groups * 64 bytes, back to
+// back) into one shift block of q below (lanes past rows: zero planes).
+// Returns the planes that have a set bit.
+using QueryPlanes = unsigned (*)(const uint8_t* rows, size_t nrows, size_t groups, uint64_t* dst);
 // Snapshots are compared kPlaneGroup at a time.
 constexpr size_t kPlaneGroup = 8;
 // q: shift blocks of 8 shifts, uint64 q[((sb * groups + j) * 8 + p) * 8 + l] =
@@ -53,6 +57,7 @@ struct Table {
   CurveU16 pld_u16;
   CurveF32 sad_f32, ssd_f32;
   ToPlanes to_planes;   // null where the bit-plane PLD is not available
+  QueryPlanes query_planes;
   PldPlanes pld_planes;
 };
 

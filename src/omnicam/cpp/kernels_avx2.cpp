@@ -31,7 +31,7 @@ struct V256 {
 }  // namespace
 
 const Table& avx2_table() {
-  static const Table t{"avx2", simd_sad_u8<V256>, g_ssd_u8, simd_pld_u8<V256>, g_pld_u16, g_sad_f32, g_ssd_f32, nullptr, nullptr};
+  static const Table t{"avx2", simd_sad_u8<V256>, g_ssd_u8, simd_pld_u8<V256>, g_pld_u16, g_sad_f32, g_ssd_f32, nullptr, nullptr, nullptr};
   return t;
 }
 

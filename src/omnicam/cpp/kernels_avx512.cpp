@@ -76,6 +76,25 @@ OMNICAM_PLANES_TARGET unsigned to_planes(const uint8_t* src, size_t len, size_t 
   return _mm512_test_epi64_mask(any, any);
 }
 
+// 8 rows' planes per group through a 64-qword scratch, gathered back so that
+// every store is a whole line of q (scattering qwords of 8 rows costs more).
+OMNICAM_PLANES_TARGET unsigned query_planes(const uint8_t* rows, size_t nrows, size_t groups, uint64_t* dst) {
+  const size_t n = groups * 64;
+  const __m512i lanes = _mm512_setr_epi64(0, 8, 16, 24, 32, 40, 48, 56);
+  __m512i any = _mm512_setzero_si512();
+  alignas(64) uint64_t tmp[64];
+  for (size_t j = 0; j < groups; ++j) {
+    for (size_t r = 0; r < 8; ++r) {
+      const __m512i z = r < nrows ? planes64(_mm512_loadu_si512(rows + r * n + j * 64)) : _mm512_setzero_si512();
+      any = _mm512_or_si512(any, z);
+      _mm512_store_si512(tmp + r * 8, z);
+    }
+    for (size_t p = 0; p < 8; ++p)
+      _mm512_store_si512(dst + (j * 8 + p) * 8, _mm512_i64gather_epi64(lanes, tmp + p, 8));
+  }
+  return _mm512_test_epi64_mask(any, any);
+}
+
 // Groups are taken in tiles of kTile (kPlaneGroup x kTile x 64 bytes of
 // snapshot planes stay in L1 while every shift block streams past them).
 constexpr size_t kTile = 64;
@@ -142,13 +161,14 @@ const Table& avx512_table() {
   static const bool planes = __builtin_cpu_supports("avx512vpopcntdq") && __builtin_cpu_supports("gfni") &&
                              __builtin_cpu_supports("avx512vbmi");
   static const Table t{"avx512",  simd_sad_u8<V512>, g_ssd_u8,  simd_pld_u8<V512>,          g_pld_u16,
-                       g_sad_f32, g_ssd_f32,         planes ? to_planes : nullptr, planes ? pld_planes : nullptr};
+                       g_sad_f32, g_ssd_f32,         planes ? to_planes : nullptr,
+                       planes ? query_planes : nullptr, planes ? pld_planes : nullptr};
   return t;
 }
 
 const Table& avx512bw_table() {
   static const Table t{"avx512bw", simd_sad_u8<V512>, g_ssd_u8, simd_pld_u8<V512>, g_pld_u16,
-                       g_sad_f32,  g_ssd_f32,         nullptr,  nullptr};
+                       g_sad_f32,  g_ssd_f32,         nullptr,  nullptr, nullptr};
   return t;
 }
 

@@ -58,14 +58,14 @@ std::atomic<const kernels::Table*>& current() {
   return t;
 }
 
-// A 64-byte aligned, zero-initialised buffer of T.
+// A 64-byte aligned buffer of T, zero-initialised unless zero is false.
 template <typename T>
 struct Aligned {
-  explicit Aligned(size_t count) : size(count) {
+  explicit Aligned(size_t count, bool zero = true) : size(count) {
     const size_t bytes = (count * sizeof(T) + 63) / 64 * 64;
     ptr = static_cast<T*>(std::aligned_alloc(64, bytes ? bytes : 64));
     if (!ptr) throw std::bad_alloc();
-    std::memset(static_cast<void*>(ptr), 0, bytes);
+    if (zero) std::memset(static_cast<void*>(ptr), 0, bytes);
   }
   ~Aligned() { std::free(ptr); }
   Aligned(const Aligned&) = delete;
@@ -168,8 +168,8 @@ void run_pld_planes(const Images& query, const Images& memory, const kernels::Ta
   const size_t n = (hw + 63) / 64 * 64, groups = n / 64;
   const size_t w8 = (w + 7) / 8 * 8;
   const size_t block = std::min(w8, std::max<size_t>(8, block_bytes / n / 8 * 8));
-  Aligned<uint64_t> q(block * groups * 8);
-  Aligned<uint8_t> row(n);
+  Aligned<uint64_t> q(block * groups * 8, false);  // query_planes writes every shift block whole
+  Aligned<uint8_t> rows(8 * n);  // padding stays zero
   const uint8_t* src = static_cast<const uint8_t*>(query.data);
   const uint8_t* mem = static_cast<const uint8_t*>(memory.data);
   const size_t ngroups = (count + G - 1) / G;
@@ -180,11 +180,12 @@ void run_pld_planes(const Images& query, const Images& memory, const kernels::Ta
 
   for (size_t s0 = 0; s0 < w; s0 += block) {
     const size_t bw = std::min(block, w - s0), sblocks = (bw + 7) / 8;
-    // (Lanes of shifts past bw keep older planes: their counts are not read.)
+    // (query_planes zeroes the lanes past bw in the last shift block.)
     unsigned query_planes = 0;  // the planes with a set bit (the same for every shift)
-    for (size_t r = 0; r < bw; ++r) {
-      rolled_queries(src, h, w, n, s0 + r, 1, row.ptr);
-      query_planes |= t.to_planes(row.ptr, n, groups, q.ptr + (r / 8) * groups * 64 + r % 8, 64, 8);
+    for (size_t sb = 0; sb < sblocks; ++sb) {
+      const size_t nr = std::min<size_t>(8, bw - sb * 8);
+      rolled_queries(src, h, w, n, s0 + sb * 8, nr, rows.ptr);
+      query_planes |= t.query_planes(rows.ptr, nr, groups, q.ptr + sb * groups * 64);
     }
     auto work = [&](size_t begin, size_t end) {
       Aligned<uint64_t> snaps(G * groups * 8);
