@@ -155,7 +155,7 @@ void run(const Images& query, const Images& memory, Kernel kernel, double scale,
   for (size_t i = 0; i < count; ++i) D[i] = double(best[i]) * scale;
 }
 
-constexpr size_t kPlanesFrom = 32;  // snapshots; see localize()
+constexpr size_t kPlanesFrom = 8;  // snapshots; see localize()
 
 // PLD on uint8 labels over bit planes (kernels.hpp), where the table has it.
 // Same contract as run(); shift blocks are multiples of 8 shifts (one
@@ -259,8 +259,9 @@ void localize(const Images& query, const Images& memory, Idf idf, unsigned threa
       if (idf == Idf::SAD) return run<uint8_t, uint64_t>(query, memory, t.sad_u8, mean, threads, block_bytes, S, D, curves);
       if (idf == Idf::SSD) return run<uint8_t, uint64_t>(query, memory, t.ssd_u8, mean, threads, block_bytes, S, D, curves);
       // Bit planes pay a fixed cost per query (the rolled query rows turned
-      // into planes) that the faster kernel wins back from about 10 - 70
-      // snapshots on (more for small images); kPlanesFrom is in between.
+      // into planes) and work on 8 snapshots at a time: below 8 snapshots
+      // the byte kernel is as fast or faster (measured at 144 x 36 and
+      // 1440 x 400).
       if (t.pld_planes && memory.count >= kPlanesFrom)
         return run_pld_planes(query, memory, t, percent, threads, block_bytes, S, D, curves);
       return run<uint8_t, uint64_t>(query, memory, t.pld_u8, percent, threads, block_bytes, S, D, curves);

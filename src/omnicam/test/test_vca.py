@@ -236,8 +236,8 @@ def counts(pld, pixels):
     return np.rint(np.asarray(pld) * pixels / 100.0).astype(np.int64)
 
 
-# Bit planes are used from 32 snapshots on (vca.cpp): counts on both sides.
-@pytest.mark.parametrize("shape,n", [((1, 1), 1), ((1, 1), 33), ((2, 9), 9), ((2, 9), 41), ((5, 13), 40),
+# Bit planes are used from 8 snapshots on (vca.cpp): counts on both sides.
+@pytest.mark.parametrize("shape,n", [((1, 1), 1), ((1, 1), 33), ((2, 9), 7), ((2, 9), 8), ((2, 9), 9), ((2, 9), 41), ((5, 13), 40),
                                      ((36, 144), 37), ((7, 200), 17), ((7, 200), 33), ((33, 31), 35),
                                      ((40, 50), 16), ((40, 50), 48)])
 def test_pld_uint8_curves_exact_on_all_paths(simd_paths, shape, n):
