@@ -229,7 +229,11 @@ def simd_level():
 
 
 def set_simd_level(level):
-    """Use one path (``"scalar"``, ``"avx2"``, ``"avx512"`` or ``"auto"``) for all kernels.
+    """Use one path (``"scalar"``, ``"avx2"``, ``"avx512bw"``, ``"avx512"`` or ``"auto"``) for all kernels.
+
+    ``avx512bw`` is AVX-512BW alone; ``avx512`` adds the bit-plane PLD
+    kernel (VPOPCNTDQ, GFNI and VBMI).  :func:`simd_levels` lists what this
+    CPU offers.
 
     The environment variable ``OMNICAM_SIMD`` sets the starting value.  All
     paths give identical results; this exists to test and measure that.
