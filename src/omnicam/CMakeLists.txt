@@ -14,6 +14,13 @@ catkin_package(CATKIN_DEPENDS rospy std_msgs sensor_msgs message_runtime)
 # Built for baseline x86-64 (never -march=native: the binary must run on any
 # x86-64); the AVX2 / AVX-512BW kernels live in their own files compiled for
 # those sets and are picked at run time (cpp/vca.cpp).
+# catkin on Debian 13 finds Python with FindPython (Interpreter only), which
+# sends pybind11 down its FindPython path without the Development
+# part (no python_add_library).  Ask for that part here, on Debian 12 too.
+if(NOT Python_EXECUTABLE)
+  set(Python_EXECUTABLE "${PYTHON_EXECUTABLE}")  # the one catkin uses
+endif()
+find_package(Python 3 REQUIRED COMPONENTS Interpreter Development.Module)
 find_package(pybind11 REQUIRED)
 set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)

@@ -3,6 +3,13 @@ project(xenocan)
 
 find_package(catkin REQUIRED)
 find_package(Threads REQUIRED)
+# catkin on Debian 13 finds Python with FindPython (Interpreter only), which
+# sends pybind11 down its FindPython path without the Development
+# part (no python_add_library).  Ask for that part here, on Debian 12 too.
+if(NOT Python_EXECUTABLE)
+  set(Python_EXECUTABLE "${PYTHON_EXECUTABLE}")  # the one catkin uses
+endif()
+find_package(Python 3 REQUIRED COMPONENTS Interpreter Development.Module)
 find_package(pybind11 REQUIRED)
 
 catkin_python_setup()
