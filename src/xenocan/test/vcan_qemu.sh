@@ -33,6 +33,12 @@ if [ ! -f "$kdir/vmlinuz" ] || [ ! -f "$kdir/modules.order" ]; then
   trap 'rm -rf "$tmp"' EXIT
   (cd "$tmp" && apt-get download -q "$pkg" >/dev/null 2>&1) || skip "cannot download $pkg (no Debian mirror reachable?)"
   dpkg-deb -x "$tmp"/"$pkg"_*.deb "$tmp/kroot"
+  # Debian 13's kernel ships its modules in /usr/lib/modules (merged /usr);
+  # depmod -b and modprobe -d look in lib/modules below the root they get.
+  if [ ! -e "$tmp/kroot/lib/modules" ] && [ -d "$tmp/kroot/usr/lib/modules" ]; then
+    mkdir -p "$tmp/kroot/lib"
+    ln -s ../usr/lib/modules "$tmp/kroot/lib/modules"
+  fi
   depmod -b "$tmp/kroot" "$ver"
   mkdir -p "$kdir.part.$$"
   cp "$tmp/kroot/boot/vmlinuz-$ver" "$kdir.part.$$/vmlinuz"
