@@ -5,7 +5,7 @@
 # does what catkin's own toplevel.cmake does, minus the search for a catkin
 # inside the workspace (catkin comes from Debian, never from source here),
 # and keeps catkin from mistaking build products for packages.
-cmake_minimum_required(VERSION 3.7)
+cmake_minimum_required(VERSION 3.10)
 project(rosstuhl_workspace)
 
 set(CATKIN_TOPLEVEL TRUE)

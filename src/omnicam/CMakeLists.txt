@@ -1,4 +1,4 @@
-cmake_minimum_required(VERSION 3.7)
+cmake_minimum_required(VERSION 3.10)
 project(omnicam)
 
 find_package(catkin REQUIRED COMPONENTS rospy std_msgs sensor_msgs message_generation)

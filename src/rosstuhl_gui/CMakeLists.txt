@@ -1,4 +1,4 @@
-cmake_minimum_required(VERSION 3.7)
+cmake_minimum_required(VERSION 3.10)
 project(rosstuhl_gui)
 
 find_package(catkin REQUIRED COMPONENTS rospy actionlib std_msgs rosstuhl_nav)

@@ -79,14 +79,14 @@ py::array py_lbp(const py::array_t<double, py::array::c_style | py::array::force
     uint8_t* o = out.mutable_data();
     py::gil_scoped_release release;
     lbp(src, h, w, points, radius, kind, o);
-    return std::move(out);
+    return out;
   }
   if (lbp_max_label(points, kind) > 65535) throw std::invalid_argument("u2 labels need points <= 15");
   py::array_t<uint16_t> out({h, w});
   uint16_t* o = out.mutable_data();
   py::gil_scoped_release release;
   lbp(src, h, w, points, radius, kind, o);
-  return std::move(out);
+  return out;
 }
 
 template <typename T>
@@ -99,7 +99,7 @@ py::array plan_apply(const RemapPlan& plan, const py::array& image) {
   T* o = out.mutable_data();
   py::gil_scoped_release release;
   plan.apply(src, ch, o);
-  return std::move(out);
+  return out;
 }
 
 py::array py_plan_apply(const RemapPlan& plan, const py::array& image) {
