@@ -92,6 +92,42 @@ void rolled_queries(const T* query, size_t h, size_t w, size_t n, size_t first, 
   }
 }
 
+// Folds one snapshot's IDF curve over the shift block [s0, s0 + bw) into its
+// running best (strict "<": the first best shift wins ties) and, if asked,
+// into the full curves.
+template <typename Acc>
+void fold_block(const Acc* c, size_t bw, size_t s0, size_t w, size_t i, double scale, Acc* best, int64_t* S,
+                double* curves) {
+  const size_t b = size_t(std::min_element(c, c + bw) - c);
+  if (s0 == 0 || c[b] < best[i]) {
+    best[i] = c[b];
+    S[i] = int64_t(s0 + b);
+  }
+  if (curves)
+    for (size_t s = 0; s < bw; ++s) curves[i * w + s0 + s] = double(c[s]) * scale;
+}
+
+// work(begin, end) over the snapshot groups [0, groups), split evenly over
+// `threads` threads (0: one per core); inline when one thread is enough.
+template <typename Work>
+void for_groups(size_t groups, unsigned threads, const Work& work) {
+  if (threads == 0) threads = std::max(1u, std::thread::hardware_concurrency());
+  threads = unsigned(std::min<size_t>(threads, groups));
+  if (threads <= 1) {
+    work(size_t(0), groups);
+    return;
+  }
+  std::vector<std::thread> pool;
+  const size_t per = groups / threads, extra = groups % threads;
+  size_t begin = 0;
+  for (unsigned t = 0; t < threads; ++t) {
+    const size_t end = begin + per + (t < extra ? 1 : 0);
+    pool.emplace_back(work, begin, end);
+    begin = end;
+  }
+  for (auto& th : pool) th.join();
+}
+
 // The rolled query rows take W x n elements, which grows as W^2 H: shifts are
 // taken in blocks of at most `block_bytes` of rows (one block for the usual
 // low-resolution panoramas), keeping the running best per snapshot; strict
@@ -109,8 +145,6 @@ void run(const Images& query, const Images& memory, Kernel kernel, double scale,
   const size_t groups = (count + G - 1) / G;
   std::vector<Acc> best(count);
 
-  if (threads == 0) threads = std::max(1u, std::thread::hardware_concurrency());
-  threads = unsigned(std::min<size_t>(threads, groups));
 
   for (size_t s0 = 0; s0 < w; s0 += block) {
     const size_t bw = std::min(block, w - s0);
@@ -125,32 +159,11 @@ void run(const Images& query, const Images& memory, Kernel kernel, double scale,
           else std::memset(static_cast<void*>(snaps.ptr + g * n), 0, hw * sizeof(T));
         }
         kernel(q.ptr, snaps.ptr, n, bw, curve.data());
-        for (size_t g = 0; g < m; ++g) {
-          const Acc* c = curve.data() + g * bw;
-          const size_t i = first + g;
-          const size_t b = size_t(std::min_element(c, c + bw) - c);
-          if (s0 == 0 || c[b] < best[i]) {
-            best[i] = c[b];
-            S[i] = int64_t(s0 + b);
-          }
-          if (curves)
-            for (size_t s = 0; s < bw; ++s) curves[i * w + s0 + s] = double(c[s]) * scale;
-        }
+        for (size_t g = 0; g < m; ++g)
+          fold_block(curve.data() + g * bw, bw, s0, w, first + g, scale, best.data(), S, curves);
       }
     };
-    if (threads <= 1) {
-      work(0, groups);
-      continue;
-    }
-    std::vector<std::thread> pool;
-    const size_t per = groups / threads, extra = groups % threads;
-    size_t begin = 0;
-    for (unsigned t = 0; t < threads; ++t) {
-      const size_t end = begin + per + (t < extra ? 1 : 0);
-      pool.emplace_back(work, begin, end);
-      begin = end;
-    }
-    for (auto& th : pool) th.join();
+    for_groups(groups, threads, work);
   }
   for (size_t i = 0; i < count; ++i) D[i] = double(best[i]) * scale;
 }
@@ -175,8 +188,6 @@ void run_pld_planes(const Images& query, const Images& memory, const kernels::Ta
   const size_t ngroups = (count + G - 1) / G;
   std::vector<uint64_t> best(count);
 
-  if (threads == 0) threads = std::max(1u, std::thread::hardware_concurrency());
-  threads = unsigned(std::min<size_t>(threads, ngroups));
 
   for (size_t s0 = 0; s0 < w; s0 += block) {
     const size_t bw = std::min(block, w - s0), sblocks = (bw + 7) / 8;
@@ -199,32 +210,11 @@ void run_pld_planes(const Images& query, const Images& memory, const kernels::Ta
         unsigned planes = 0;
         while (used >> planes) ++planes;
         t.pld_planes(q.ptr, snaps.ptr, groups, sblocks, planes, counts.ptr);
-        for (size_t g = 0; g < m; ++g) {
-          const uint64_t* c = counts.ptr + g * sblocks * 8;
-          const size_t i = first + g;
-          const size_t b = size_t(std::min_element(c, c + bw) - c);
-          if (s0 == 0 || c[b] < best[i]) {
-            best[i] = c[b];
-            S[i] = int64_t(s0 + b);
-          }
-          if (curves)
-            for (size_t s = 0; s < bw; ++s) curves[i * w + s0 + s] = double(c[s]) * scale;
-        }
+        for (size_t g = 0; g < m; ++g)
+          fold_block(counts.ptr + g * sblocks * 8, bw, s0, w, first + g, scale, best.data(), S, curves);
       }
     };
-    if (threads <= 1) {
-      work(0, ngroups);
-      continue;
-    }
-    std::vector<std::thread> pool;
-    const size_t per = ngroups / threads, extra = ngroups % threads;
-    size_t begin = 0;
-    for (unsigned th = 0; th < threads; ++th) {
-      const size_t end = begin + per + (th < extra ? 1 : 0);
-      pool.emplace_back(work, begin, end);
-      begin = end;
-    }
-    for (auto& th : pool) th.join();
+    for_groups(ngroups, threads, work);
   }
   for (size_t i = 0; i < count; ++i) D[i] = double(best[i]) * scale;
 }
