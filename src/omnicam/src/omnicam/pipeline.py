@@ -31,7 +31,7 @@ from omnicam import lbp as lbp_mod
 from omnicam.models import CameraModel, PanoramaModel
 from omnicam.unwrap import unwrap
 
-__all__ = ["PipelineError", "Pipeline", "ELEMENTS"]
+__all__ = ["PipelineError", "Pipeline", "ELEMENTS", "to_gray"]
 
 
 class PipelineError(ValueError):
@@ -109,7 +109,8 @@ def _wrap_columns(image, pad):
     return tiled[:, start:start + image.shape[1] + 2 * pad]
 
 
-def _to_gray(image):
+def to_gray(image):
+    """Grey levels (H, W) of a mono (H, W[, 1]), BGR or BGRA (H, W, 3|4) image."""
     if image.ndim == 3:
         if image.shape[2] == 1:
             return image[:, :, 0]
@@ -129,7 +130,7 @@ class Grayscale(Element):
     def apply(self, image, model):
         if image.ndim == 3 and image.shape[2] == 3 and self.p["order"] == "rgb":
             return cv2.cvtColor(image, cv2.COLOR_RGB2GRAY), model
-        return _to_gray(image), model
+        return to_gray(image), model
 
 
 class ReducedVerticalFOV(Element):
@@ -210,7 +211,7 @@ class Sobel(Element):
 
     def apply(self, image, model):
         pad = max(self.p["ksize"], 3) // 2
-        src = _wrap_columns(np.asarray(_to_gray(image), dtype=np.float32), pad)
+        src = _wrap_columns(np.asarray(to_gray(image), dtype=np.float32), pad)
         out = cv2.Sobel(src, cv2.CV_32F, self.p["dx"], self.p["dy"], ksize=self.p["ksize"],
                         borderType=cv2.BORDER_REPLICATE)
         return np.ascontiguousarray(out[:, pad:pad + image.shape[1]]), model
@@ -224,7 +225,7 @@ class ZeroMean(Element):
         self.needs_panorama(stage)
 
     def apply(self, image, model):
-        img = np.asarray(_to_gray(image), dtype=np.float32)
+        img = np.asarray(to_gray(image), dtype=np.float32)
         return img - np.float32(img.mean(dtype=np.float64)), model
 
 
@@ -239,7 +240,7 @@ class LocalZeroMean(Element):
 
     def apply(self, image, model):
         k = self.p["k"]
-        img = np.asarray(_to_gray(image), dtype=np.float32)
+        img = np.asarray(to_gray(image), dtype=np.float32)
         src = _wrap_columns(img, k // 2)
         mean = cv2.blur(src, (k, k), borderType=cv2.BORDER_REPLICATE)[:, k // 2:k // 2 + img.shape[1]]
         return img - mean, model
@@ -264,7 +265,7 @@ class LBP(Element):
             self.fail(param, why)
 
     def apply(self, image, model):
-        img = _to_gray(image)
+        img = to_gray(image)
         self.check_fits(img.shape)
         return lbp_mod.lbp(img, self.p["points"], self.p["radius"], self.kind), model
 

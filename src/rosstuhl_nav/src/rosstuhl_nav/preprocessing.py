@@ -5,16 +5,8 @@ The pipeline is the rosparam list of one-key mappings of Figure 3.11
 empty list compares the grey images as they come (useful when the camera
 already delivers panoramas, e.g. in simulation).
 """
-import cv2
 import numpy as np
-from omnicam.pipeline import Pipeline
-
-
-def to_gray(image):
-    """Grey levels (H, W) of a mono (H, W) or BGR (H, W, 3) image."""
-    if image.ndim == 2:
-        return image
-    return cv2.cvtColor(image, cv2.COLOR_BGR2GRAY)
+from omnicam.pipeline import Pipeline, to_gray
 
 
 class PipelineError(Exception):
