@@ -4,12 +4,15 @@
 Kivy keeps global state, so test_gui.py starts one of these per app run,
 under Xvfb.  Usage::
 
-    gui_driver.py OUT_DIR [--ros]
+    gui_driver.py OUT_DIR [--ros | --serve]
 
 It writes OUT_DIR/<section>.png screenshots (``export_to_png``) and
 OUT_DIR/result.json: the fake Remote's calls and what the screens showed.
 With ``--ros`` it drives a RosRemote on a running system instead (the
-rostest): it teaches P -> Q, then repeats A -> C.
+rostest): it teaches P -> Q, then repeats A -> C.  With ``--serve`` it
+drives a RosRemote on commands from the test (sim_remotes.test, where the
+test decides when the chair is at a place): one JSON object a line on
+stdin, one reply a line on stdout, prefixed ``GUI> `` (see serve_steps).
 """
 import json
 import os
@@ -20,7 +23,8 @@ sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 os.environ.setdefault("KIVY_NO_ARGS", "1")
 
 out_dir = sys.argv[1]
-ros = "--ros" in sys.argv
+serve = "--serve" in sys.argv
+ros = "--ros" in sys.argv or serve
 os.makedirs(out_dir, exist_ok=True)
 
 from rosstuhl_gui.kivy_setup import configure  # noqa: E402
@@ -171,13 +175,113 @@ def ros_steps(app, remote):
     checks["end"] = [app.screens.current, app.message.text.text]
 
 
+def serve_steps(app, remote):
+    """Commands from stdin, each pressing the buttons a person would, replies on stdout.
+
+    ``{"op": "ready"}``: once the status bar shows the chair;
+    ``{"op": "teach", "places": [...]}``: Teach tab, type each name + Add, Start;
+    ``{"op": "reach"}``: press the "Reached <place>" button, until the mark is confirmed;
+    ``{"op": "finish"}``: Finish, until the snapshot count is shown;
+    ``{"op": "repeat", "places": [...]}``: Repeat tab, tap the places, START, until Following shows;
+    ``{"op": "await_end", "limit": s}``: until Following is left; ``{"op": "stop"}``: press STOP;
+    ``{"op": "quit"}``.  Every reply carries what the screens show; the test judges it.
+    """
+    import queue
+    import threading
+    commands = queue.Queue()
+
+    def read():
+        for line in sys.stdin:
+            if line.strip():
+                commands.put(json.loads(line))
+        commands.put({"op": "quit"})
+
+    threading.Thread(target=read, daemon=True).start()
+
+    def state(**extra):
+        return dict(screen=app.screens.current, message=app.message.text.text, recording=app.teach.recording,
+                    next=app.teach.next, reached=app.teach.reached.text, **extra)
+
+    def idle():                      # a route another remote followed is shown until it has ended
+        yield from until(lambda: app.screens.current != "following", 30)
+
+    def teach(cmd):
+        yield from idle()
+        press(app.tab_teach)
+        for name in cmd["places"]:
+            app.teach.entry.text = name
+            press(app.teach.add)
+        press(app.teach.start)
+        yield from until(lambda: app.teach.recording, 30)
+        return state(places=list(app.teach.places))
+
+    def reach(cmd):
+        before, pressed = app.teach.next, app.teach.reached.text
+        press(app.teach.reached)
+        yield from until(lambda: app.teach.next > before or app.message.text.text.startswith("mark place"), 30)
+        return state(pressed=pressed)
+
+    def finish(cmd):
+        press(app.teach.finish)
+        yield from until(lambda: not app.teach.recording or not app.message.text.text.startswith("finishing"), 90)
+        return state()
+
+    def repeat(cmd):
+        yield from idle()
+        press(app.tab_repeat)
+        yield from until(lambda: all(p in app.repeat.place_buttons for p in cmd["places"]), 30)
+        app.repeat.set_itinerary([])
+        for p in cmd["places"]:
+            press(app.repeat.place_buttons[p])
+        yield from until(lambda: not app.repeat.start.disabled, 30)
+        plan = app.repeat.plan.text
+        press(app.repeat.start)
+        yield from until(lambda: app.screens.current == "following" or app.message.text.text.startswith("follow"),
+                         30)
+        return state(plan=plan, known=sorted(app.repeat.place_buttons))
+
+    def await_end(cmd):
+        waited, shot_taken = 0.0, False
+        while app.screens.current == "following" and waited < cmd.get("limit", 60):
+            if waited >= 3.0 and not shot_taken:
+                shot(app, "following_sim")            # the live picture on the rendered camera
+                shot_taken = True
+            waited += 0.1
+            yield 0.1
+        return state()
+
+    def stop(cmd):
+        press(app.following.stop)
+        yield from until(lambda: app.screens.current != "following", 30)
+        return state()
+
+    def ready(cmd):
+        yield from until(lambda: app.status_bar.can.text != "CAN ?", 60)
+        return state(can=app.status_bar.can.text)
+
+    ops = {"teach": teach, "reach": reach, "finish": finish, "repeat": repeat, "await_end": await_end,
+           "stop": stop, "ready": ready}
+    while True:
+        while commands.empty():
+            yield 0.05
+        cmd = commands.get()
+        if cmd["op"] == "quit":
+            return
+        try:
+            reply = yield from ops[cmd["op"]](cmd)
+            reply = {"ok": True, **reply}
+        except Exception:
+            reply = {"ok": False, "error": traceback.format_exc(), **state()}
+        print("GUI> " + json.dumps(reply, default=str), flush=True)
+
+
 def main():
     if ros:
         import rospy
         from rosstuhl_gui.ros_remote import RosRemote
         rospy.init_node("gui_driver", disable_signals=True)
         remote = RosRemote(timeout=10.0, live_views=True)
-        steps_fn = ros_steps
+        steps_fn = serve_steps if serve else ros_steps
     else:
         from fake_remote import FakeRemote
         remote = FakeRemote()

@@ -15,7 +15,7 @@ from rosstuhl_nav.sim_scenario import ScenarioError, load_scenario, parse_scenar
 CONFIG = os.path.join(os.path.dirname(__file__), "..", "config", "scenarios")
 
 
-@pytest.mark.parametrize("name", ["default", "short"])
+@pytest.mark.parametrize("name", ["default", "short", "remotes"])
 def test_shipped_scenarios_load_and_their_camera_params_match(name):
     sc = load_scenario(os.path.join(CONFIG, f"{name}.yaml"))
     with open(os.path.join(CONFIG, f"{name}_camera.yaml")) as f:

@@ -1,0 +1,469 @@
+#!/usr/bin/env python3
+"""rostest: the GUI, the command-line remote and the UDP remote each teach and repeat on the simulated chair.
+
+sim_demo.launch runs for real (simulated chair on UDP CAN, base system,
+navigation, the GL-rendered camera) with gui.launch's UDP proxy.  The
+scenario (rosstuhl_nav/config/scenarios/remotes.yaml) has three pieces of
+about 4 m, one per remote, each with its own three places.
+
+Teaching: this node is the driver only: the scripted pure-pursuit
+demonstrator (:mod:`rosstuhl_nav.demonstrator`) drives the chair on
+``cmd_vel`` from place to place and stops there; the remote under test
+starts the session, marks each place when told the chair is there (the
+CLI's ``teach --places`` prompt, the GUI's "Reached <place>" button in its
+own Xvfb process, the UDP client's teach_mark) and stops it.  Repeating:
+the chair is put down 0.2 m beside the remote's first place, yawed 5 deg,
+and the remote follows its places (CLI ``follow``, GUI START, UDP follow).
+
+Every outcome is read from ``sim/ground_truth`` (where the chair really
+ended, how far it strayed from the path it really drove while taught, its
+speed after a Ctrl-C) or from the storage on disk (snapshot count, places),
+never from the node under test; what the remotes say is only compared with
+that.
+"""
+import json
+import math
+import os
+import queue
+import re
+import shutil
+import signal
+import subprocess
+import sys
+import tempfile
+import threading
+import time
+import unittest
+
+import numpy as np
+import rospy
+import rostest
+
+from rosstuhl_gui.udp_client import UdpClient, UdpRemote
+from rosstuhl_gui.udp_protocol import load_key
+from rosstuhl_nav import storage as st
+from rosstuhl_nav.demonstrator import Demonstrator, DemonstratorParams
+from rosstuhl_nav.indexer import read_snapshot_stamps
+from rosstuhl_nav.route_geometry import Polyline
+from rosstuhl_nav.sim_chair_client import Chair
+from rosstuhl_nav.sim_report import Track, measure
+from rosstuhl_nav.sim_scenario import load_scenario
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+REMOTES = ("cli", "gui", "udp")
+# Ground-truth bounds of a repeat (a 4 m piece from 0.2 m beside its start, yawed 5 deg).
+FINAL_DISTANCE_M = 0.5          # chair at rest -> the true position of the remote's last place
+CROSS_TRACK_MAX_M = 0.5         # to the path truly driven while taught
+CROSS_TRACK_MEAN_M = 0.25
+CANCEL_STANDSTILL_S = 1.0       # Ctrl-C of `remote follow` -> ground-truth speed ~0
+STANDSTILL_MPS = 0.02
+
+
+def alive():
+    return not rospy.is_shutdown()
+
+
+class Lines:
+    """A subprocess's stdout, line by line on a thread, searchable while it runs."""
+
+    def __init__(self, proc):
+        self.proc, self.lines, self._cond = proc, [], threading.Condition()
+        threading.Thread(target=self._read, daemon=True).start()
+
+    def _read(self):
+        for line in self.proc.stdout:
+            with self._cond:
+                self.lines.append(line.rstrip("\n"))
+                self._cond.notify_all()
+        with self._cond:
+            self._cond.notify_all()
+
+    def text(self):
+        with self._cond:
+            return "\n".join(self.lines)
+
+    def wait_for(self, pattern, timeout, start=0):
+        """The first line from ``start`` on matching ``pattern`` (regex), and its index; AssertionError on
+        timeout or when the process ended without it."""
+        rx = re.compile(pattern)
+        deadline = time.monotonic() + timeout
+        with self._cond:
+            while True:
+                for i in range(start, len(self.lines)):
+                    if rx.search(self.lines[i]):
+                        return self.lines[i], i
+                left = deadline - time.monotonic()
+                if left <= 0 or (self.proc.poll() is not None and self.proc.stdout.closed):
+                    break
+                self._cond.wait(min(left, 0.5))
+        raise AssertionError(f"no line matching {pattern!r} within {timeout:.0f} s; output:\n" +
+                             "\n".join(self.lines[-30:]))
+
+
+class Gui:
+    """The Kivy GUI in its own process under Xvfb (gui_driver.py --serve), on commands."""
+
+    def __init__(self, out_dir):
+        shutil.rmtree(out_dir, ignore_errors=True)
+        home = tempfile.mkdtemp(prefix="kivy_")
+        env = dict(os.environ, KIVY_HOME=home, KIVY_NO_ARGS="1", KIVY_NO_CONSOLELOG="1")
+        self.proc = subprocess.Popen(["xvfb-run", "-a", "-s", "-screen 0 1280x800x24", sys.executable,
+                                      os.path.join(HERE, "gui_driver.py"), out_dir, "--serve"],
+                                     env=env, stdin=subprocess.PIPE, stdout=subprocess.PIPE,
+                                     stderr=subprocess.STDOUT, text=True, start_new_session=True)
+        self.lines = Lines(self.proc)
+        self.seen = 0
+
+    def send(self, op, timeout=60.0, **args):
+        """Send one command; its reply (a dict)."""
+        self.proc.stdin.write(json.dumps({"op": op, **args}) + "\n")
+        self.proc.stdin.flush()
+        line, i = self.lines.wait_for(r"^GUI> ", timeout, start=self.seen)
+        self.seen = i + 1
+        reply = json.loads(line[len("GUI> "):])
+        if not reply["ok"]:
+            raise AssertionError(f"GUI {op}: {reply['error']}")
+        return reply
+
+    def close(self):
+        if self.proc.poll() is None:
+            try:
+                self.proc.stdin.write(json.dumps({"op": "quit"}) + "\n")
+                self.proc.stdin.close()
+                self.proc.wait(20)
+            except (OSError, subprocess.TimeoutExpired):
+                os.killpg(self.proc.pid, signal.SIGKILL)
+                self.proc.wait(10)
+
+
+def piece(route, s0, s1, step=0.05):
+    """The route between arc lengths s0 and s1 [m] as a Polyline of its own."""
+    s = np.append(np.arange(s0, s1, step), s1)
+    return Polyline(np.asarray([route.at(v)[:2] for v in s]))
+
+
+class SimRemotesTest(unittest.TestCase):
+    taught = {}          # remote -> dict(places, places_xy, path, reported snapshots, session)
+    times = {}
+
+    @classmethod
+    def setUpClass(cls):
+        t0 = time.monotonic()
+        cls.scenario = load_scenario(rospy.get_param("~scenario"))
+        cls.root = rospy.get_param("~storage_root")
+        for kind in st.FOLDERS:                      # a rerun by hand starts empty too
+            folder = os.path.join(cls.root, kind)
+            for name in os.listdir(folder) if os.path.isdir(folder) else []:
+                os.remove(os.path.join(folder, name))
+        route = cls.scenario.route
+        cls.places = {r: [n for n, _ in route.places if n.startswith(r)] for r in REMOTES}
+        # The GUI starts (Xvfb, Kivy, rospy) while the system comes up and the CLI teaches.
+        cls.gui = None
+        if shutil.which("xvfb-run") is not None:
+            cls.gui = Gui(os.path.join(os.environ.get("ROSSTUHL_TEST_SCRATCH", tempfile.gettempdir()), "gui_sim"))
+        cls.chair = c = Chair()
+        c.wait_for("ground truth", lambda: c.truth is not None, 60, alive)
+        c.wait_for("autonomous mode", lambda: c.status is not None and c.status.autonomous_mode_enabled, 60, alive)
+        c.wait_for("camera images", lambda: c.images > 3, 60, alive)
+        c.wait_for("the recorder", lambda: _has_service("visual_navigation/recorder/start"), 60, alive)
+        c.wait_for("the udp proxy", lambda: rospy.has_param("udp_proxy/bound_port"), 60, alive)
+        cls.address = ("127.0.0.1", rospy.get_param("udp_proxy/bound_port"))
+        ros_home = os.environ.get("ROS_HOME") or os.path.expanduser("~/.ros")
+        cls.key = load_key(os.path.join(ros_home, "rosstuhl", "udp_proxy.key"))
+        x, y, yaw = route.at(0.0)
+        c.put_down(x, y, yaw)
+        c.wait_for("the chair at the start", lambda: math.hypot(c.truth[1] - x, c.truth[2] - y) < 0.05, 10, alive)
+        cls.times["system up"] = time.monotonic() - t0
+
+    @classmethod
+    def tearDownClass(cls):
+        if cls.gui is not None:
+            cls.gui.close()
+        rospy.loginfo("sim_remotes: phase times [s]: %s", {k: round(v, 1) for k, v in cls.times.items()})
+
+    # --- the driver and the ground truth -------------------------------------------------
+    def drive_to(self, place):
+        """Drive with the scripted demonstrator from where the chair stands to ``place``; stop there."""
+        c, route = self.chair, self.scenario.route
+        s0 = route.project(c.truth[1], c.truth[2])[0]
+        s1 = route.place(place)
+        if s1 - s0 < 0.15:
+            return                                   # there already (the end of the previous piece)
+        driver = Demonstrator(piece(route, s0, s1),
+                              DemonstratorParams(speed=self.scenario.teach_speed,
+                                                 lookahead=self.scenario.teach_lookahead))
+        deadline = time.monotonic() + 3.0 * (s1 - s0) / self.scenario.teach_speed + 30.0
+        while not driver.done:
+            self.assertTrue(alive())
+            self.assertLess(time.monotonic(), deadline, f"the scripted driver did not reach {place}")
+            _, x, y, yaw, _ = c.truth
+            c.drive(*driver.command(x, y, yaw))
+            time.sleep(0.05)
+        self.stop_driving()
+
+    def stop_driving(self):
+        c = self.chair
+        for _ in range(5):
+            c.drive(0.0, 0.0)
+            time.sleep(0.05)
+        c.wait_for("the chair to stop", lambda: abs(c.truth[4]) < 0.01, 10, alive)
+
+    def record(self, on):
+        """Start (True) or end (False) recording ground truth; returns the rows on end."""
+        c = self.chair
+        with c.lock:
+            rows, c.track = c.track, ([] if on else None)
+        return rows
+
+    def put_down_beside(self, place):
+        """The chair 0.2 m left of ``place``, yawed 5 deg (the scenario's repeat start), standing."""
+        c, sc = self.chair, self.scenario
+        x, y, yaw = sc.route.at(sc.route.place(place))
+        left = yaw + math.pi / 2
+        x, y = x + sc.start_offset * math.cos(left), y + sc.start_offset * math.sin(left)
+        c.put_down(x, y, yaw + math.radians(sc.start_yaw_deg))
+        c.wait_for(f"the chair beside {place}", lambda: math.hypot(c.truth[1] - x, c.truth[2] - y) < 0.05, 10,
+                   alive)
+        n = c.images
+        c.wait_for("fresh camera views", lambda: c.images >= n + 4, 20, alive)   # views of the new pose
+
+    def teach_with(self, remote, start, mark, stop):
+        """Drive the remote's places with the scripted driver; ``mark(place)`` when the chair stands there."""
+        t0 = time.monotonic()
+        places = self.places[remote]
+        self.drive_to(places[0])
+        start()
+        self.record(True)
+        places_xy = {}
+        try:
+            for place in places:
+                self.drive_to(place)
+                mark(place)
+                places_xy[place] = (self.chair.truth[1], self.chair.truth[2])   # standing: where it was marked
+            result = stop()
+        finally:
+            rows = self.record(False)
+            self.stop_driving()
+            _end_session()            # a failed remote leaves no session open for the next one
+        self.taught[remote] = dict(places=places, places_xy=places_xy, path=Polyline(np.asarray(rows)[:, 1:3]),
+                                   **result)
+        self.times[f"{remote} teach"] = time.monotonic() - t0
+        self.check_memory_on_disk(remote)
+
+    def check_memory_on_disk(self, remote):
+        t = self.taught[remote]
+        storage = st.Storage(self.root)
+        snapshots = read_snapshot_stamps(storage.bag_path(st.SNAPSHOTS, t["session"]))
+        self.assertEqual(t["snapshots"], len(snapshots),
+                         f"{remote}: the remote reported {t['snapshots']} snapshots, the memory holds "
+                         f"{len(snapshots)}")
+        self.assertGreaterEqual(len(snapshots), 8)       # 4 m at one snapshot per 0.5 m
+        import rosbag
+        with rosbag.Bag(storage.bag_path(st.PLACES, t["session"])) as bag:
+            names = [m.data for _, m, _ in bag.read_messages()]
+        self.assertEqual(names, t["places"])
+
+    def repeat_with(self, remote, follow):
+        """Put the chair down beside the remote's first place; ``follow(itinerary)`` returns
+        (success, reason, places reached) once the remote says the route has ended; checked on ground truth."""
+        self.assertTrue(remote in self.taught, f"{remote} did not teach")
+        t = self.taught[remote]
+        itinerary = [t["places"][0], t["places"][-1]]
+        t0 = time.monotonic()
+        self.put_down_beside(itinerary[0])
+        self.record(True)
+        success, reason, reached = follow(itinerary)      # reached: None where the remote shows no list
+        ended = time.monotonic()
+        self.chair.wait_for("a standstill after the route", self.chair.standstill, 10, alive)
+        rows = self.record(False)
+        r = measure(t["path"], t["places_xy"], Track.from_rows(rows), t["places"], success, reason,
+                    t["places"] if reached is None else reached)
+        self.times[f"{remote} repeat"] = time.monotonic() - t0
+        rospy.loginfo("sim_remotes: %s repeat %s: %s", remote, " -> ".join(itinerary), r.summary())
+        self.assertTrue(success, f"{remote}: {reason}")
+        self.assertEqual(reason, f"reached {t['places'][-1]}")
+        if reached is not None:
+            self.assertEqual(list(reached), t["places"], r.summary())
+        self.assertLess(r.final_distance_m, FINAL_DISTANCE_M, r.summary())
+        self.assertLess(r.cross_track_max_m, CROSS_TRACK_MAX_M, r.summary())
+        self.assertLess(r.cross_track_mean_m, CROSS_TRACK_MEAN_M, r.summary())
+        self.assertGreater(r.distance_m, 3.0, r.summary())
+        self.assertLess(ended - t0, 90.0)
+        return r
+
+    # --- the remotes --------------------------------------------------------------------
+    def cli(self, *args):
+        proc = subprocess.Popen(["rosrun", "rosstuhl_gui", "remote"] + list(args), stdin=subprocess.PIPE,
+                                stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
+                                start_new_session=True)    # its own group: a Ctrl-C reaches rosrun and python
+        return proc, Lines(proc)
+
+    def test_1_cli_teaches(self):
+        proc, out = self.cli("teach", "--prefix", "cli", "--places", *self.places["cli"])
+        marks = [0]
+
+        def start():
+            out.wait_for(r"recording session cli_", 30)
+
+        def mark(place):
+            # The CLI waits in its prompt for this place (the prompt has no newline: it shares the line
+            # of the confirmation that follows the Enter).
+            proc.stdin.write("\n")
+            proc.stdin.flush()
+            marks[0] += 1
+            out.wait_for(rf"drive to '{place}', then press Enter.*marked {place} \({marks[0]}/3\)$", 30)
+
+        def stop():
+            line, _ = out.wait_for(r"session \S+: \d+ snapshots, places", 90)
+            self.assertEqual(proc.wait(30), 0, out.text())
+            session, count, places = re.search(r"session (\S+): (\d+) snapshots, places (.*)$", line).groups()
+            self.assertEqual(places.split(), self.places["cli"])
+            return dict(session=session, snapshots=int(count))
+
+        try:
+            self.teach_with("cli", start, mark, stop)
+        finally:
+            if proc.poll() is None:
+                os.killpg(proc.pid, signal.SIGKILL)
+
+    def test_2_gui_teaches(self):
+        if self.gui is None:
+            self.skipTest("xvfb-run is not installed")
+        gui = self.gui
+
+        def start():
+            ready = gui.send("ready")
+            self.assertEqual(ready["can"], "CAN ok", ready)
+            reply = gui.send("teach", places=self.places["gui"])
+            self.assertTrue(reply["recording"], reply)
+            self.assertEqual(reply["places"], self.places["gui"])
+
+        def mark(place):
+            reply = gui.send("reach")
+            self.assertEqual(reply["pressed"], f"Reached {place}", reply)     # the button walks the list
+            self.assertEqual(reply["message"], f"marked {place}", reply)
+
+        def stop():
+            reply = gui.send("finish", timeout=120)
+            m = re.match(r"taught (\S+): (\d+) snapshots, places (.*)$", reply["message"])
+            self.assertIsNotNone(m, reply)
+            self.assertEqual(m.group(3).split(), self.places["gui"])
+            return dict(session=m.group(1), snapshots=int(m.group(2)))
+
+        self.teach_with("gui", start, mark, stop)
+
+    def test_3_udp_teaches(self):
+        remote = UdpRemote(UdpClient(self.address, self.key))
+        session = []
+        try:
+            def start():
+                session.append(remote.start_teach("udp"))
+
+            def stop():
+                result = remote.stop_teach()
+                self.assertEqual((result.session, list(result.places)), (session[0], self.places["udp"]))
+                return dict(session=result.session, snapshots=result.snapshot_count)
+
+            self.teach_with("udp", start, remote.mark_place, stop)
+        finally:
+            remote.close()
+
+    def test_4_cli_repeats(self):
+        def follow(itinerary):
+            proc, out = self.cli("follow", "--no-progress", *itinerary)
+            try:
+                self.assertIn(proc.wait(90), (0, 1), out.text())
+            finally:
+                if proc.poll() is None:
+                    os.killpg(proc.pid, signal.SIGKILL)
+            text = out.text()
+            m = re.search(r"^(done|failed): (.*)$", text, re.M)
+            self.assertIsNotNone(m, text)
+            # Its progress lines name the places as they are reached (the last may come with the result only).
+            lines = re.findall(r"^reached (.*) \(\d+/\d+\)$", text, re.M)
+            reached = [p for line in lines for p in line.split(", ")]
+            self.assertEqual(reached, self.places["cli"][:len(reached)], text)
+            self.assertGreaterEqual(len(reached), 2, text)
+            return m.group(1) == "done", m.group(2), None
+
+        self.repeat_with("cli", follow)
+
+    def test_5_gui_repeats(self):
+        if self.gui is None:
+            self.skipTest("xvfb-run is not installed")
+        gui = self.gui
+
+        def follow(itinerary):
+            reply = gui.send("repeat", places=itinerary)
+            self.assertEqual(reply["screen"], "following", reply)
+            # The plan shown before START: the two legs through gui2 and the taught memory's snapshots.
+            self.assertTrue(reply["plan"].startswith("2 leg(s)"), reply)
+            self.assertIn(f"{self.taught['gui']['snapshots']} snapshots", reply["plan"])
+            end = gui.send("await_end", limit=80, timeout=100)
+            m = re.match(r"(arrived|route ended): (.*)$", end["message"])
+            self.assertIsNotNone(m, end)
+            return m.group(1) == "arrived", m.group(2), None
+
+        self.repeat_with("gui", follow)
+
+    def test_6_udp_repeats(self):
+        remote = UdpRemote(UdpClient(self.address, self.key), hold_to_run=True)
+        try:
+            def follow(itinerary):
+                preview = remote.start_follow(itinerary)
+                self.assertEqual(list(preview.places), self.places["udp"])
+                result = remote.wait(90)
+                self.assertIsNotNone(result, "no result within 90 s")
+                return result.success, result.reason, list(result.places_reached)
+
+            self.repeat_with("udp", follow)
+        finally:
+            remote.close()
+
+    def test_7_ctrl_c_of_the_cli_stops_the_chair(self):
+        self.assertTrue("cli" in self.taught, "cli did not teach")
+        c = self.chair
+        places = self.taught["cli"]["places"]
+        t_start = time.monotonic()
+        self.put_down_beside(places[0])
+        proc, out = self.cli("follow", "--no-progress", places[0], places[-1])
+        try:
+            c.wait_for("the chair driving (ground truth >= 0.2 m/s)", lambda: c.truth[4] >= 0.2, 60, alive)
+            t0 = time.monotonic()
+            os.killpg(proc.pid, signal.SIGINT)
+            c.wait_for("a standstill", c.standstill, 10, alive)
+            t_still = c.truth[0] - t0
+            code = proc.wait(30)
+            t_exit = time.monotonic() - t0
+        finally:
+            if proc.poll() is None:
+                os.killpg(proc.pid, signal.SIGKILL)
+        self.times["ctrl-c"] = time.monotonic() - t_start
+        rospy.loginfo("sim_remotes: Ctrl-C of remote follow -> ground-truth standstill after %.2f s, the CLI "
+                      "returned after %.2f s", t_still, t_exit)
+        self.assertEqual(code, 1, out.text())
+        self.assertIn("stopped: cancelled", out.text())
+        self.assertLess(t_still, CANCEL_STANDSTILL_S)
+        self.assertTrue(c.standstill(), "the chair moves again after the cancel")
+
+
+def _end_session():
+    """Stop a recording session that is still open (nothing to do after a remote's own stop)."""
+    from rosstuhl_nav.srv import StopRecording
+    try:
+        rospy.ServiceProxy("visual_navigation/recorder/stop", StopRecording)()
+    except rospy.ServiceException:
+        pass
+
+
+def _has_service(name):
+    try:
+        rospy.wait_for_service(name, 0.5)
+        return True
+    except rospy.ROSException:
+        return False
+
+
+if __name__ == "__main__":
+    rospy.init_node("sim_remotes_test")
+    rostest.rosrun("rosstuhl_gui", "sim_remotes", SimRemotesTest)
