@@ -24,7 +24,6 @@ that.
 import json
 import math
 import os
-import queue
 import re
 import shutil
 import signal
@@ -52,7 +51,9 @@ from rosstuhl_nav.sim_scenario import load_scenario
 HERE = os.path.dirname(os.path.abspath(__file__))
 REMOTES = ("cli", "gui", "udp")
 # Ground-truth bounds of a repeat (a 4 m piece from 0.2 m beside its start, yawed 5 deg).
-FINAL_DISTANCE_M = 0.5          # chair at rest -> the true position of the remote's last place
+# Chair at rest -> the true position of the remote's last place: one snapshot spacing (0.5 m, the
+# localizer's resolution where it settles on the last snapshot) + 0.1 m for the stop.  Measured 0.01-0.44 m.
+FINAL_DISTANCE_M = 0.6
 CROSS_TRACK_MAX_M = 0.5         # to the path truly driven while taught
 CROSS_TRACK_MEAN_M = 0.25
 CANCEL_STANDSTILL_S = 1.0       # Ctrl-C of `remote follow` -> ground-truth speed ~0
@@ -68,6 +69,7 @@ class Lines:
 
     def __init__(self, proc):
         self.proc, self.lines, self._cond = proc, [], threading.Condition()
+        self.eof = False
         threading.Thread(target=self._read, daemon=True).start()
 
     def _read(self):
@@ -76,6 +78,7 @@ class Lines:
                 self.lines.append(line.rstrip("\n"))
                 self._cond.notify_all()
         with self._cond:
+            self.eof = True
             self._cond.notify_all()
 
     def text(self):
@@ -93,7 +96,7 @@ class Lines:
                     if rx.search(self.lines[i]):
                         return self.lines[i], i
                 left = deadline - time.monotonic()
-                if left <= 0 or (self.proc.poll() is not None and self.proc.stdout.closed):
+                if left <= 0 or self.eof:
                     break
                 self._cond.wait(min(left, 0.5))
         raise AssertionError(f"no line matching {pattern!r} within {timeout:.0f} s; output:\n" +
@@ -431,10 +434,16 @@ class SimRemotesTest(unittest.TestCase):
             c.wait_for("the chair driving (ground truth >= 0.2 m/s)", lambda: c.truth[4] >= 0.2, 60, alive)
             t0 = time.monotonic()
             os.killpg(proc.pid, signal.SIGINT)
-            c.wait_for("a standstill", c.standstill, 10, alive)
-            t_still = c.truth[0] - t0
-            code = proc.wait(30)
-            t_exit = time.monotonic() - t0
+            t_still = t_exit = None              # [s] after the Ctrl-C: ground-truth standstill, the CLI's exit
+            while (t_still is None or t_exit is None) and time.monotonic() - t0 < 30:
+                if t_still is None and c.standstill():
+                    t_still = c.truth[0] - t0
+                if t_exit is None and proc.poll() is not None:
+                    t_exit = time.monotonic() - t0
+                time.sleep(0.02)
+            self.assertIsNotNone(t_still, "the chair did not stop within 30 s of the Ctrl-C")
+            self.assertIsNotNone(t_exit, "the CLI did not return within 30 s of the Ctrl-C")
+            code = proc.returncode
         finally:
             if proc.poll() is None:
                 os.killpg(proc.pid, signal.SIGKILL)
@@ -444,6 +453,7 @@ class SimRemotesTest(unittest.TestCase):
         self.assertEqual(code, 1, out.text())
         self.assertIn("stopped: cancelled", out.text())
         self.assertLess(t_still, CANCEL_STANDSTILL_S)
+        self.assertLessEqual(t_still, t_exit + 0.05, "the CLI returned before the chair had stopped")
         self.assertTrue(c.standstill(), "the chair moves again after the cancel")
 
 
