@@ -185,11 +185,17 @@ class SimRemotesTest(unittest.TestCase):
     def tearDownClass(cls):
         if cls.gui is not None:
             cls.gui.close()
+        shell = getattr(cls, "shell", None)
+        if shell is not None and shell[0].poll() is None:
+            os.killpg(shell[0].pid, signal.SIGKILL)
         rospy.loginfo("sim_remotes: phase times [s]: %s", {k: round(v, 1) for k, v in cls.times.items()})
 
     # --- the driver and the ground truth -------------------------------------------------
-    def drive_to(self, place):
-        """Drive with the scripted demonstrator from where the chair stands to ``place``; stop there."""
+    def drive_to(self, place, on_the_way=()):
+        """Drive with the scripted demonstrator from where the chair stands to ``place``; stop there.
+
+        ``on_the_way``: (arc length [m], fn) pairs; each fn() is called once when the driver passes it.
+        """
         c, route = self.chair, self.scenario.route
         s0 = route.project(c.truth[1], c.truth[2])[0]
         s1 = route.place(place)
@@ -198,12 +204,15 @@ class SimRemotesTest(unittest.TestCase):
         driver = Demonstrator(piece(route, s0, s1),
                               DemonstratorParams(speed=self.scenario.teach_speed,
                                                  lookahead=self.scenario.teach_lookahead))
+        pending = sorted(on_the_way, key=lambda e: e[0])
         deadline = time.monotonic() + 3.0 * (s1 - s0) / self.scenario.teach_speed + 30.0
         while not driver.done:
             self.assertTrue(alive())
             self.assertLess(time.monotonic(), deadline, f"the scripted driver did not reach {place}")
             _, x, y, yaw, _ = c.truth
             c.drive(*driver.command(x, y, yaw))
+            while pending and s0 + driver.progress >= pending[0][0]:
+                pending.pop(0)[1]()
             time.sleep(0.05)
         self.stop_driving()
 
@@ -236,18 +245,39 @@ class SimRemotesTest(unittest.TestCase):
         c.wait_for("fresh camera views", lambda: c.images >= n + 4, 20, alive)   # views of the new pose
 
     def teach_with(self, remote, start, mark, stop):
-        """Drive the remote's places with the scripted driver; ``mark(place)`` when the chair stands there."""
+        """Drive the remote's places with the scripted driver; ``mark(place)`` returns once the remote has
+        marked it.  The chair stands at the first and last place when they are marked (their true
+        positions are exact); the middle ones are marked on the move, as a rider would."""
         t0 = time.monotonic()
         places = self.places[remote]
+        route = self.scenario.route
         self.drive_to(places[0])
         start()
         self.record(True)
-        places_xy = {}
+        places_xy, threads, errors = {}, [], []
+
+        def mark_here(place):
+            mark(place)
+            places_xy[place] = (self.chair.truth[1], self.chair.truth[2])
+
+        def mark_on_the_move(place):
+            def run():
+                try:
+                    mark_here(place)
+                except BaseException as exc:         # re-raised below, on the test's thread
+                    errors.append(exc)
+            threads.append(threading.Thread(target=run, daemon=True))
+            threads[-1].start()
+
         try:
-            for place in places:
-                self.drive_to(place)
-                mark(place)
-                places_xy[place] = (self.chair.truth[1], self.chair.truth[2])   # standing: where it was marked
+            mark_here(places[0])
+            self.drive_to(places[-1], [(route.place(p), lambda p=p: mark_on_the_move(p)) for p in places[1:-1]])
+            for t in threads:                        # marks in order: the last waits for the middle ones
+                t.join(60)
+            if errors:
+                raise errors[0]
+            self.assertEqual(list(places_xy), places[:-1], "a mark on the way did not return")
+            mark_here(places[-1])
             result = stop()
         finally:
             rows, _ = self.record(False)
@@ -385,19 +415,31 @@ class SimRemotesTest(unittest.TestCase):
         finally:
             remote.close()
 
+    def cli_shell(self):
+        """One `remote shell` for the CLI's repeat and its Ctrl-C (a process start costs seconds under load)."""
+        if getattr(type(self), "shell", None) is None or type(self).shell[0].poll() is not None:
+            type(self).shell = self.cli("shell")
+        return type(self).shell
+
+    def shell_command(self, line):
+        """Type a command into the shell; the index of the first output line that may answer it."""
+        proc, out = self.cli_shell()
+        with out._cond:
+            first = len(out.lines)
+        proc.stdin.write(line + "\n")
+        proc.stdin.flush()
+        return first
+
     def test_4_cli_repeats(self):
         def follow(itinerary):
-            proc, out = self.cli("follow", "--no-progress", *itinerary)
-            try:
-                self.assertIn(proc.wait(90), (0, 1), out.text())
-            finally:
-                if proc.poll() is None:
-                    os.killpg(proc.pid, signal.SIGKILL)
-            text = out.text()
-            m = re.search(r"^(done|failed): (.*)$", text, re.M)
+            _, out = self.cli_shell()
+            first = self.shell_command("follow " + " ".join(itinerary))
+            _, i = out.wait_for(r"(?:^|> )(done|failed|stopped): ", 90, start=first)
+            text = "\n".join(out.lines[first:i + 1])
+            m = re.search(r"(?:^|> )(done|failed): (.*)$", text, re.M)
             self.assertIsNotNone(m, text)
             # Its progress lines name the places as they are reached (the last may come with the result only).
-            lines = re.findall(r"^reached (.*) \(\d+/\d+\)$", text, re.M)
+            lines = re.findall(r"(?:^|> )reached (.*) \(\d+/\d+\)$", text, re.M)
             reached = [p for line in lines for p in line.split(", ")]
             self.assertEqual(reached, self.places["cli"][:len(reached)], text)
             self.assertGreaterEqual(len(reached), 2, text)
@@ -442,37 +484,40 @@ class SimRemotesTest(unittest.TestCase):
         finally:
             remote.close()
 
-    def test_7_ctrl_c_of_the_cli_stops_the_chair(self):
+    def test_7_ctrl_c_in_the_cli_stops_the_chair(self):
         self.assertTrue("cli" in self.taught, "cli did not teach")
         c = self.chair
         places = self.taught["cli"]["places"]
         t_start = time.monotonic()
         self.put_down_beside(places[0])
-        proc, out = self.cli("follow", "--no-progress", places[0], places[-1])
+        proc, out = self.cli_shell()
         try:
+            first = self.shell_command(f"follow {places[0]} {places[-1]}")
             c.wait_for("the chair driving (ground truth >= 0.2 m/s)", lambda: c.truth[4] >= 0.2, 60, alive)
             t0 = time.monotonic()
-            os.killpg(proc.pid, signal.SIGINT)
-            t_still = t_exit = None              # [s] after the Ctrl-C: ground-truth standstill, the CLI's exit
-            while (t_still is None or t_exit is None) and time.monotonic() - t0 < 30:
+            os.killpg(proc.pid, signal.SIGINT)       # Ctrl-C in the terminal: the shell's process group
+            t_still = t_back = None              # [s] after the Ctrl-C: ground-truth standstill, the CLI's answer
+            while (t_still is None or t_back is None) and time.monotonic() - t0 < 30:
                 if t_still is None and c.standstill():
                     t_still = c.truth[0] - t0
-                if t_exit is None and proc.poll() is not None:
-                    t_exit = time.monotonic() - t0
+                if t_back is None and any("stopped: " in line for line in out.lines[first:]):
+                    t_back = time.monotonic() - t0
                 time.sleep(0.02)
             self.assertIsNotNone(t_still, "the chair did not stop within 30 s of the Ctrl-C")
-            self.assertIsNotNone(t_exit, "the CLI did not return within 30 s of the Ctrl-C")
-            code = proc.returncode
+            self.assertIsNotNone(t_back, "the CLI did not answer the Ctrl-C within 30 s")
+            self.shell_command("quit")
+            code = proc.wait(30)
         finally:
             if proc.poll() is None:
                 os.killpg(proc.pid, signal.SIGKILL)
         self.times["ctrl-c"] = time.monotonic() - t_start
-        rospy.loginfo("sim_remotes: Ctrl-C of remote follow -> ground-truth standstill after %.2f s, the CLI "
-                      "returned after %.2f s", t_still, t_exit)
-        self.assertEqual(code, 1, out.text())
-        self.assertIn("stopped: cancelled", out.text())
+        rospy.loginfo("sim_remotes: Ctrl-C of follow in the remote's shell -> ground-truth standstill after "
+                      "%.2f s, the CLI said 'stopped' after %.2f s", t_still, t_back)
+        text = "\n".join(out.lines[first:])
+        self.assertIn("stopped: cancelled", text)
+        self.assertEqual(code, 0, text)                    # the shell went on after the Ctrl-C, then quit
         self.assertLess(t_still, CANCEL_STANDSTILL_S)
-        self.assertLessEqual(t_still, t_exit + 0.05, "the CLI returned before the chair had stopped")
+        self.assertLessEqual(t_still, t_back + 0.05, "the CLI answered before the chair had stopped")
         self.assertTrue(c.standstill(), "the chair moves again after the cancel")
 
 

@@ -3,7 +3,8 @@
 Uses (docs/navigation.md, docs/base.md): the ``visual_navigation/follow_route``
 action, the ``visual_navigation/{index,plan}`` and
 ``visual_navigation/recorder/{start,stop,mark_place}`` services,
-``xeno/status``, and for the live picture ``sensors/omnicamera/image_raw``
+``xeno/status``, ``odom`` (a cancel returns once the wheels stand), and for
+the live picture ``sensors/omnicamera/image_raw``
 + ``omni_info`` and the plan's snapshots read from the storage.  The caller
 has called ``rospy.init_node``; every name is relative to its namespace.
 """
@@ -14,6 +15,7 @@ import time
 import actionlib
 import rospy
 from actionlib_msgs.msg import GoalStatus, GoalStatusArray
+from nav_msgs.msg import Odometry
 
 from rosstuhl_base.msg import PanelEvent, XenoStatus
 from rosstuhl_nav.msg import FollowRouteAction, FollowRouteActionFeedback, FollowRouteActionGoal, FollowRouteGoal
@@ -28,6 +30,9 @@ PLAN = "visual_navigation/plan"
 RECORDER = "visual_navigation/recorder/"
 STATUS = "xeno/status"
 PANEL = "xeno/panel_events"
+ODOM = "odom"
+#: Wheel speeds below these count as standing still [m/s], [rad/s].
+STANDSTILL = (0.01, 0.02)
 IMAGE = "sensors/omnicamera/image_raw"
 INFO = "sensors/omnicamera/omni_info"
 
@@ -57,6 +62,8 @@ class RosRemote(Remote):
         self._status_sub = rospy.Subscriber(STATUS, XenoStatus, self._on_status, queue_size=1)
         self._notices = []
         self._panel_sub = rospy.Subscriber(PANEL, PanelEvent, self._on_panel, queue_size=10)
+        self._motion = None              # (monotonic time, |linear| [m/s], |angular| [rad/s]) of odom
+        self._odom_sub = rospy.Subscriber(ODOM, Odometry, self._on_odom, queue_size=1)
         self._box = None
         self._progress = None
         self._preview = None
@@ -90,6 +97,26 @@ class RosRemote(Remote):
         with self._lock:
             self._status, self._status_time = msg, time.monotonic()
         self._status_event.set()
+
+    def _on_odom(self, msg):
+        t = msg.twist.twist
+        self._motion = (time.monotonic(), abs(t.linear.x), abs(t.angular.z))
+
+    def _wait_standstill(self, timeout):
+        """Until the odometry says the wheels stand; True then, False if they still turn after ``timeout``.
+
+        Without odometry heard in the last second (no wheel odometry running) there is nothing to
+        wait for: True at once.
+        """
+        deadline = time.monotonic() + timeout
+        while True:
+            m = self._motion
+            now = time.monotonic()
+            if m is None or now - m[0] > 1.0 or (m[1] < STANDSTILL[0] and m[2] < STANDSTILL[1]):
+                return True
+            if now > deadline:
+                return False
+            time.sleep(0.02)
 
     def _on_panel(self, msg):
         # The driver's panel (docs/base.md): a switch to user mode means the driver took over.
@@ -238,10 +265,16 @@ class RosRemote(Remote):
         with self._lock:
             box = self._box
         if box is not None and not box.done:
+            start = time.monotonic()
             self._client.cancel_goal()
             result = box.wait(timeout)
             if result is None:
                 raise RemoteError("cancel", f"the server did not end the goal within {timeout:.1f} s")
+            # The server has published the stop; the chair needs a moment more to stand (what a caller
+            # such as the CLI's Ctrl-C promises).
+            if not self._wait_standstill(max(0.0, timeout - (time.monotonic() - start))):
+                raise RemoteError("cancel", f"the goal ended, but odometry still shows the chair moving "
+                                            f"{timeout:.1f} s after the cancel")
             return result
         # Not ours: cancel whatever the server runs (e.g. `remote cancel` from another shell).
         if not self._client.wait_for_server(rospy.Duration(timeout)):
@@ -299,6 +332,7 @@ class RosRemote(Remote):
     def close(self):
         self._status_sub.unregister()
         self._panel_sub.unregister()
+        self._odom_sub.unregister()
         for s in self._watch_subs:
             s.unregister()
         if self._views is not None:
