@@ -138,6 +138,20 @@ def test_reordered_within_window_accepted_once():
         assert e.value.kind == "replayed"
 
 
+def test_reply_to_a_slow_command_is_stamped_when_sent():
+    """A teach_stop that filters for 3 s: the reply stamped with the request's time is stale for the client;
+    answer + reply stamped at the end (what the socket server does for slow commands) is accepted."""
+    core, c = ProxyCore(FakeRemote(), KEY), Client()
+    assert exchange(core, c, "teach_start", prefix="yard")["ok"]
+    req = core.receive(c.datagram("teach_stop"), "peer", T0, 0.0)
+    assert core.is_slow(req)
+    ok, value = core.answer(req, 0.0)
+    assert ok and value["session"] == "yard_2026-12-16-06-00-00"
+    with pytest.raises(up.Dropped, match="stale"):
+        c.read(core.reply(req, ok, value, T0), now=T0 + 3.0)
+    assert c.read(core.reply(req, ok, value, T0 + 3.0), now=T0 + 3.0)["result"]["session"] == value["session"]
+
+
 def test_future_timestamp_is_stale_and_sessions_expire():
     v = up.Verifier(KEY)
     with pytest.raises(up.Dropped, match="stale"):

@@ -136,7 +136,17 @@ class ProxyCore:
         return encode(self.key, payload)
 
     def execute(self, request, wall, mono):
-        """Run a verified request; returns the signed reply."""
+        """Run a verified request; returns the signed reply, stamped ``wall`` (a command that takes no
+        time; a slow one is :meth:`answer` + :meth:`reply` stamped when it is sent)."""
+        return self.reply(request, *self.answer(request, mono), wall)
+
+    def answer(self, request, mono):
+        """Run a verified request: (ok, the result or the error text) for :meth:`reply`.
+
+        The reply must be stamped when it is sent, not when the request came: a teach_stop that
+        filters a long recording can take longer than the client's freshness window (2 s), and a
+        reply stamped with the request's time is then refused by the client as stale.
+        """
         try:
             value = self._run(request, mono)
             ok = True
@@ -148,7 +158,7 @@ class ProxyCore:
             value, ok = str(exc), False
         except Exception as exc:         # a Remote failing in an unexpected way still gets an answer
             value, ok = f"{request.cmd}: internal error: {type(exc).__name__}: {exc}", False
-        return self.reply(request, ok, value, wall)
+        return ok, value
 
     def _run(self, request, mono):
         cmd, args, r = request.cmd, request.args, self.remote

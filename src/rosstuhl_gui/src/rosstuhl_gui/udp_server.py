@@ -75,7 +75,9 @@ class UdpServer:
             if request is None:
                 return
             try:
-                self._send(self.core.execute(request, time.time(), time.monotonic()), request.peer)
+                ok, value = self.core.answer(request, time.monotonic())
+                # Stamped now, after the command ran: it may have outlasted the client's 2 s window.
+                self._send(self.core.reply(request, ok, value, time.time()), request.peer)
             except Exception as exc:         # the worker must outlive any one request
                 self.log(f"{request.cmd} from {request.peer} raised {type(exc).__name__}: {exc}")
 
