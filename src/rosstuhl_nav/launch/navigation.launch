@@ -29,6 +29,8 @@
   <arg name="off_route" default="true"/>
   <arg name="max_advance_per_m" default="4.0"/>
   <arg name="monotone" default="false" doc="true: the hypothesis never moves back within a segment"/>
+  <arg name="gate" default="1.0" doc="[m] odometry gate half-width of the localizer (a negative value or inf: off)"/>
+  <arg name="gate_per_m" default="0.1" doc="[m/m] its growth per metre driven since the hypothesis last changed"/>
 
   <rosparam command="load" file="$(arg pipeline_file)" ns="visual_navigation"/>
 
@@ -57,6 +59,8 @@
     <param name="relocalize" value="$(arg relocalize)"/>
     <param name="max_advance_per_m" value="$(arg max_advance_per_m)"/>
     <param name="monotone" value="$(arg monotone)"/>
+    <param name="gate" value="$(arg gate)"/>
+    <param name="gate_per_m" value="$(arg gate_per_m)"/>
   </node>
   <node pkg="rosstuhl_nav" type="route_following_controller_node" name="route_following_controller" respawn="true">
     <param name="max_linear" value="$(arg max_linear)"/>

@@ -17,6 +17,7 @@
   <arg name="snapshot_turn_deg" default="15.0"/>
   <arg name="max_advance_per_m" default="4.0"/>
   <arg name="monotone" default="false"/>
+  <arg name="gate" default="1.0"/>
   <arg name="settle_count" default="3"/>
   <arg name="tau" default="-1.0"/>
   <arg name="max_linear" default="0.5" doc="route following's top speed [m/s]"/>
@@ -33,6 +34,7 @@
     <arg name="snapshot_turn_deg" value="$(arg snapshot_turn_deg)"/>
     <arg name="max_advance_per_m" value="$(arg max_advance_per_m)"/>
     <arg name="monotone" value="$(arg monotone)"/>
+    <arg name="gate" value="$(arg gate)"/>
     <arg name="tau" value="$(arg tau)"/>
     <arg name="max_linear" value="$(arg max_linear)"/>
   </include>

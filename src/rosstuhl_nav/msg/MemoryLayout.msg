@@ -5,3 +5,4 @@ string[] places             # the plan's places in travel order
 int32[] place_indexes       # index of each place's snapshot in the synthetic memory
 int32[] segment_starts      # first index of each segment
 bool[] segment_reverse      # whether each segment is travelled reversed
+float64[] travel            # [m] odometry distance along the memory to each snapshot (empty: unknown)

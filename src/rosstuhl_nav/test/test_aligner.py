@@ -48,6 +48,15 @@ def test_reversed_segments_are_loaded_in_reverse_order(storage):
     assert np.array_equal(rev.images, fwd.images[::-1])
 
 
+def test_travel_is_the_odometry_distance_along_the_memory_in_either_direction(storage):
+    for itinerary in (["A", "C"], ["C", "A"]):
+        mem, _ = planned(storage, itinerary)
+        np.testing.assert_allclose(mem.travel(), 0.5 * np.arange(13), atol=0.051)   # a snapshot per 0.5 m
+    assert mem.positions[0] == pytest.approx((6.0, 0.0), abs=0.051)
+    mem.positions[3] = np.nan                          # a snapshot without odometry: distances unknown
+    assert len(mem.travel()) == 0
+
+
 def test_align_finds_the_snapshot_and_the_heading(storage):
     mem, _ = planned(storage, ["A", "C"])
     al = aligner.ImageAligner(identity, idf="sad")

@@ -162,3 +162,62 @@ def test_the_hypothesis_does_not_move_back_unless_asked():
         result(loc, 0.0, 6, (0, 13))
         loc.on_odometry(1.0, 0.0)
         assert result(loc, 0.1, 3, (0, 13)).hypothesis.index == expected
+
+
+def gated(size=30, spacing=0.5, **kw):
+    """A memory with snapshots every ``spacing`` metres of odometry."""
+    loc = Localizer(LocalizerParams(**kw))
+    loc.set_memory(size, ["A", "B"], [0, size - 1], travel=spacing * np.arange(size))
+    return loc
+
+
+@pytest.mark.parametrize("travel, view_best, expected", [
+    # Hypothesis 14 (7.0 m along the memory); the chair drives ``travel`` metres and the view's
+    # best match is ``view_best``.  The gate is 7.0 + travel +- (1 + 0.1 * travel) m.
+    (0.3, 11, 13),   # 1.5 m behind (the tight-turn failure): outside [6.27, 8.33]; the best inside is 13
+    (0.3, 13, 13),   # 0.5 m behind, inside: taken (the gate is no ban on going back)
+    (0.3, 16, 16),   # 1 m ahead, inside: taken
+    (1.0, 19, 18),   # 9.5 m: outside [6.9, 9.1]; the best inside is 18 (9.0 m)
+    (2.0, 14, 16),   # the view still matches 14 best, but 2 m were driven: pushed on to 16 (7.8 m)
+])
+def test_the_odometry_gate_keeps_the_hypothesis_where_the_chair_has_driven(travel, view_best, expected):
+    loc = gated(half_window=6, max_advance_per_m=math.inf)
+    loc.on_odometry(0.0, 0.0)
+    result(loc, 0.0, 14, (8, 21))
+    assert loc.hypothesis.index == 14
+    loc.on_odometry(travel, 0.0)
+    assert result(loc, 0.1, view_best, (8, 21)).hypothesis.index == expected
+
+
+def test_the_gate_is_off_without_travel_distances_or_when_infinite():
+    for loc in (make(size=30, half_window=6, max_advance_per_m=math.inf),
+                gated(half_window=6, max_advance_per_m=math.inf, gate=math.inf)):
+        loc.on_odometry(0.0, 0.0)
+        result(loc, 0.0, 14, (8, 21))
+        loc.on_odometry(0.3, 0.0)
+        assert result(loc, 0.1, 11, (8, 21)).hypothesis.index == 11
+
+
+def test_when_the_gate_leaves_nothing_in_the_window_the_other_bounds_apply_alone():
+    loc = gated(half_window=2, max_advance_per_m=math.inf)
+    loc.on_odometry(0.0, 0.0)
+    result(loc, 0.0, 4, (2, 7))
+    loc.on_odometry(5.0, 0.0)                     # far beyond the window (gate 8.5 .. 9.5 .. 10.5 m)
+    assert result(loc, 0.1, 3, (2, 7)).hypothesis.index == 3
+
+
+@pytest.mark.parametrize("travel, message", [
+    ([0.0, 1.0], "2 distances for 3 snapshots"),
+    ([0.0, 1.0, 0.5], "decreases"),
+    ([0.0, math.nan, 1.0], "not finite"),
+])
+def test_bad_travel_distances_are_refused(travel, message):
+    loc = Localizer()
+    with pytest.raises(ValueError, match=message):
+        loc.set_memory(3, [], [], travel=travel)
+
+
+@pytest.mark.parametrize("field, value", [("gate", 0.0), ("gate", math.nan), ("gate_per_m", -0.1)])
+def test_bad_gate_parameters_are_refused(field, value):
+    with pytest.raises(ValueError, match=field):
+        LocalizerParams(**{field: value}).check()

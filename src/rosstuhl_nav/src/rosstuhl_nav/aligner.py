@@ -26,10 +26,31 @@ class SyntheticMemory:
     segment_starts: List[int] = field(default_factory=list)
     places: List[str] = field(default_factory=list)
     place_indexes: List[int] = field(default_factory=list)
+    positions: np.ndarray = None  # (N, 2) [m] odometry x, y where each snapshot was taken (NaN: unknown)
+    memories: List[str] = field(default_factory=list)   # (N,) the memory each snapshot comes from
 
     @property
     def size(self):
         return len(self.stamps)
+
+    def travel(self):
+        """(N,) [m] odometry distance along the memory, in travel order, to each snapshot.
+
+        ``travel()[0] == 0``; each step is the straight-line distance between
+        consecutive snapshots' odometry positions.  Where the memory changes
+        (a junction between two demonstrations) the step is 0: their odometry
+        frames are unrelated and the junction is one place.  Empty when any
+        snapshot's position is unknown (a bag without odometry).
+        """
+        if self.positions is None or len(self.positions) != self.size or not np.isfinite(self.positions).all():
+            return np.zeros(0)
+        if self.size == 0:
+            return np.zeros(0)
+        steps = np.hypot(*np.diff(self.positions, axis=0).T)
+        if len(self.memories) == self.size:
+            names = np.asarray(self.memories, dtype=object)
+            steps[names[1:] != names[:-1]] = 0.0
+        return np.concatenate([[0.0], np.cumsum(steps)])
 
 
 # Bounds of one load (docs/navigation.md, image_aligner): a plan beyond them is refused
@@ -82,23 +103,38 @@ class LoadGate:
         return check
 
 
-def read_snapshots(path, image_topic=st.IMAGE_TOPIC, info_topic=st.INFO_TOPIC):
+def read_snapshots(path, image_topic=st.IMAGE_TOPIC, info_topic=st.INFO_TOPIC, odom_topic=None):
     """Images of a snapshots bag with their OmniCameraInfo, in stamp order.
 
     Returns
     -------
-    list of (stamp ns, image msg, info msg or None)
+    list of (stamp ns, image msg, info msg or None), or with ``odom_topic``
+    given, of (stamp ns, image msg, info msg or None, (x, y) [m] of the
+    odometry message nearest in stamp (ties to the earlier), or (nan, nan)
+    when the bag holds no odometry)
     """
-    images, infos = [], {}
-    for topic, msg, t in bag_io.read_all(path, topics=[image_topic, info_topic]):
+    images, infos, odometry = [], {}, []
+    topics = [image_topic, info_topic] + ([odom_topic] if odom_topic else [])
+    for topic, msg, t in bag_io.read_all(path, topics=topics):
         stamp = spatial_filter.stamp_ns(msg, t)
         if topic == image_topic:
             images.append((stamp, msg))
-        else:
+        elif topic == info_topic:
             infos[stamp] = msg
+        else:
+            p = msg.pose.pose.position
+            odometry.append((stamp, p.x, p.y))
     images.sort(key=lambda p: p[0])
     fallback = next(iter(infos.values()), None)
-    return [(s, img, infos.get(s, fallback)) for s, img in images]
+    if not odom_topic:
+        return [(s, img, infos.get(s, fallback)) for s, img in images]
+    odometry.sort(key=lambda r: r[0])
+    odom_stamps = [r[0] for r in odometry]
+    out = []
+    for s, img in images:
+        xy = (odometry[indexer.nearest_index(odom_stamps, s)][1:] if odometry else (float("nan"), float("nan")))
+        out.append((s, img, infos.get(s, fallback), xy))
+    return out
 
 
 def load_synthetic_memory(storage, segments, places, preprocess, cancelled=None,
@@ -134,7 +170,7 @@ def load_synthetic_memory(storage, segments, places, preprocess, cancelled=None,
     if len(segments) > max_segments:
         raise PlanLoadError(f"{len(segments)} segments: more than the limit of {max_segments}")
     cache = {}
-    chosen = []          # (memory, stamp, image msg, info msg, reverse)
+    chosen = []          # (memory, stamp, image msg, info msg, reverse, (x, y))
     starts, ends = [], []
     for number, seg in enumerate(segments):
         check_cancelled()
@@ -143,19 +179,19 @@ def load_synthetic_memory(storage, segments, places, preprocess, cancelled=None,
             if not os.path.exists(path):
                 raise PlanLoadError(f"memory {seg.memory!r} not found in {storage.folder(st.SNAPSHOTS)}")
             try:
-                cache[seg.memory] = read_snapshots(path)
+                cache[seg.memory] = read_snapshots(path, odom_topic=st.ODOM_TOPIC)
             except bag_io.BagError as exc:
                 raise PlanLoadError(f"cannot load memory {seg.memory!r}: {exc}") from None
         snaps = cache[seg.memory]
         if not snaps:
             raise PlanLoadError(f"memory {seg.memory!r} has no snapshots")
-        stamps = [s for s, _, _ in snaps]
+        stamps = [s[0] for s in snaps]
         if seg.end < stamps[0] - STAMP_TOLERANCE_NS or seg.start > stamps[-1] + STAMP_TOLERANCE_NS:
             raise PlanLoadError(f"segment {number} ({seg.memory!r}): time range {seg.start * 1e-9:.3f} .. "
                                 f"{seg.end * 1e-9:.3f} s lies outside its snapshots "
                                 f"({stamps[0] * 1e-9:.3f} .. {stamps[-1] * 1e-9:.3f} s)")
         a, b = indexer.nearest_index(stamps, seg.start), indexer.nearest_index(stamps, seg.end)
-        part = [(seg.memory, s, img, info, bool(seg.reverse)) for s, img, info in snaps[a:b + 1]]
+        part = [(seg.memory, s, img, info, bool(seg.reverse), xy) for s, img, info, xy in snaps[a:b + 1]]
         if seg.reverse:
             part.reverse()
         if chosen and part and chosen[-1][:2] == part[0][:2]:
@@ -169,7 +205,7 @@ def load_synthetic_memory(storage, segments, places, preprocess, cancelled=None,
     if segments and not chosen:
         raise PlanLoadError("the plan's segments hold no snapshots")
     images = []
-    for _, _, img, info, _ in chosen:
+    for _, _, img, info, _, _ in chosen:
         check_cancelled()
         images.append(np.asarray(preprocess(from_image_msg(img), info)))
     if images and any(im.shape != images[0].shape for im in images):
@@ -177,8 +213,10 @@ def load_synthetic_memory(storage, segments, places, preprocess, cancelled=None,
                            f"{sorted({im.shape for im in images})}")
     stack = np.stack(images) if images else np.zeros((0, 1, 1), np.uint8)
     place_indexes = ([0] + ends) if places else []
-    return SyntheticMemory(stack, np.asarray([c[1] for c in chosen], dtype=np.int64),
-                           np.asarray([c[4] for c in chosen], dtype=bool), starts, list(places), place_indexes)
+    memory = SyntheticMemory(stack, np.asarray([c[1] for c in chosen], dtype=np.int64),
+                             np.asarray([c[4] for c in chosen], dtype=bool), starts, list(places), place_indexes,
+                             np.asarray([c[5] for c in chosen], dtype=float).reshape(-1, 2), [c[0] for c in chosen])
+    return memory
 
 
 class ImageAligner:

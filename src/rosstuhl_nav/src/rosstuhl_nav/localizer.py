@@ -21,7 +21,19 @@ With ``monotone`` (off by default) it never moves back at all.  Tried
 against a failure seen in closed loop (in a turn a chair that drifted
 outwards matched a snapshot from before the turn, the hypothesis fell back
 to it and the chair drove straight on), it made things worse on the short
-scenario: the hypothesis then ran ahead to the end of the route.  Segments (the plan's legs) are known from the aligner's layout.  The
+scenario: the hypothesis then ran ahead to the end of the route.
+
+The odometry gate (``gate``, on by default) is what cures that failure:
+where the memory's travel distances are known (the snapshots' odometry,
+:meth:`SyntheticMemory.travel`), a new hypothesis must lie within
+``gate + gate_per_m * travel`` metres of where odometry puts the chair
+along the memory (the hypothesis' own distance plus the travel since it
+last changed).  A view that matches a snapshot 1.5 m behind, as in the
+turn above, is then no candidate, and a hypothesis that lags is pushed on
+by the distance driven.  The gate applies on top of the bounds above; when
+it would leave no snapshot of the window, they apply alone.
+
+Segments (the plan's legs) are known from the aligner's layout.  The
 hypothesis never goes back into an earlier segment, and where the next
 segment is travelled the other way round (a reversed leg) it moves on to
 that segment's first snapshot as soon as it reaches the junction: the
@@ -45,6 +57,8 @@ class LocalizerParams:
     relocalize: bool = False     # widen to the whole memory while above tau
     max_advance_per_m: float = 4.0   # snapshots per metre of travel the hypothesis may advance (inf: no bound)
     monotone: bool = False       # True: the hypothesis never moves back within a segment
+    gate: float = 1.0            # [m] odometry gate half-width (inf: off)
+    gate_per_m: float = 0.1      # [m/m] gate growth per metre of travel since the last change (odometry drift)
 
     def check(self):
         if int(self.half_window) < 0:
@@ -57,6 +71,10 @@ class LocalizerParams:
             raise ValueError("tau must be a number (inf disables failure detection)")
         if not self.max_advance_per_m > 0:
             raise ValueError(f"max_advance_per_m must be > 0 (inf: no bound), got {self.max_advance_per_m}")
+        if not self.gate > 0:
+            raise ValueError(f"gate must be > 0 m (inf: off), got {self.gate}")
+        if not self.gate_per_m >= 0:
+            raise ValueError(f"gate_per_m must be >= 0, got {self.gate_per_m}")
         return self
 
 
@@ -89,16 +107,26 @@ class Localizer:
         self.params = (params or LocalizerParams()).check()
         self.set_memory(0, [], [])
 
-    def set_memory(self, size, places, place_indexes, segment_starts=(), segment_reverse=()):
+    def set_memory(self, size, places, place_indexes, segment_starts=(), segment_reverse=(), travel=()):
         """A new synthetic memory: forget everything.
 
         ``segment_starts`` (first index of each segment) and ``segment_reverse``
-        may be empty (one segment).
+        may be empty (one segment).  ``travel`` ((size,) [m], non-decreasing:
+        the odometry distance along the memory to each snapshot) may be empty:
+        the odometry gate is off then.
         """
         if len(places) != len(place_indexes):
             raise ValueError("places and place_indexes differ in length")
         if len(segment_starts) != len(segment_reverse):
             raise ValueError("segment_starts and segment_reverse differ in length")
+        travel = np.asarray(travel, dtype=float)
+        if len(travel) and len(travel) != int(size):
+            raise ValueError(f"travel holds {len(travel)} distances for {int(size)} snapshots")
+        if not np.isfinite(travel).all():
+            raise ValueError(f"travel holds distances that are not finite: {travel.tolist()}")
+        if (np.diff(travel) < 0).any():
+            raise ValueError(f"travel decreases: {travel.tolist()} [m]")
+        self.travel = travel
         self.segment_starts = [int(i) for i in segment_starts] or [0]
         self.segment_reverse = [bool(r) for r in segment_reverse] or [False]
         self.size = int(size)
@@ -123,6 +151,13 @@ class Localizer:
             if index == nxt - 1 and self.segment_reverse[k + 1] != self.segment_reverse[k] and nxt < self.size:
                 return nxt
         return None
+
+    def _in_gate(self, indexes, anchor):
+        """Which ``indexes`` lie within the odometry gate (all of them where it is off)."""
+        if not len(self.travel) or not math.isfinite(self.params.gate):
+            return np.ones(len(indexes), bool)
+        predicted = self.travel[anchor] + self._travel
+        return np.abs(self.travel[indexes] - predicted) <= self.params.gate + self.params.gate_per_m * self._travel
 
     def initial_window(self):
         return self._window_around(0)
@@ -169,7 +204,8 @@ class Localizer:
                 allowed &= idx_arr >= previous.index
             if math.isfinite(self.params.max_advance_per_m):
                 allowed &= idx_arr <= previous.index + 1 + int(self.params.max_advance_per_m * self._travel)
-            candidates = np.where(allowed, idfs, np.inf)
+            gated = allowed & self._in_gate(idx_arr, previous.index)
+            candidates = np.where(gated if gated.any() else allowed, idfs, np.inf)
             if not np.isfinite(candidates).any():
                 candidates = idfs
         best = int(np.argmin(candidates))
