@@ -32,9 +32,9 @@ from .sim_scenario import Scenario
 LAWS = {
     # name: navigation launch args (docs/navigation.md, "Closed-loop steering")
     "converging": {"law": "converging", "subcolumn": "true", "off_route": "true", "snapshot_turn_deg": "15.0",
-                   "max_advance_per_m": "4.0", "monotone": "false", "settle_count": "3"},
+                   "max_advance_per_m": "4.0", "monotone": "false", "gate": "1.0", "settle_count": "3"},
     "dissertation": {"law": "heading", "subcolumn": "false", "off_route": "false", "snapshot_turn_deg": "0.0",
-                     "max_advance_per_m": "1000000.0", "monotone": "false", "settle_count": "1"},
+                     "max_advance_per_m": "1000000.0", "monotone": "false", "gate": "-1.0", "settle_count": "1"},
 }
 
 
