@@ -187,3 +187,24 @@ def test_objects_added_after_the_renderer_was_made_show_up():
         assert not np.array_equal(before, after)
     with pytest.raises(RendererUnavailable, match="closed"):
         r.render(0.0, 0.0, 0.0)
+
+
+def test_mipmaps_are_built_even_where_moderngl_refuses_with_invalid_base(world, monkeypatch):
+    """moderngl 5.7 leaves TextureArray.max_level uninitialised: build_mipmaps() fails at random."""
+    import moderngl
+    from omnicam import sim_render
+    model = calibration("sim_fisheye.yaml")
+    with OmniRenderer(world, model, cube_size=64) as r:
+        normal = r.render(1.0, 0.5, 0.3)
+    calls = []
+
+    def refuse(self, base=0, max_level=1000):
+        calls.append(base)
+        raise moderngl.Error("invalid base")
+
+    monkeypatch.setattr(moderngl.TextureArray, "build_mipmaps", refuse)
+    with OmniRenderer(world, model, cube_size=64) as r:
+        assert calls == [0]
+        assert sim_render.build_mipmaps(r._textures) == "libOpenGL"
+        fallback = r.render(1.0, 0.5, 0.3)
+    np.testing.assert_array_equal(fallback, normal)

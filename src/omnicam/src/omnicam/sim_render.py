@@ -315,6 +315,45 @@ def lookup_table(model, cube_size):
     return np.stack([au, st[..., 1], sky_u, sky_v], -1).astype(np.float32)
 
 
+GL_TEXTURE_2D_ARRAY = 0x8C1A
+GL_TEXTURE_BASE_LEVEL = 0x813C
+GL_TEXTURE_MAX_LEVEL = 0x813D
+
+
+def build_mipmaps(textures):
+    """Build the mipmaps of a moderngl ``TextureArray`` whose context is current.
+
+    moderngl 5.7 (Debian 12) never initialises a TextureArray's ``max_level``
+    and ``build_mipmaps()`` compares its base with it, so it fails with
+    "invalid base" whenever that uninitialised value is negative: at random
+    (seen once in a run of the navigation suite).  Then the same three
+    GL calls it would make are made through libOpenGL (GLVND dispatches them
+    to the current context); the caller sets the filter afterwards.
+    """
+    import moderngl
+    try:
+        textures.build_mipmaps()
+        return "moderngl"
+    except moderngl.Error as e:
+        if "invalid base" not in str(e):
+            raise
+    import ctypes
+    import ctypes.util
+    try:
+        gl = ctypes.CDLL(ctypes.util.find_library("OpenGL") or "libOpenGL.so.0")
+    except OSError as e:
+        raise RendererUnavailable(f"moderngl could not build the world's texture mipmaps and libOpenGL is "
+                                  f"missing to do it directly (apt install libopengl0): {e}") from None
+    textures.use(0)
+    gl.glTexParameteri(GL_TEXTURE_2D_ARRAY, GL_TEXTURE_BASE_LEVEL, 0)
+    gl.glTexParameteri(GL_TEXTURE_2D_ARRAY, GL_TEXTURE_MAX_LEVEL, 1000)
+    gl.glGenerateMipmap(GL_TEXTURE_2D_ARRAY)
+    error = gl.glGetError()
+    if error:
+        raise RendererUnavailable(f"glGenerateMipmap failed with GL error 0x{error:04x}")
+    return "libOpenGL"
+
+
 class OmniRenderer:
     """Renders what an omnidirectional camera on the chair sees.
 
@@ -371,7 +410,7 @@ class OmniRenderer:
         tex = world.textures
         self._textures = ctx.texture_array((tex.shape[2], tex.shape[1], tex.shape[0]), 3,
                                            np.ascontiguousarray(tex).tobytes())
-        self._textures.build_mipmaps()
+        build_mipmaps(self._textures)
         self._textures.filter = (moderngl.LINEAR_MIPMAP_LINEAR, moderngl.LINEAR)
         # No anisotropic filtering: on llvmpipe it costs about 6x the whole cube pass.
         self._textures.anisotropy = 1.0
