@@ -12,6 +12,7 @@ from sensor_msgs.msg import Imu, NavSatFix, NavSatStatus
 
 from rosstuhl_base.msg import GpsImuStats
 from rosstuhl_base.pty_port import PtyPort
+from rosstuhl_base.quaternion import yaw_from_quaternion
 from topic_probe import Latest
 
 DATA = os.path.join(os.path.dirname(os.path.abspath(__file__)), "data", "nmea")
@@ -36,9 +37,7 @@ class GpsImuNodeTest(unittest.TestCase):
             self.assertAlmostEqual(m.altitude, 39.9 + 17.8, places=3)
             self.assertEqual((m.status.status, m.status.service), (NavSatStatus.STATUS_FIX, NavSatStatus.SERVICE_GPS))
             self.assertAlmostEqual(m.position_covariance[0], (0.95 * 1.8) ** 2, places=6)
-            q = imu.msg.orientation
-            self.assertAlmostEqual(math.atan2(2 * (q.w * q.z + q.x * q.y), 1 - 2 * (q.y ** 2 + q.z ** 2)),
-                                   math.pi / 2, places=3)
+            self.assertAlmostEqual(yaw_from_quaternion(imu.msg.orientation), math.pi / 2, places=3)
             self.assertAlmostEqual(imu.msg.linear_acceleration.z, 9.80665, places=4)
             self.assertEqual(imu.msg.angular_velocity_covariance[0], -1.0)
             # A megabyte without a line end, and bad checksums: counted, the node goes on.

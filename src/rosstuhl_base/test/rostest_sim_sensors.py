@@ -14,14 +14,11 @@ from sensor_msgs.msg import Imu, Joy, NavSatFix
 from std_srvs.srv import Trigger
 
 from rosstuhl_base.msg import GpsImuStats, PanelEvent, XenoStatus
+from rosstuhl_base.quaternion import yaw_from_quaternion
 from rosstuhl_base.sim_gps_imu import Datum
 from topic_probe import Latest
 
 SIGMA = 1.8          # the sim's GPS noise per axis [m] (sim_chair's ~gps_sigma default)
-
-
-def yaw_of(q):
-    return math.atan2(2.0 * (q.w * q.z + q.x * q.y), 1.0 - 2.0 * (q.y * q.y + q.z * q.z))
 
 
 class SimSensorsTest(unittest.TestCase):
@@ -38,8 +35,8 @@ class SimSensorsTest(unittest.TestCase):
 
         def on_imu(msg):
             if truth.msg is not None:
-                imu_yaw_errors.append(math.remainder(yaw_of(msg.orientation) - yaw_of(truth.msg.pose.pose.orientation),
-                                                     2 * math.pi))
+                yaw_error = yaw_from_quaternion(msg.orientation) - yaw_from_quaternion(truth.msg.pose.pose.orientation)
+                imu_yaw_errors.append(math.remainder(yaw_error, 2 * math.pi))
 
         rospy.Subscriber("gps/fix", NavSatFix, on_fix, queue_size=10)
         rospy.Subscriber("imu/data", Imu, on_imu, queue_size=100)

@@ -14,6 +14,13 @@ def test_every_status_field_is_in_the_message():
     assert set(xenocan.STATUS_FIELDS) <= set(msg.XenoStatus.__slots__)
 
 
+def test_status_fields_are_exactly_the_message_fields_in_order():
+    # A field added to one side only would be dropped (or fail) silently in xeno_interface_node.
+    assert msg.XenoStatus.__slots__[0] == "header"
+    assert tuple(msg.XenoStatus.__slots__[1:]) == xenocan.STATUS_FIELDS
+    assert all(hasattr(xenocan.Status, name) for name in xenocan.STATUS_FIELDS)   # the C++ struct's fields
+
+
 def test_error_flag_frames_over_udp_are_counted_in_xeno_status():
     # Before: they only set can_transfer_error, no XenoStatus counter moved.
     url, peer_url = paired_urls("udp://127.0.0.1:0")

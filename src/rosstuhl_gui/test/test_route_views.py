@@ -7,7 +7,7 @@ import pytest
 
 from rosstuhl_gui.route_views import DrivenPath, place_positions, snapshot_poses
 from rosstuhl_nav import indexer, planner, synthetic
-from rosstuhl_nav.aligner import PlanLoadError
+from rosstuhl_nav.image_aligner import PlanLoadError
 from rosstuhl_nav.storage import Storage
 
 CORNERS = [(0.0, 0.0), (5.0, 0.0), (8.0, 3.0)]

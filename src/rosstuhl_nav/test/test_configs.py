@@ -7,9 +7,10 @@ import numpy as np
 import pytest
 import yaml
 
-from rosstuhl_nav import aligner, synthetic
-from rosstuhl_nav.aligner import SyntheticMemory
-from rosstuhl_nav.preprocessing import PipelineError, make_preprocessor
+from rosstuhl_nav import image_aligner, synthetic
+from rosstuhl_nav.image_aligner import SyntheticMemory
+from omnicam.pipeline import PipelineError
+from rosstuhl_nav.preprocessing import make_preprocessor
 
 CONFIG = os.path.join(os.path.dirname(__file__), "..", "config")
 ROUTE = synthetic.route([(0, 0), (5, 0), (8, 3)], step=0.5)
@@ -29,7 +30,7 @@ def test_config_localizes_a_redrive(path):
     pre = make_preprocessor(config["pipeline"])
     images = np.stack([pre(WORLD.omni_image(*p), info()) for p in ROUTE])
     memory = SyntheticMemory(images, np.arange(len(ROUTE), dtype=np.int64), np.zeros(len(ROUTE), bool))
-    al = aligner.ImageAligner(pre, idf=config["idf"])
+    al = image_aligner.ImageAligner(pre, idf=config["idf"])
     al.load(memory)
     al.set_window(0, -1)
     hits = 0

@@ -78,11 +78,6 @@ def test_rescan_sees_new_bags_and_reads_only_what_changed(tmp_path):
     assert idx.memories[0].stamps is first.stamps  # cached, not re-read
 
 
-def test_nearest_index():
-    stamps = [10, 20, 30]
-    assert [indexer.nearest_index(stamps, t) for t in (0, 14, 15, 16, 29, 99)] == [0, 0, 0, 1, 2, 2]
-
-
 @needs_fixtures
 @pytest.mark.parametrize("name", ["example.bag", "example-lz4.bag", "example-bz2.bag"])
 def test_real_bags_read_and_their_truncations_are_rejected(tmp_path, name):

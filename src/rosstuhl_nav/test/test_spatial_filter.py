@@ -5,6 +5,7 @@ import rosbag
 
 from rosstuhl_nav import spatial_filter, synthetic
 from rosstuhl_nav import storage as st
+from rosstuhl_nav.stamps import ns_to_time
 from rosstuhl_nav.storage import Storage
 
 from rosstuhl_nav.synthetic import tiny_image
@@ -85,7 +86,7 @@ def test_filter_bag_downsamples_other_topics_to_one_per_snapshot(tmp_path):
     with rosbag.Bag(raw, "a") as bag:  # GPS at 5 Hz, unsynchronised with the camera
         for k in range(11):
             fix = NavSatFix(latitude=52.0 + k)
-            bag.write("gps/fix", fix, spatial_filter.ns_to_time(int((1000.0 + 0.2 * k + 0.03) * 1e9)))
+            bag.write("gps/fix", fix, ns_to_time(int((1000.0 + 0.2 * k + 0.03) * 1e9)))
     out = str(tmp_path / "out.bag")
     assert spatial_filter.filter_bag(raw, out, 0.5) == 5
     with rosbag.Bag(out) as bag:
@@ -100,19 +101,3 @@ def test_filter_bag_on_a_corrupt_raw_bag_raises_a_clear_error(tmp_path):
     with pytest.raises(BagError, match="raw.bag"):
         spatial_filter.filter_bag(str(bad), str(tmp_path / "out.bag"))
     assert not (tmp_path / "out.bag").exists()
-
-
-def test_raw_stamps_match_deserialized_ones(tmp_path):
-    from nav_msgs.msg import Odometry
-    from std_msgs.msg import String
-    path = str(tmp_path / "b.bag")
-    odom = Odometry()
-    odom.header.stamp = spatial_filter.ns_to_time(5 * 10**9 + 7)
-    with rosbag.Bag(path, "w") as bag:
-        bag.write("odom", odom, spatial_filter.ns_to_time(9 * 10**9))
-        bag.write("s", String(data="x"), spatial_filter.ns_to_time(3 * 10**9))
-        bag.write("odom", Odometry(), spatial_filter.ns_to_time(4 * 10**9))      # zero stamp: bag time
-    with rosbag.Bag(path) as bag:
-        raw = [spatial_filter.raw_stamp_ns(m, t) for _, m, t in bag.read_messages(raw=True)]
-        full = [spatial_filter.stamp_ns(m, t) for _, m, t in bag.read_messages()]
-    assert raw == full == [3 * 10**9, 4 * 10**9, 5 * 10**9 + 7]

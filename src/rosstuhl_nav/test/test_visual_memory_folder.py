@@ -5,7 +5,7 @@ import os
 import numpy as np
 import pytest
 
-from rosstuhl_nav import aligner, indexer, synthetic
+from rosstuhl_nav import image_aligner, indexer, synthetic
 from rosstuhl_nav import storage as st
 from rosstuhl_nav.storage import Storage
 from rosstuhl_nav.visual_memory_folder import (FolderError, export_memory, format_stamp, import_memory,
@@ -40,8 +40,8 @@ def test_export_then_import_gives_the_same_memory(taught, tmp_path):
         rows = list(csv.DictReader(f))
     assert [float(r["x"]) for r in rows] == pytest.approx([0, 0.5, 1, 1.5, 2, 2.5, 3])
     assert import_memory(folder, taught, "copy") == 7
-    a = aligner.read_snapshots(taught.bag_path(st.SNAPSHOTS, "taught"))
-    b = aligner.read_snapshots(taught.bag_path(st.SNAPSHOTS, "copy"))
+    a = image_aligner.read_snapshots(taught.bag_path(st.SNAPSHOTS, "taught"))
+    b = image_aligner.read_snapshots(taught.bag_path(st.SNAPSHOTS, "copy"))
     assert [s for s, _, _ in a] == [s for s, _, _ in b]
     for (_, ia, fa), (_, ib, fb) in zip(a, b):
         assert bytes(ia.data) == bytes(ib.data) and ia.encoding == ib.encoding
@@ -57,7 +57,7 @@ def test_import_of_a_bare_folder_of_pngs(taught, tmp_path):
     for k in range(3):
         cv2.imwrite(str(tmp_path / f"img{k}.png"), np.full((4, 6), k, np.uint8))
     assert import_memory(str(tmp_path), taught, "bare") == 3
-    snaps = aligner.read_snapshots(taught.bag_path(st.SNAPSHOTS, "bare"))
+    snaps = image_aligner.read_snapshots(taught.bag_path(st.SNAPSHOTS, "bare"))
     assert [img.data[0] for _, img, _ in snaps] == [0, 1, 2]
     assert np.all(np.diff([s for s, _, _ in snaps]) == 10**9)
 

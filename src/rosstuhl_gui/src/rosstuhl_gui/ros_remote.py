@@ -340,7 +340,7 @@ class _LiveViews:
     def load(self, plan_answer):
         """Read the plan's snapshots as panoramas beside the goal (it may take a second)."""
         def run():
-            from rosstuhl_nav.aligner import PlanLoadError, load_synthetic_memory
+            from rosstuhl_nav.image_aligner import PlanLoadError, load_synthetic_memory
             from rosstuhl_nav.storage import Storage
             root = self._root or rospy.get_param("image_aligner/storage_root", "") or None
             segments = [_NsSegment(s) for s in plan_answer.segments]

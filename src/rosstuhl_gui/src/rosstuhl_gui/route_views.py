@@ -3,7 +3,7 @@
 No rospy here.  :func:`snapshot_poses` lists the odometry pose of every
 snapshot of a plan's synthetic visual memory, in the same order as the
 image aligner concatenates them (it uses the aligner's own
-:func:`rosstuhl_nav.aligner.load_synthetic_memory`), so the localizer's
+:func:`rosstuhl_nav.image_aligner.load_synthetic_memory`), so the localizer's
 hypothesis index picks the matched snapshot's pose.  Poses are in the
 odometry frame of the demonstration each snapshot was recorded in.
 """
@@ -11,9 +11,10 @@ import math
 
 import numpy as np
 
-from rosstuhl_nav import bag_io, spatial_filter
+from rosstuhl_nav import bag_io
 from rosstuhl_nav import storage as st
-from rosstuhl_nav.aligner import load_synthetic_memory
+from rosstuhl_nav.image_aligner import load_synthetic_memory
+from rosstuhl_nav.stamps import stamp_ns
 
 __all__ = ["snapshot_poses", "DrivenPath", "place_positions"]
 
@@ -27,7 +28,7 @@ def _odometry(path):
     rows = []
     for _, msg, t in bag_io.read_all(path, topics=[st.ODOM_TOPIC]):
         p, q = msg.pose.pose.position, msg.pose.pose.orientation
-        rows.append((spatial_filter.stamp_ns(msg, t), (p.x, p.y, p.z, q.x, q.y, q.z, q.w)))
+        rows.append((stamp_ns(msg, t), (p.x, p.y, p.z, q.x, q.y, q.z, q.w)))
     rows.sort(key=lambda r: r[0])
     return np.array([r[0] for r in rows], np.int64), np.array([r[1] for r in rows], float).reshape(-1, 7)
 
@@ -43,7 +44,7 @@ def snapshot_poses(storage, segments, places=()):
     places : list of str, the plan's places (``len(segments) + 1``) or empty
 
     Snapshots without odometry get NaN rows.  Raises
-    rosstuhl_nav.aligner.PlanLoadError like the aligner does.
+    rosstuhl_nav.image_aligner.PlanLoadError like the aligner does.
     """
     memory = load_synthetic_memory(storage, segments, list(places), _no_pipeline)
     out = np.full((memory.size, 7), np.nan)

@@ -10,8 +10,8 @@ from typing import List, Optional, Tuple
 import numpy as np
 
 from . import bag_io
-from . import spatial_filter
 from . import storage as st
+from .stamps import nearest_index, raw_stamp_ns
 
 
 @dataclass
@@ -66,20 +66,10 @@ class Memory:
         return out
 
 
-def nearest_index(stamps, t):
-    """Index of the stamp nearest to ``t`` (ties to the earlier one); stamps sorted, non-empty."""
-    stamps = np.asarray(stamps, dtype=np.int64)
-    i = int(np.searchsorted(stamps, t))
-    if i == 0:
-        return 0
-    if i >= len(stamps):
-        return len(stamps) - 1
-    return i - 1 if t - stamps[i - 1] <= stamps[i] - t else i
-
 
 def read_snapshot_stamps(path, image_topic=st.IMAGE_TOPIC):
     """Sorted image stamps (ns) of a snapshots bag; raises BagError on damage."""
-    stamps = [spatial_filter.raw_stamp_ns(raw, t) for _, raw, t in bag_io.read_all(path, topics=[image_topic], raw=True)]
+    stamps = [raw_stamp_ns(raw, t) for _, raw, t in bag_io.read_all(path, topics=[image_topic], raw=True)]
     return np.sort(np.asarray(stamps, dtype=np.int64))
 
 

@@ -13,7 +13,7 @@ import networkx as nx
 
 # Bounds of one plan (docs/navigation.md, planner): longer itineraries or plans are refused.
 MAX_PLACES = 100
-MAX_SNAPSHOTS = 20000          # the image aligner's limit too (aligner.MAX_SNAPSHOTS)
+MAX_SNAPSHOTS = 20000          # the image aligner's limit too (image_aligner.MAX_SNAPSHOTS)
 
 
 class PlanningError(Exception):

@@ -6,11 +6,7 @@ empty list compares the grey images as they come (useful when the camera
 already delivers panoramas, e.g. in simulation).
 """
 import numpy as np
-from omnicam.pipeline import Pipeline, to_gray
-
-
-class PipelineError(Exception):
-    """A pipeline that cannot be built; the message names the element."""
+from omnicam.pipeline import Pipeline, PipelineError, to_gray
 
 
 def make_preprocessor(spec):
@@ -19,6 +15,8 @@ def make_preprocessor(spec):
     Parameters
     ----------
     spec : list of one-key dicts (or strings for elements without parameters)
+
+    Raises :class:`omnicam.pipeline.PipelineError` for a spec that cannot be built.
     """
     if spec is None:
         spec = []

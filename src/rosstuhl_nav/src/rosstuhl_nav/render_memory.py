@@ -17,6 +17,7 @@ import math
 import os
 
 import numpy as np
+from rosstuhl_base.quaternion import quaternion_from_yaw
 
 from . import visual_memory_folder as vmf
 
@@ -181,8 +182,8 @@ def render_memory(folder, poses, options=None, appearance=None, places=None, wor
         w = csv.writer(f)
         w.writerow(vmf.ODOMETRY_COLUMNS)
         for name, stamp, (x, y, yaw) in zip(names, stamps, shifted):
-            w.writerow([name, vmf.format_stamp(stamp), repr(float(x)), repr(float(y)), "0.0", "0.0", "0.0",
-                        repr(math.sin(yaw / 2)), repr(math.cos(yaw / 2))])
+            w.writerow([name, vmf.format_stamp(stamp), repr(float(x)), repr(float(y)), "0.0",
+                        *(repr(c) for c in quaternion_from_yaw(yaw))])
     if places:
         with open(os.path.join(folder, "places.csv"), "w", newline="") as f:
             w = csv.writer(f)

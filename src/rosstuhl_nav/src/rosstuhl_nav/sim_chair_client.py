@@ -17,6 +17,7 @@ import threading
 import time
 
 import numpy as np
+from rosstuhl_base.quaternion import yaw_from_quaternion
 
 from .route_geometry import Polyline
 from .sim_demo import Teaching, repeat_line, teach_line
@@ -24,10 +25,6 @@ from .sim_demo import Teaching, repeat_line, teach_line
 
 class SystemDown(Exception):
     """The launched system did not come up or died; the message says what is missing."""
-
-
-def yaw_of(q):
-    return math.atan2(2.0 * (q.w * q.z + q.x * q.y), 1.0 - 2.0 * (q.y * q.y + q.z * q.z))
 
 
 class Chair:
@@ -63,7 +60,7 @@ class Chair:
 
     def on_truth(self, msg):
         p, tw = msg.pose.pose, msg.twist.twist
-        row = (time.monotonic(), p.position.x, p.position.y, yaw_of(p.orientation), tw.linear.x)
+        row = (time.monotonic(), p.position.x, p.position.y, yaw_from_quaternion(p.orientation), tw.linear.x)
         with self.lock:
             self.truth = row
             self.angular = tw.angular.z

@@ -11,36 +11,14 @@ of that place.
 """
 import math
 import os
-import struct
 
-import genpy
 import numpy as np
 import rosbag
 
 from . import bag_io
 from . import storage as st
-
-
-def stamp_ns(msg, t):
-    """Header stamp of a message in nanoseconds, or the bag time ``t`` if it has none (or zero)."""
-    header = getattr(msg, "header", None)
-    if header is not None and (header.stamp.secs or header.stamp.nsecs):
-        return header.stamp.to_nsec()
-    return t.to_nsec()
-
-
-def raw_stamp_ns(raw, t):
-    """:func:`stamp_ns` of a message read with ``raw=True``, without deserializing it.
-
-    A std_msgs/Header is serialized first (uint32 seq, uint32 secs, uint32
-    nsecs), so the stamp of a 1 MB image costs 8 bytes of parsing.
-    """
-    _, data, _, _, pytype = raw
-    if getattr(pytype, "_has_header", False) and len(data) >= 12:
-        secs, nsecs = struct.unpack_from("<II", data, 4)
-        if secs or nsecs:
-            return secs * 10**9 + nsecs
-    return t.to_nsec()
+from .stamps import nearest_indexes, ns_to_time, raw_stamp_ns
+from rosstuhl_base.quaternion import yaw_from_quaternion
 
 
 def travelled(odometry):
@@ -127,16 +105,6 @@ def select_snapshots(odom_stamps, odom_xy, image_stamps, distance=0.5, odom_yaw=
     return np.asarray(kept, dtype=int)
 
 
-def _nearest(stamps, targets):
-    """For each target the index of the nearest stamp (stamps sorted)."""
-    stamps = np.asarray(stamps, dtype=np.int64)
-    targets = np.asarray(targets, dtype=np.int64)
-    right = np.clip(np.searchsorted(stamps, targets), 0, len(stamps) - 1)
-    left = np.clip(right - 1, 0, len(stamps) - 1)
-    pick_left = np.abs(targets - stamps[left]) <= np.abs(stamps[right] - targets)
-    return np.where(pick_left, left, right)
-
-
 def filter_bag(raw_path, snapshots_path, distance=0.5, image_topic=st.IMAGE_TOPIC,
                odom_topic=st.ODOM_TOPIC, turn=math.inf):
     """Write the snapshots bag of a raw bag.
@@ -162,9 +130,9 @@ def filter_bag(raw_path, snapshots_path, distance=0.5, image_topic=st.IMAGE_TOPI
             if topic == odom_topic:   # the only messages that need deserializing
                 msg = raw[4]()
                 msg.deserialize(raw[1])
-                p, q = msg.pose.pose.position, msg.pose.pose.orientation
+                p = msg.pose.pose.position
                 odom_xy.append((p.x, p.y))
-                odom_yaw.append(math.atan2(2.0 * (q.w * q.z + q.x * q.y), 1.0 - 2.0 * (q.y * q.y + q.z * q.z)))
+                odom_yaw.append(yaw_from_quaternion(msg.pose.pose.orientation))
     except Exception as exc:
         raise bag_io.BagError(raw_path, f"corrupt data ({type(exc).__name__}: {exc})") from None
     finally:
@@ -187,7 +155,7 @@ def filter_bag(raw_path, snapshots_path, distance=0.5, image_topic=st.IMAGE_TOPI
         if topic == image_topic or len(targets) == 0:
             continue
         s_sorted = np.asarray(s, dtype=np.int64)[order[topic]]
-        picks = _nearest(s_sorted, targets)
+        picks = nearest_indexes(s_sorted, targets)
         keep[topic] = {int(order[topic][p]): int(tgt) for p, tgt in zip(picks, targets)}
     active = snapshots_path + ".active" if snapshots_path.endswith(st.BAG_SUFFIX) else snapshots_path + ".part"
     counters = {}
@@ -200,9 +168,3 @@ def filter_bag(raw_path, snapshots_path, distance=0.5, image_topic=st.IMAGE_TOPI
                 out.write(topic, raw_msg, ns_to_time(wanted[n]), raw=True)
     os.replace(active, snapshots_path)
     return len(keep[image_topic])
-
-
-def ns_to_time(ns):
-    """Nanoseconds -> genpy.Time (what rosbag and rospy take)."""
-    ns = int(ns)
-    return genpy.Time(ns // 10**9, ns % 10**9)

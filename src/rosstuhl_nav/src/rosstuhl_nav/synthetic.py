@@ -13,9 +13,11 @@ seeds give two unrelated worlds.
 import math
 
 import numpy as np
+from rosstuhl_base.quaternion import quaternion_from_yaw
 
 from . import spatial_filter
 from . import storage as st
+from .stamps import ns_to_time
 
 CAMERA_HEIGHT = 1.2     # [m] above the ground
 OMNI_SIZE = 192         # [px] side of the rendered omnidirectional image
@@ -203,12 +205,13 @@ def write_session(storage, name, world, poses, places, t0=1000.0, rate=10.0, dis
     with rosbag.Bag(storage.bag_path(st.RAW, name), "w") as raw, \
             rosbag.Bag(storage.bag_path(st.PLACES, name), "w") as pl:
         for k, (x, y, yaw) in enumerate(poses):
-            t = spatial_filter.ns_to_time(int(round((t0 + k / rate) * 1e9)))
+            t = ns_to_time(int(round((t0 + k / rate) * 1e9)))
             odom = Odometry()
             odom.header.stamp = t
             odom.header.frame_id = "odom"
             odom.pose.pose.position.x, odom.pose.pose.position.y = float(x), float(y)
-            odom.pose.pose.orientation.z, odom.pose.pose.orientation.w = math.sin(yaw / 2), math.cos(yaw / 2)
+            q = odom.pose.pose.orientation
+            q.x, q.y, q.z, q.w = quaternion_from_yaw(yaw)
             raw.write(st.ODOM_TOPIC, odom, t)
             img = to_image_msg(render(x, y, yaw), msg_class=Image)
             img.header.stamp = t

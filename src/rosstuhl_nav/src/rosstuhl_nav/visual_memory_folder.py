@@ -17,8 +17,9 @@ import csv
 import os
 
 
-from . import bag_io, indexer, spatial_filter
+from . import bag_io, indexer
 from . import storage as st
+from .stamps import nearest_index, ns_to_time, stamp_ns
 from omnicam.image_msg import from_image_msg, to_image_msg
 
 
@@ -77,7 +78,7 @@ def export_memory(storage, session, folder):
     check_empty(folder)
     images, odoms, fixes, info = [], {}, {}, None
     for topic, msg, t in bag_io.read_all(path):
-        stamp = spatial_filter.stamp_ns(msg, t)
+        stamp = stamp_ns(msg, t)
         if topic == st.IMAGE_TOPIC:
             images.append((stamp, msg))
         elif msg._type == "nav_msgs/Odometry":
@@ -100,7 +101,7 @@ def export_memory(storage, session, folder):
         if not table:
             return None
         keys = sorted(table)
-        return table[keys[indexer.nearest_index(keys, stamp)]]
+        return table[keys[nearest_index(keys, stamp)]]
 
     with open(os.path.join(folder, "odometry.csv"), "w", newline="") as f:
         w = csv.writer(f)
@@ -125,7 +126,7 @@ def export_memory(storage, session, folder):
             w = csv.writer(f)
             w.writerow(PLACES_COLUMNS)
             for place, t in indexer.read_places(places_path):
-                w.writerow([names[indexer.nearest_index(stamps, t)], format_stamp(t), place])
+                w.writerow([names[nearest_index(stamps, t)], format_stamp(t), place])
     if info is not None:
         from omnicam import models
         write_camera(folder, models.from_msg(info))
@@ -193,7 +194,7 @@ def import_memory(folder, storage, session, period=1.0):
                 arr = cv2.imread(os.path.join(folder, name), cv2.IMREAD_UNCHANGED)
                 if arr is None:
                     raise FolderError(f"{os.path.join(folder, name)}: not a readable PNG")
-                t = spatial_filter.ns_to_time(stamp)
+                t = ns_to_time(stamp)
                 img = to_image_msg(arr, msg_class=Image)
                 img.header.stamp = t
                 bag.write(st.IMAGE_TOPIC, img, t)
@@ -228,7 +229,7 @@ def import_memory(folder, storage, session, period=1.0):
                 marks.append((r["place"], parse_stamp(r["stamp"]) if r.get("stamp") else by_name[r["file"]]))
             with rosbag.Bag(storage.bag_path(st.PLACES, session), "w") as bag:
                 for place, stamp in sorted(marks, key=lambda m: m[1]):
-                    bag.write(st.PLACE_TOPIC, String(data=place), spatial_filter.ns_to_time(stamp))
+                    bag.write(st.PLACE_TOPIC, String(data=place), ns_to_time(stamp))
     except BaseException:
         # Nothing half-written stays behind under the session's name.
         for leftover in (target + ".active", storage.bag_path(st.PLACES, session)):

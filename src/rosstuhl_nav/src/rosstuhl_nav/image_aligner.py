@@ -12,8 +12,9 @@ from typing import List
 
 import numpy as np
 
-from . import bag_io, indexer, spatial_filter
+from . import bag_io
 from . import storage as st
+from .stamps import nearest_index, ns_to_time, stamp_ns
 from .planner import MAX_SNAPSHOTS
 from omnicam.image_msg import from_image_msg
 
@@ -91,7 +92,7 @@ def read_snapshots(path, image_topic=st.IMAGE_TOPIC, info_topic=st.INFO_TOPIC):
     """
     images, infos = [], {}
     for topic, msg, t in bag_io.read_all(path, topics=[image_topic, info_topic]):
-        stamp = spatial_filter.stamp_ns(msg, t)
+        stamp = stamp_ns(msg, t)
         if topic == image_topic:
             images.append((stamp, msg))
         else:
@@ -154,7 +155,7 @@ def load_synthetic_memory(storage, segments, places, preprocess, cancelled=None,
             raise PlanLoadError(f"segment {number} ({seg.memory!r}): time range {seg.start * 1e-9:.3f} .. "
                                 f"{seg.end * 1e-9:.3f} s lies outside its snapshots "
                                 f"({stamps[0] * 1e-9:.3f} .. {stamps[-1] * 1e-9:.3f} s)")
-        a, b = indexer.nearest_index(stamps, seg.start), indexer.nearest_index(stamps, seg.end)
+        a, b = nearest_index(stamps, seg.start), nearest_index(stamps, seg.end)
         part = [(seg.memory, s, img, info, bool(seg.reverse)) for s, img, info in snaps[a:b + 1]]
         if seg.reverse:
             part.reverse()
@@ -271,3 +272,190 @@ class ImageAligner:
                                 for snap, k in zip(snapshots, whole)])
         return (idx, headings, np.asarray(D, dtype=float), self.memory.stamps[idx], self.memory.reverse[idx],
                 offsets)
+
+
+# -- the node's logic: services, camera info cache, one alignment per view ---------------------------
+def release_memory():
+    """Give an unloaded memory back to the system now: collect, then trim glibc's heap."""
+    import ctypes
+    import gc
+    gc.collect()
+    try:
+        ctypes.CDLL("libc.so.6").malloc_trim(0)
+    except (OSError, AttributeError):   # not glibc: the allocator keeps what it keeps
+        pass
+
+
+@dataclass
+class MemoryRange:
+    """What a load takes of one memory: snapshots ``start`` .. ``end`` (ns), ``reverse`` = travelled backwards."""
+    memory: str
+    start: int
+    end: int
+    reverse: bool
+
+
+def ranges_from_msgs(segments):
+    """rosstuhl_nav/MemorySegment messages (LoadMemory request) -> :class:`MemoryRange` list."""
+    return [MemoryRange(s.memory, s.start.to_nsec(), s.end.to_nsec(), bool(s.reverse)) for s in segments]
+
+
+@dataclass
+class Layout:
+    """The loaded synthetic memory as the localizer needs it (MemoryLayout; size 0: nothing loaded)."""
+    stamp: object = None                 # the load's stamp (the runner's clock), None: none yet
+    size: int = 0
+    places: List[str] = field(default_factory=list)
+    place_indexes: List[int] = field(default_factory=list)
+    segment_starts: List[int] = field(default_factory=list)
+    segment_reverse: List[bool] = field(default_factory=list)
+
+
+@dataclass
+class LoadReply:
+    """The LoadMemory answer."""
+    success: bool
+    message: str
+    size: int
+    place_indexes: List[int]
+    stamp: object
+
+
+def layout_msg(layout):
+    """:class:`Layout` -> rosstuhl_nav/MemoryLayout (a None stamp stays zero)."""
+    from rosstuhl_nav.msg import MemoryLayout
+    msg = MemoryLayout(size=layout.size, places=list(layout.places), place_indexes=list(layout.place_indexes),
+                       segment_starts=list(layout.segment_starts), segment_reverse=list(layout.segment_reverse))
+    if layout.stamp is not None:
+        msg.header.stamp = layout.stamp
+    return msg
+
+
+def result_msg(header, out):
+    """The tuple of :meth:`ImageAligner.align` -> rosstuhl_nav/AlignerResult with the view's ``header``."""
+    from rosstuhl_nav.msg import AlignerResult
+    idx, headings, idfs, stamps, reverse, offsets = out
+    return AlignerResult(header=header, headings=headings.tolist(), idfs=idfs.tolist(),
+                         stamps=[ns_to_time(s) for s in stamps], indexes=idx.tolist(),
+                         reverse=reverse.tolist(), offsets=offsets.tolist())
+
+
+class InfoCache:
+    """The latest OmniCameraInfo messages by stamp (they share the images' stamps).
+
+    :meth:`get` answers the info of an image's stamp, else the newest one
+    heard, else None; at most ``size`` are kept (the oldest heard goes first).
+    """
+
+    def __init__(self, size=50):
+        self.size = int(size)
+        self._lock = threading.Lock()
+        self._infos = {}   # stamp ns -> info, in the order heard
+
+    def put(self, stamp, info):
+        with self._lock:
+            self._infos[stamp] = info
+            while len(self._infos) > self.size:
+                self._infos.pop(next(iter(self._infos)))
+
+    def get(self, stamp):
+        with self._lock:
+            infos = self._infos
+            return infos.get(stamp) or (infos[next(reversed(infos))] if infos else None)
+
+
+class ImageAlignerRunner:
+    """The image_aligner node without ROS: load/unload and window services, camera infos, views.
+
+    Parameters
+    ----------
+    core : ImageAligner
+    storage : rosstuhl_nav.storage.Storage
+    preprocess : callable, the pipeline (as for :func:`load_synthetic_memory`)
+    publish_result : callable (header, tuple of :meth:`ImageAligner.align`) -> None
+    publish_layout : callable (Layout) -> None
+    clock : callable () -> stamp
+        The stamp of a load (ROS time in the node); passed through, never compared.
+    log : callable (level, text) -> None, level "info" or "warn"
+        "warn" lines come per view; the node throttles them.
+    max_snapshots : int
+    release : callable () -> None
+        Called after an unload (:func:`release_memory`).
+
+    Each service call may come in its own thread: an unload (or a newer
+    load) arriving while a load is in progress makes that load give up at
+    its next snapshot (:class:`LoadGate`).  Call :meth:`start` once before
+    anything else: it publishes the empty layout.
+    """
+
+    def __init__(self, core, storage, preprocess, publish_result, publish_layout, clock,
+                 log=lambda level, text: None, max_snapshots=MAX_SNAPSHOTS, release=release_memory, info_cache=50):
+        self.core, self.storage, self.preprocess = core, storage, preprocess
+        self.publish_result, self.publish_layout = publish_result, publish_layout
+        self.clock, self.log, self.release = clock, log, release
+        self.max_snapshots = max_snapshots
+        self.lock = threading.Lock()    # the core: one alignment or load install at a time
+        self.gate = LoadGate()
+        self.infos = InfoCache(info_cache)
+
+    def start(self):
+        self.publish_layout(Layout())
+
+    def load(self, ranges, places):
+        """LoadMemory: ``ranges`` (:class:`MemoryRange`), ``places``; empty ranges unload. Returns LoadReply."""
+        stamp = self.clock()
+        if not ranges:
+            self.gate.abort("aborted by unload")
+            with self.lock:
+                self.core.unload()
+            self.release()
+            self.publish_layout(Layout(stamp))
+            return LoadReply(True, "unloaded", 0, [], stamp)
+        token = self.gate.begin()
+        try:
+            memory = load_synthetic_memory(self.storage, ranges, list(places), self.preprocess,
+                                           cancelled=self.gate.cancelled(token), max_snapshots=self.max_snapshots)
+        except LoadAborted as exc:
+            self.log("info", f"load {exc}")
+            return LoadReply(False, str(exc), 0, [], stamp)
+        except PlanLoadError as exc:
+            return LoadReply(False, str(exc), 0, [], stamp)
+        except Exception as exc:  # a pipeline failing on a snapshot: say so, keep running
+            return LoadReply(False, f"preprocessing the snapshots failed: {type(exc).__name__}: {exc}", 0, [], stamp)
+        with self.lock:
+            if not self.gate.current(token):   # an unload came between the last snapshot and here
+                return LoadReply(False, self.gate.cancelled(token)() or "aborted", 0, [], stamp)
+            self.core.load(memory)
+        self.publish_layout(Layout(stamp, memory.size, memory.places, memory.place_indexes, memory.segment_starts,
+                                   [bool(r.reverse) for r in ranges]))
+        self.log("info", f"loaded {memory.size} snapshots from {len(ranges)} segments")
+        return LoadReply(True, "", memory.size, memory.place_indexes, stamp)
+
+    def window(self, start, end):
+        """AlignerWindow: (success, message, start, end) of the window set."""
+        with self.lock:
+            if self.core.memory is None:
+                return False, "no memory loaded", 0, 0
+            start, end = self.core.set_window(start, end)
+        return True, "", start, end
+
+    def on_info(self, stamp, info):
+        """An OmniCameraInfo heard with header stamp ``stamp`` [ns]."""
+        self.infos.put(stamp, info)
+
+    def on_image(self, msg):
+        """A sensor_msgs/Image: align it (with the camera info of its stamp) and publish the result."""
+        info = self.infos.get(msg.header.stamp.to_nsec())
+        try:
+            image = from_image_msg(msg)
+        except ValueError as exc:
+            self.log("warn", f"dropped an image: {exc}")
+            return
+        with self.lock:
+            try:
+                out = self.core.align(image, info)
+            except Exception as exc:
+                self.log("warn", f"alignment failed: {type(exc).__name__}: {exc}")
+                return
+        if out is not None:
+            self.publish_result(msg.header, out)

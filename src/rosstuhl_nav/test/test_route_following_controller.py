@@ -3,9 +3,10 @@ import math
 
 import pytest
 
-from rosstuhl_nav.controller import Controller, ControllerParams, steering_heading, velocity, wrap_angle
+from rosstuhl_nav.route_following_controller import (RouteFollowingController, RouteFollowingControllerParams,
+                                                     steering_heading, velocity, wrap_angle)
 
-P = ControllerParams()
+P = RouteFollowingControllerParams()
 
 
 def test_straight_ahead_is_full_speed():
@@ -43,7 +44,7 @@ def test_wrap_angle():
 
 
 def test_stale_missing_or_failed_hypotheses_stop():
-    c = Controller()
+    c = RouteFollowingController()
     assert c.command(0.0) == (0.0, 0.0)
     c.on_hypothesis(10.0, 0.0, False)
     assert c.command(10.2) == (P.max_linear, 0.0)
@@ -58,7 +59,7 @@ def test_stale_missing_or_failed_hypotheses_stop():
                                           ("full_speed_heading", 1.0)])
 def test_bad_parameters_are_refused(field, value):
     with pytest.raises(ValueError, match=field):
-        ControllerParams(**{field: value}).check()
+        RouteFollowingControllerParams(**{field: value}).check()
 
 
 @pytest.mark.parametrize("offset, reverse, sign", [
@@ -76,20 +77,20 @@ def test_the_converging_law_steers_towards_the_route(offset, reverse, sign):
 
 
 def test_the_heading_law_ignores_the_offset_and_bad_laws_are_refused():
-    heading_only = ControllerParams(law="heading")
+    heading_only = RouteFollowingControllerParams(law="heading")
     assert velocity(0.1, False, heading_only, 3.0) == velocity(0.1, False, heading_only)
     with pytest.raises(ValueError, match="law must be one of converging, heading"):
-        ControllerParams(law="magic").check()
+        RouteFollowingControllerParams(law="magic").check()
 
 
 def test_controller_passes_the_offset_of_the_last_hypothesis():
-    c = Controller()
+    c = RouteFollowingController()
     c.on_hypothesis(0.0, 0.0, False, True, 3, offset=1.0)
     assert c.command(0.1)[1] == pytest.approx(P.max_correction * math.tanh(1.0))
 
 
 def test_output_is_silent_while_idle_and_sends_one_zero_when_driving_ends():
-    c = Controller()
+    c = RouteFollowingController()
     assert c.output(0.0) is None                       # idle from the start: cmd_vel stays free
     c.on_hypothesis(1.0, 0.0, False)
     assert c.output(1.1) == (P.max_linear, 0.0)

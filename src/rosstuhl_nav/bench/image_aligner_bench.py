@@ -18,7 +18,7 @@ import time
 import numpy as np
 import yaml
 
-from rosstuhl_nav import aligner, synthetic
+from rosstuhl_nav import image_aligner, synthetic
 from rosstuhl_nav.preprocessing import make_preprocessor
 
 
@@ -50,8 +50,8 @@ def main():
     snaps = np.stack([pre(im, info) for im in raw])
     reps = int(np.ceil(args.snapshots / len(snaps)))
     memory = np.concatenate([snaps] * reps)[: args.snapshots]   # content does not change the cost
-    mem = aligner.SyntheticMemory(memory, np.arange(len(memory), dtype=np.int64), np.zeros(len(memory), bool))
-    al = aligner.ImageAligner(pre, idf=config["idf"])
+    mem = image_aligner.SyntheticMemory(memory, np.arange(len(memory), dtype=np.int64), np.zeros(len(memory), bool))
+    al = image_aligner.ImageAligner(pre, idf=config["idf"])
     al.load(mem)
     view = raw[len(raw) // 2]
     al.set_window(100, 111)

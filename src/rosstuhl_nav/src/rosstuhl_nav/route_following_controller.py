@@ -25,7 +25,7 @@ LAWS = ("converging", "heading")
 
 
 @dataclass
-class ControllerParams:
+class RouteFollowingControllerParams:
     rotate_threshold: float = math.radians(30.0)  # [rad] turn on the spot beyond this
     max_linear: float = 0.5                       # [m/s]
     # [rad] below this |heading|, max_linear.  10 deg, not 5: the VCA heading of rendered views
@@ -77,7 +77,7 @@ def correction(offset, reverse, params):
     return params.max_correction * math.tanh(towards / params.offset_scale)
 
 
-def velocity(heading, reverse=False, params=ControllerParams(), offset=math.nan):
+def velocity(heading, reverse=False, params=RouteFollowingControllerParams(), offset=math.nan):
     """(linear [m/s], angular [rad/s]) for a relative heading [rad, + = left].
 
     ``offset`` is the off-route direction Tx of the same snapshot (NaN: none).
@@ -97,7 +97,7 @@ def velocity(heading, reverse=False, params=ControllerParams(), offset=math.nan)
     return linear, angular
 
 
-class Controller:
+class RouteFollowingController:
     """Keeps the last hypothesis and says what to command at a given time.
 
     The node calls :meth:`on_hypothesis` per hypothesis and :meth:`command`
@@ -105,7 +105,7 @@ class Controller:
     """
 
     def __init__(self, params=None):
-        self.params = (params or ControllerParams()).check()
+        self.params = (params or RouteFollowingControllerParams()).check()
         self._last = None   # (time, heading, reverse, localized, offset)
         self._gate = CommandGate()
 
