@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Per-view cost of the image aligner, measured side by side in one run.
 
-    python3 src/rosstuhl_nav/bench/aligner_bench.py [--snapshots N] [--repeat R]
+    python3 src/rosstuhl_nav/bench/image_aligner_bench.py [--snapshots N] [--repeat R]
 
 Prints, for a pipeline configuration (default config/pipeline_lbp.yaml) on
 synthetic omnidirectional views (rosstuhl_nav.synthetic):

@@ -19,8 +19,8 @@ from std_msgs.msg import Bool
 
 from rosstuhl_nav.msg import FollowRouteGoal
 from rosstuhl_nav.route_geometry import Polyline
-from rosstuhl_nav.sim_chair_client import Chair, repeat, teach
-from rosstuhl_nav.sim_demo import Progress
+from rosstuhl_nav.sim_chair_client import SimChairClient, repeat, teach
+from rosstuhl_nav.sim_demo import DemoProgress
 from rosstuhl_nav.sim_report import Track, measure
 from rosstuhl_nav.sim_scenario import load_scenario
 
@@ -33,8 +33,8 @@ class ClosedLoopTest(unittest.TestCase):
     @classmethod
     def setUpClass(cls):
         cls.scenario = load_scenario(rospy.get_param("~scenario"))
-        cls.chair = Chair()
-        cls.progress = Progress(out=lambda text: rospy.loginfo(text), period=5.0)
+        cls.chair = SimChairClient()
+        cls.progress = DemoProgress(out=lambda text: rospy.loginfo(text), period=5.0)
         c = cls.chair
         c.wait_for("ground truth", lambda: c.truth is not None, 60, alive)
         c.wait_for("autonomous mode", lambda: c.status is not None and c.status.autonomous_mode_enabled, 60, alive)

@@ -96,7 +96,7 @@ def test_unknown_place_error_lists_the_known_ones(campus):
 
 def test_memories_described_by_the_indexer_service_plan_the_same(campus):
     memories, _ = indexer.Indexer(campus).scan()
-    described = [indexer.Memory.from_index(m.name, len(m.stamps), [p for p, _ in m.places],
+    described = [indexer.IndexedMemory.from_index(m.name, len(m.stamps), [p for p, _ in m.places],
                                            [t for _, t in m.places], m.place_indexes) for m in memories]
     a = planner.plan(planner.build_graph(memories), ["A", "D", "B"])
     b = planner.plan(planner.build_graph(described), ["A", "D", "B"])

@@ -12,9 +12,10 @@ import struct
 import rosbag
 
 from . import storage as st
+from .errors import NavError
 
 
-class BagError(Exception):
+class BagError(NavError):
     """A bag that cannot be read; ``str()`` names the file and the reason."""
 
     def __init__(self, path, reason):

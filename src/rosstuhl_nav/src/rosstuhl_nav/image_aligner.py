@@ -16,6 +16,7 @@ from . import bag_io
 from . import storage as st
 from .stamps import nearest_index, ns_to_time, stamp_ns
 from .planner import MAX_SNAPSHOTS
+from .errors import NavError
 from omnicam.image_msg import from_image_msg
 
 
@@ -39,7 +40,7 @@ MAX_SEGMENTS = 1000
 STAMP_TOLERANCE_NS = 10 * 10 ** 9   # a segment's range may reach this far past its snapshots
 
 
-class PlanLoadError(Exception):
+class PlanLoadError(NavError):
     """A plan that cannot be loaded (missing or broken bag, no snapshots in a segment)."""
 
 

@@ -31,7 +31,7 @@ class Segment:
 
 
 @dataclass
-class Memory:
+class IndexedMemory:
     """One visual memory: its snapshot stamps and the places visited in it."""
     name: str
     stamps: np.ndarray                     # (N,) int64 ns, increasing
@@ -149,7 +149,7 @@ class Indexer:
                 if err:
                     problems.append(f"memory {name}: places bag skipped: {err}")
                     places = []
-            memories.append(Memory(name, stamps, places))
+            memories.append(IndexedMemory(name, stamps, places))
         self._cache = {k: v for k, v in self._cache.items() if k[0] in live}
         self.memories, self.problems = memories, problems
         return memories, problems

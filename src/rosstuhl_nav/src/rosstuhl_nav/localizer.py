@@ -30,10 +30,13 @@ chair would drive on past the end of the leg instead of turning round.
 """
 import bisect
 import math
+import threading
 from dataclasses import dataclass, field
 from typing import List, Optional, Tuple
 
 import numpy as np
+
+from .errors import ServiceUnavailable
 
 
 @dataclass
@@ -229,3 +232,116 @@ class Localizer:
             self.reached += 1
         update.places_reached = self.places[: self.reached]
         return update
+
+
+# -- the node's logic: tau, layouts, odometry, results, the aligner window ---------------------------
+def resolve_tau(tau, tau_file="", pipeline=None, idf=None):
+    """The failure threshold to run with [IDF units]; ``math.inf`` switches failure detection off.
+
+    ``tau_file`` (calibrated by ``omnicam evaluate calibrate``, docs/evaluation.md)
+    overrides ``tau`` and must match ``pipeline`` and ``idf``
+    (:func:`omnicam.cascade.load_tau_file`, which raises
+    :class:`omnicam.cascade.TauFileError`); a negative ``tau`` means off.
+    """
+    if tau_file:
+        from omnicam.cascade import load_tau_file
+        tau = load_tau_file(tau_file, pipeline, idf)
+    return math.inf if tau < 0 else tau
+
+
+def hypothesis_msg(header, h):
+    """:class:`Hypothesis` -> rosstuhl_nav/Hypothesis with the aligned view's ``header``."""
+    from rosstuhl_nav.msg import Hypothesis as HypothesisMsg
+    return HypothesisMsg(header=header, index=h.index, heading=h.heading, idf=h.idf, reverse=h.reverse,
+                         localized=h.localized, offset=h.offset)
+
+
+def places_msg(stamp, places):
+    """rosstuhl_nav/PlacesReached of the load ``stamp`` (its places reached so far, in travel order)."""
+    from rosstuhl_nav.msg import PlacesReached
+    msg = PlacesReached(places=list(places))
+    if stamp is not None:
+        msg.header.stamp = stamp
+    return msg
+
+
+def failure_msg(stamp, update):
+    """rosstuhl_nav/LocalizationFailure of an :class:`Update` whose ``failure`` is set."""
+    from rosstuhl_nav.msg import LocalizationFailure
+    msg = LocalizationFailure(reason=update.failure, idf=update.failure_idf, duration=update.failure_duration)
+    if stamp is not None:
+        msg.header.stamp = stamp
+    return msg
+
+
+class LocalizerRunner:
+    """The localizer node without ROS: feeds the core and asks the aligner for each new window.
+
+    Parameters
+    ----------
+    core : Localizer
+    publish_hypothesis : callable (header of the aligned view, Hypothesis) -> None
+    publish_places : callable (load stamp, list of places reached) -> None
+    publish_failure : callable (load stamp, Update) -> None
+    set_window : callable (start, end) -> bool
+        The aligner's window service; True when it was set.  May raise
+        :class:`rosstuhl_nav.errors.ServiceUnavailable`.
+    log : callable (text) -> None
+        Warnings; they may come per view (the node throttles them).
+
+    A window is asked for only when it differs from the last one the
+    aligner accepted, so a hypothesis that stays costs no service call; a
+    refused or failed call is tried again with the next result.  The load
+    stamp comes with each layout and identifies the load in what is
+    published (None before the first layout).
+    """
+
+    def __init__(self, core, publish_hypothesis, publish_places, publish_failure, set_window, log=lambda text: None):
+        self.core = core
+        self.publish_hypothesis, self.publish_places, self.publish_failure = (publish_hypothesis, publish_places,
+                                                                             publish_failure)
+        self.set_window, self.log = set_window, log
+        self.lock = threading.Lock()
+        self.stamp = None     # the layout's (load's) stamp
+        self.window = None    # the last window the aligner accepted
+
+    def _request_window(self, window):
+        if window is None or window == self.window:
+            return
+        try:
+            if self.set_window(window[0], window[1]):
+                self.window = window
+        except ServiceUnavailable as exc:
+            self.log(f"cannot set the aligner window: {exc}")
+
+    def on_layout(self, stamp, size, places, place_indexes, segment_starts=(), segment_reverse=()):
+        """A MemoryLayout: a new memory (size 0: none); no place reached yet."""
+        with self.lock:
+            self.core.set_memory(size, list(places), list(place_indexes), list(segment_starts),
+                                 list(segment_reverse))
+            self.stamp = stamp
+            self.window = None
+            window = self.core.initial_window() if size else None
+        self.publish_places(stamp, [])
+        self._request_window(window)
+
+    def on_odometry(self, x, y):
+        with self.lock:
+            self.core.on_odometry(x, y)
+
+    def on_result(self, header, stamp, indexes, idfs, headings, reverse, offsets=()):
+        """An AlignerResult; ``stamp`` [s] its header's, ``header`` passed on with the hypothesis."""
+        with self.lock:
+            try:
+                update = self.core.on_result(stamp, indexes, idfs, headings, reverse, offsets)
+            except ValueError as exc:   # e.g. a result for a memory no longer loaded
+                self.log(f"ignored an aligner result: {exc}")
+                return
+            load_stamp = self.stamp
+        if update.hypothesis is not None:
+            self.publish_hypothesis(header, update.hypothesis)
+        if update.new_places:
+            self.publish_places(load_stamp, update.places_reached)
+        if update.failure:
+            self.publish_failure(load_stamp, update)
+        self._request_window(update.window)

@@ -10,13 +10,15 @@ from typing import List
 
 import networkx as nx
 
+from .errors import NavError
+
 
 # Bounds of one plan (docs/navigation.md, planner): longer itineraries or plans are refused.
 MAX_PLACES = 100
 MAX_SNAPSHOTS = 20000          # the image aligner's limit too (image_aligner.MAX_SNAPSHOTS)
 
 
-class PlanningError(Exception):
+class PlanningError(NavError):
     """An itinerary that cannot be planned; the message says why, for the user."""
 
 
@@ -46,7 +48,7 @@ def build_graph(memories):
 
     Parameters
     ----------
-    memories : iterable of :class:`rosstuhl_nav.indexer.Memory`
+    memories : iterable of :class:`rosstuhl_nav.indexer.IndexedMemory`
     """
     graph = nx.Graph()
     for memory in memories:

@@ -25,9 +25,10 @@ from std_msgs.msg import String
 from . import bag_io
 from . import spatial_filter
 from . import storage as st
+from .errors import NavError
 
 
-class RecorderError(Exception):
+class RecorderError(NavError):
     """A request the recorder cannot honour (already recording, not recording, ...)."""
 
 

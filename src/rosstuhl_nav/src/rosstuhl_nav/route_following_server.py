@@ -34,6 +34,8 @@ import threading
 from dataclasses import dataclass, field
 from typing import Callable, List, Optional, Sequence
 
+from .errors import ServiceUnavailable
+
 
 @dataclass
 class Outcome:
@@ -206,10 +208,6 @@ class RouteFollowing:
 
     def on_shutdown(self):
         return self._end(False, "the server shut down")
-
-
-class ServiceUnavailable(Exception):
-    """A service the runner needs (planner, aligner) did not answer; the message says which and why."""
 
 
 @dataclass

@@ -17,8 +17,10 @@ from typing import List, Tuple
 
 import numpy as np
 
+from .errors import NavError
 
-class RouteError(ValueError):
+
+class RouteError(NavError, ValueError):
     """A route description that cannot be built; the message names the leg."""
 
 

@@ -1,6 +1,6 @@
 """Driving the simulated chair from a client: the demo's and the closed-loop tests' side of ROS.
 
-:class:`Chair` subscribes what a client needs of a running ``sim_demo.launch``
+:class:`SimChairClient` subscribes what a client needs of a running ``sim_demo.launch``
 (ground truth, XenoStatus, camera images, hypotheses) and offers the
 calls (``cmd_vel``, ``sim/set_pose``, ``sim/appearance``, recorder
 services, the FollowRoute action).  :func:`teach` drives a scenario's
@@ -21,13 +21,14 @@ from rosstuhl_base.quaternion import yaw_from_quaternion
 
 from .route_geometry import Polyline
 from .sim_demo import Teaching, repeat_line, teach_line
+from .errors import NavError
 
 
-class SystemDown(Exception):
+class SystemDown(NavError):
     """The launched system did not come up or died; the message says what is missing."""
 
 
-class Chair:
+class SimChairClient:
     """The running system as the demo sees it: ground truth, commands, recorder, action client."""
 
     def __init__(self):

@@ -28,6 +28,7 @@ from dataclasses import asdict, dataclass, field
 from typing import Dict, List
 
 from .sim_scenario import Scenario
+from .errors import NavError
 
 LAWS = {
     # name: navigation launch args (docs/navigation.md, "Closed-loop steering")
@@ -47,7 +48,7 @@ def memory_settings(law):
     return {"snapshot_rule": SNAPSHOT_RULE, "snapshot_turn_deg": LAWS[law]["snapshot_turn_deg"]}
 
 
-class DemoError(Exception):
+class DemoError(NavError):
     """Something the user can fix (bad option, scenario, missing memory); one line, exit status 2."""
 
 
@@ -178,7 +179,7 @@ def camera_params(scenario: Scenario, appearance=None, spacing=0.25):
 
 
 @dataclass
-class Progress:
+class DemoProgress:
     """One progress line a second at most (``print`` is passed in)."""
     out: object = print
     period: float = 1.0

@@ -44,7 +44,7 @@ class Track:
 
 
 @dataclass
-class Result:
+class RepeatResult:
     success: bool                      # what the FollowRoute server said
     reason: str
     completed: bool                    # the server said success and every place was reached
@@ -99,7 +99,7 @@ def heading_errors(taught: Polyline, track: Track, min_speed=0.1):
 
 def measure(taught: Polyline, places_xy: Dict[str, tuple], track: Track, itinerary, success, reason,
             places_reached, extra=None, end_time=None):
-    """The :class:`Result` of one repeat (see the module docstring).
+    """The :class:`RepeatResult` of one repeat (see the module docstring).
 
     ``end_time`` [s, the track's clock]: when the server reported the end; the
     final distance is the chair's there (default: the track's last sample).
@@ -118,7 +118,7 @@ def measure(taught: Polyline, places_xy: Dict[str, tuple], track: Track, itinera
         final = math.inf
     reached = list(places_reached)
     all_places = len(reached) >= len(itinerary)
-    r = Result(success=bool(success), reason=str(reason), completed=bool(success) and all_places,
+    r = RepeatResult(success=bool(success), reason=str(reason), completed=bool(success) and all_places,
                itinerary=list(itinerary), places_reached=reached,
                duration_s=float(track.t[-1] - track.t[0]) if len(track) else 0.0,
                distance_m=path_length(np.stack([track.x, track.y], axis=1)) if len(track) else 0.0,
@@ -136,7 +136,7 @@ def measure(taught: Polyline, places_xy: Dict[str, tuple], track: Track, itinera
     return r
 
 
-def write_report(folder, result: Result, taught: Polyline, places_xy, track: Track, hypotheses=None,
+def write_report(folder, result: RepeatResult, taught: Polyline, places_xy, track: Track, hypotheses=None,
                  title="ROSStuhl teach and repeat in simulation"):
     """Write ``result.json`` and ``result.png`` into ``folder``; returns their paths.
 

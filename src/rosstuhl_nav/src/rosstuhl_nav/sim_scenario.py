@@ -16,9 +16,10 @@ from dataclasses import dataclass, field
 from typing import Dict, List
 
 from .route_geometry import Polyline, RouteError, build_route
+from .errors import NavError
 
 
-class ScenarioError(ValueError):
+class ScenarioError(NavError, ValueError):
     """A scenario file that cannot be used; the message names the file and key."""
 
 

@@ -20,6 +20,7 @@ import os
 from . import bag_io, indexer
 from . import storage as st
 from .stamps import nearest_index, ns_to_time, stamp_ns
+from .errors import NavError
 from omnicam.image_msg import from_image_msg, to_image_msg
 
 
@@ -29,7 +30,7 @@ PLACES_COLUMNS = ("file", "stamp", "place")
 CAMERA_FILE = "camera.yaml"
 
 
-class FolderError(Exception):
+class FolderError(NavError):
     """A folder that cannot be imported (or exported into); the message says what is wrong."""
 
 
