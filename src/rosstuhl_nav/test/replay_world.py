@@ -46,10 +46,8 @@ def repeat_poses():
 
 
 def plan_segments(storage, itinerary):
-    from rosstuhl_nav.msg import MemorySegment
-    from rosstuhl_nav.stamps import ns_to_time
     p = planner.plan(planner.build_graph(indexer.Indexer(storage).scan()[0]), itinerary)
-    return [MemorySegment(s.memory, ns_to_time(s.start), ns_to_time(s.end), s.reverse) for s in p.segments], p.places
+    return planner.segment_msgs(p.segments), p.places
 
 
 class Camera:

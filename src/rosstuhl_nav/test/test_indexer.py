@@ -110,3 +110,28 @@ def test_an_unreadable_bag_is_a_problem_not_a_crash(tmp_path):
     memories, problems = indexer.Indexer(storage).scan()
     assert [m.name for m in memories] == ["m1"]
     assert len(problems) == 1 and "dangling" in problems[0]
+
+
+# -- the node's runner and the message converter -----------------------------------------------------
+def test_runner_scans_when_the_storage_changes_and_answers_messages(tmp_path):
+    storage = Storage(str(tmp_path))
+    line_session(storage, "m1", 4, {0: "A", 1.5: "B", 4: "C"})
+    logs = []
+    runner = indexer.IndexerRunner(indexer.Indexer(storage), log=lambda level, text: logs.append((level, text)))
+    runner.rescan(force=True)
+    assert logs == [("info", f"1 visual memories in {storage.root}")]
+    runner.rescan()
+    assert len(logs) == 1                                     # nothing changed: no scan
+    line_session(storage, "m2", 2, {0: "D", 2: "E"}, t0=5000.0)
+    with open(storage.bag_path(st.SNAPSHOTS, "broken"), "wb") as f:
+        f.write(b"not a bag")
+    runner.rescan()
+    assert logs[-1] == ("info", f"2 visual memories in {storage.root}")
+    assert logs[-2][0] == "warn" and logs[-2][1].startswith("skipped memory broken: ")
+    msgs, problems = runner.answer(rescan=False)
+    assert [m.name for m in msgs] == ["m1", "m2"] and len(problems) == 1   # the broken bag
+    m = msgs[0]
+    mem = runner.indexer.memory("m1")
+    assert (m.snapshot_count, m.places, m.place_indexes) == (9, ["A", "B", "C"], [0, 3, 8])
+    assert (m.first_stamp.to_nsec(), m.last_stamp.to_nsec()) == (mem.stamps[0], mem.stamps[-1])
+    assert [t.to_nsec() for t in m.place_stamps] == [t for _, t in mem.places]

@@ -95,12 +95,34 @@ def test_unknown_place_error_lists_the_known_ones(campus):
 
 
 def test_memories_described_by_the_indexer_service_plan_the_same(campus):
+    # Through the messages: indexer.memory_msg, then planner.memories_from_index.
     memories, _ = indexer.Indexer(campus).scan()
-    described = [indexer.IndexedMemory.from_index(m.name, len(m.stamps), [p for p, _ in m.places],
-                                           [t for _, t in m.places], m.place_indexes) for m in memories]
+    described = planner.memories_from_index([indexer.memory_msg(m) for m in memories])
+    assert [m.place_indexes for m in described] == [m.place_indexes for m in memories]
     a = planner.plan(planner.build_graph(memories), ["A", "D", "B"])
     b = planner.plan(planner.build_graph(described), ["A", "D", "B"])
     assert a == b
+
+
+def test_the_plan_service_answer(campus):
+    from rosstuhl_nav.errors import ServiceUnavailable
+    memories, _ = indexer.Indexer(campus).scan()
+    index = lambda: [indexer.memory_msg(m) for m in memories]   # noqa: E731
+    a = planner.answer_plan(index, ["A", "D", "B"])
+    p = planner.plan(planner.build_graph(memories), ["A", "D", "B"])
+    assert (a.success, a.message, a.places, a.snapshot_count) == (True, "", p.places, p.snapshot_count)
+    assert [(m.memory, m.start.to_nsec(), m.end.to_nsec(), m.reverse) for m in a.segments] == \
+        [(s.memory, s.start, s.end, s.reverse) for s in p.segments]
+    a = planner.answer_plan(index, ["A", "nowhere"])
+    assert not a.success and a.message.startswith("unknown place") and a.segments == [] and a.places == []
+    a = planner.answer_plan(index, ["A", "B"] * 3, max_places=4)
+    assert not a.success and "more than the limit of 4" in a.message
+
+    def down():
+        raise ServiceUnavailable("timeout exceeded while waiting for service /visual_navigation/index")
+    a = planner.answer_plan(down, ["A", "B"])
+    assert (a.success, a.message) == (False, "indexer not available: timeout exceeded while waiting for service "
+                                             "/visual_navigation/index")
 
 
 def test_two_places_marked_at_one_snapshot_stay_connected(tmp_path):

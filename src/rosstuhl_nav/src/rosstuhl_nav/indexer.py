@@ -4,6 +4,7 @@ Times are integer nanoseconds throughout (exact, ROS-free); the node
 converts them to rospy.Time.
 """
 import os
+import threading
 from dataclasses import dataclass, field
 from typing import List, Optional, Tuple
 
@@ -11,7 +12,7 @@ import numpy as np
 
 from . import bag_io
 from . import storage as st
-from .stamps import nearest_index, raw_stamp_ns
+from .stamps import nearest_index, ns_to_time, raw_stamp_ns
 
 
 @dataclass
@@ -159,3 +160,44 @@ class Indexer:
             if m.name == name:
                 return m
         return None
+
+
+# -- the node's logic: rescans and the Index service's answer ----------------------------------------
+def memory_msg(memory):
+    """:class:`IndexedMemory` -> rosstuhl_nav/MemoryIndex (stamps as genpy.Time)."""
+    from rosstuhl_nav.msg import MemoryIndex
+    return MemoryIndex(name=memory.name, snapshot_count=len(memory.stamps),
+                       first_stamp=ns_to_time(memory.stamps[0]), last_stamp=ns_to_time(memory.stamps[-1]),
+                       places=[p for p, _ in memory.places], place_stamps=[ns_to_time(t) for _, t in memory.places],
+                       place_indexes=memory.place_indexes)
+
+
+class IndexerRunner:
+    """The indexer node without ROS: rescans when the storage changed, answers Index requests.
+
+    ``log(level, text)`` gets one "warn" line per problem of a new scan and
+    an "info" line with its count.  :meth:`rescan` may be called from a
+    timer and a service thread at once.
+    """
+
+    def __init__(self, indexer, log=lambda level, text: None):
+        self.indexer, self.log = indexer, log
+        self.lock = threading.Lock()
+        self._signature = None    # of the storage at the last scan
+
+    def rescan(self, force=False):
+        """Scan if the storage's listing changed since the last scan (always with ``force``)."""
+        with self.lock:
+            signature = self.indexer.signature()
+            if force or signature != self._signature:
+                memories, problems = self.indexer.scan()
+                self._signature = signature
+                for line in problems:
+                    self.log("warn", line)
+                self.log("info", f"{len(memories)} visual memories in {self.indexer.storage.root}")
+
+    def answer(self, rescan=False):
+        """Index.srv: (MemoryIndex messages, problem lines); ``rescan`` forces a scan first."""
+        self.rescan(force=rescan)
+        with self.lock:
+            return [memory_msg(m) for m in self.indexer.memories], list(self.indexer.problems)

@@ -102,3 +102,46 @@ def plan(graph, itinerary, max_places=MAX_PLACES, max_snapshots=MAX_SNAPSHOTS):
             raise PlanningError(f"the plan needs more than {max_snapshots} snapshots (the limit) by "
                                 f"{a!r} -> {b!r}: split the itinerary")
     return result
+
+
+# -- the node's logic: the Plan service from the indexer's answer ------------------------------------
+def memories_from_index(memories):
+    """rosstuhl_nav/MemoryIndex messages (the Index answer) -> :class:`rosstuhl_nav.indexer.IndexedMemory` list."""
+    from .indexer import IndexedMemory
+    return [IndexedMemory.from_index(m.name, m.snapshot_count, m.places, [t.to_nsec() for t in m.place_stamps],
+                                     m.place_indexes) for m in memories]
+
+
+def segment_msgs(segments):
+    """:class:`PlannedSegment` list -> rosstuhl_nav/MemorySegment messages (what LoadMemory takes)."""
+    from rosstuhl_nav.msg import MemorySegment
+    from .stamps import ns_to_time
+    return [MemorySegment(s.memory, ns_to_time(s.start), ns_to_time(s.end), s.reverse) for s in segments]
+
+
+@dataclass
+class PlanReply:
+    """The Plan.srv answer, and the plan's snapshot count for the log."""
+    success: bool
+    message: str
+    segments: list = field(default_factory=list)      # MemorySegment messages
+    places: List[str] = field(default_factory=list)
+    snapshot_count: int = 0
+
+
+def answer_plan(index, itinerary, max_places=MAX_PLACES, max_snapshots=MAX_SNAPSHOTS):
+    """Plan.srv: ask ``index()`` (-> MemoryIndex messages; may raise
+    :class:`rosstuhl_nav.errors.ServiceUnavailable`) and plan ``itinerary``.
+
+    Every failure is an answer (success False, the message says why), never an exception.
+    """
+    from .errors import ServiceUnavailable
+    try:
+        memories = memories_from_index(index())
+    except ServiceUnavailable as exc:
+        return PlanReply(False, f"indexer not available: {exc}")
+    try:
+        result = plan(build_graph(memories), itinerary, max_places=max_places, max_snapshots=max_snapshots)
+    except PlanningError as exc:
+        return PlanReply(False, str(exc))
+    return PlanReply(True, "", segment_msgs(result.segments), result.places, result.snapshot_count)

@@ -215,3 +215,108 @@ class Recorder:
                                           self.storage.bag_path(st.SNAPSHOTS, session), self.distance,
                                           turn=self.turn)
         return session, count
+
+
+# -- the node's logic: topics, services, status --------------------------------------------------------
+def parse_topics(entries, message_class):
+    """The ``~topics`` parameter: a list of [topic, type] pairs -> ([(topic, class)], problem lines).
+
+    ``message_class(type name)`` gives the message class or None
+    (``roslib.message.get_message_class``).  A malformed entry or an
+    unknown type is left out with a line that names it; the rest is recorded.
+    """
+    pairs, problems = [], []
+    for entry in entries:
+        if not (isinstance(entry, (list, tuple)) and len(entry) == 2 and all(isinstance(e, str) for e in entry)):
+            problems.append(f"~topics entry {entry!r} is not a [topic, type] pair: ignored")
+            continue
+        topic, type_name = entry
+        cls = message_class(type_name)
+        if cls is None:
+            problems.append(f"unknown message type {type_name} for topic {topic}: not recorded")
+            continue
+        pairs.append((topic, cls))
+    return pairs, problems
+
+
+def status_msg(recorder, session, stamp):
+    """rosstuhl_nav/RecorderStatus of ``recorder`` now (``session``: the one to report when not recording)."""
+    from rosstuhl_nav.msg import RecorderStatus
+    try:
+        free = recorder.free_bytes()
+    except OSError:
+        free = 0
+    msg = RecorderStatus(recording=recorder.recording, session=recorder.session or session, free_bytes=free,
+                         min_free_bytes=recorder.min_free_bytes, write_errors=recorder.write_errors,
+                         error=recorder.write_error)
+    msg.header.stamp = stamp
+    return msg
+
+
+class RecorderRunner:
+    """The recorder node without ROS: one call per recorded message, the three services, the status.
+
+    Parameters
+    ----------
+    recorder : Recorder
+    clock : callable () -> genpy.Time, the stamp of records, marks and the status (ROS time in the node)
+    publish_status : callable (RecorderStatus) -> None
+        Called after every start and stop and by :meth:`publish_status` (once a second in the node).
+    log : callable (level, text) -> None
+        level "info", "warn", "error", or "write_error" (per message while a disk is full: the node
+        throttles it).
+    """
+
+    def __init__(self, recorder, clock, publish_status, log=lambda level, text: None):
+        self.recorder, self.clock, self._publish, self.log = recorder, clock, publish_status, log
+        self.last_session = ""
+
+    def recover(self):
+        """Recover what a recorder that did not stop left behind (before recording anything)."""
+        recovered, problems = self.recorder.recover()
+        for path in recovered:
+            self.log("warn", f"recovered {path} (left by a recorder that did not stop)")
+        for line in problems:
+            self.log("error", line)
+
+    def record(self, topic, msg):
+        r = self.recorder
+        if not r.record(topic, msg, self.clock()) and r.write_errors:
+            self.log("write_error", f"{r.write_error} ({r.write_errors} writes failed so far)")
+
+    def publish_status(self):
+        self._publish(status_msg(self.recorder, self.last_session, self.clock()))
+
+    def start(self, prefix):
+        """StartRecording: (success, message, session)."""
+        try:
+            session = self.recorder.start(prefix or None)
+        except (RecorderError, ValueError, OSError) as exc:
+            return False, str(exc), ""
+        self.log("info", f"recording session {session}")
+        self.last_session = session
+        self.publish_status()
+        return True, "", session
+
+    def stop(self):
+        """StopRecording: (success, message, session, snapshots)."""
+        try:
+            session, count = self.recorder.stop()
+        except IncompleteSession as exc:   # ended, but not all of it reached the disk
+            self.log("error", str(exc))
+            self.publish_status()
+            return False, str(exc), exc.session, 0
+        except Exception as exc:  # a filter error must not kill the node: the raw bag is safe
+            self.publish_status()
+            return False, f"{type(exc).__name__}: {exc}", "", 0
+        self.publish_status()
+        self.log("info", f"session {session} stopped, {count} snapshots")
+        return True, "", session, count
+
+    def mark(self, place):
+        """MarkPlace: (success, message)."""
+        try:
+            self.recorder.mark_place(place, self.clock())
+        except (RecorderError, OSError) as exc:
+            return False, str(exc)
+        return True, ""
