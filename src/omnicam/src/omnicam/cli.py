@@ -6,7 +6,6 @@ images of the wrong size) print one line to stderr and exit with status 2;
 no traceback.
 """
 
-import glob
 import json
 import math
 import os
@@ -103,10 +102,11 @@ def cmd_compare(args):
 
 
 def memory_files(folder):
-    """The snapshot images of a visual memory folder, sorted by name (toolbox format, 5.4)."""
+    """The snapshot images of a visual memory folder, sorted by name (the rule of :mod:`omnicam.memory_folder`)."""
+    from omnicam.memory_folder import snapshot_names
     if not os.path.isdir(folder):
         raise UserError(f"{folder}: no such memory folder")
-    files = sorted(f for ext in ("png", "PNG", "jpg", "jpeg", "JPG") for f in glob.glob(os.path.join(folder, "*." + ext)))
+    files = [os.path.join(folder, n) for n in snapshot_names(folder)]
     if not files:
         raise UserError(f"{folder}: no PNG (or JPEG) snapshots in the memory folder")
     return files

@@ -3,7 +3,8 @@
 The folder (what ``omnicam localize --memory DIR`` and the offline
 evaluations read)::
 
-    DIR/000000.png ...   the snapshots in travel order (names sort in that order)
+    DIR/000000.png ...   the snapshots in travel order (names sort in that order); import
+                         also takes .jpg/.jpeg: the rule is omnicam.memory_folder's
     DIR/odometry.csv     file,stamp,x,y,z,qx,qy,qz,qw       one row per snapshot
     DIR/gps.csv          file,stamp,latitude,longitude,altitude   (only when the bag has NavSatFix)
     DIR/places.csv       file,stamp,place                   (only when places are known)
@@ -22,6 +23,7 @@ from . import storage as st
 from .stamps import nearest_index, ns_to_time, stamp_ns
 from .errors import NavError
 from omnicam.image_msg import from_image_msg, to_image_msg
+from omnicam.memory_folder import snapshot_names
 
 
 ODOMETRY_COLUMNS = ("file", "stamp", "x", "y", "z", "qx", "qy", "qz", "qw")
@@ -40,10 +42,10 @@ def snapshot_name(index):
 
 
 def check_empty(folder):
-    """Create ``folder`` if needed; refuse one that already holds PNGs (never mix two memories)."""
+    """Create ``folder`` if needed; refuse one that already holds snapshots (never mix two memories)."""
     os.makedirs(folder, exist_ok=True)
-    if any(f.endswith(".png") for f in os.listdir(folder)):
-        raise FolderError(f"{folder} already holds PNG files: write into an empty folder")
+    if snapshot_names(folder):
+        raise FolderError(f"{folder} already holds PNG (or JPEG) snapshots: write into an empty folder")
 
 
 def write_camera(folder, model):
@@ -156,9 +158,9 @@ def import_memory(folder, storage, session, period=1.0):
     st.check_session_name(session)
     if not os.path.isdir(folder):
         raise FolderError(f"{folder} is not a folder")
-    names = sorted(f for f in os.listdir(folder) if f.lower().endswith(".png"))
+    names = snapshot_names(folder)
     if not names:
-        raise FolderError(f"{folder} holds no PNG snapshots")
+        raise FolderError(f"{folder} holds no PNG (or JPEG) snapshots")
     storage.ensure()
     for kind in (st.SNAPSHOTS, st.PLACES):
         if os.path.exists(storage.bag_path(kind, session)):
@@ -194,7 +196,7 @@ def import_memory(folder, storage, session, period=1.0):
             for name, stamp in zip(names, stamps):
                 arr = cv2.imread(os.path.join(folder, name), cv2.IMREAD_UNCHANGED)
                 if arr is None:
-                    raise FolderError(f"{os.path.join(folder, name)}: not a readable PNG")
+                    raise FolderError(f"{os.path.join(folder, name)}: not a readable image")
                 t = ns_to_time(stamp)
                 img = to_image_msg(arr, msg_class=Image)
                 img.header.stamp = t
