@@ -295,16 +295,14 @@ def plan_preview(itinerary, places, legs):
 def leg_snapshot_count(memory_index, start, end):
     """Snapshots of a memory between two stamps, both ends included.
 
-    ``memory_index`` holds ``place_stamps`` (seconds) and ``place_indexes``;
+    ``memory_index`` holds ``place_stamps`` (seconds, in time order as the indexer gives them) and
+    ``place_indexes``;
     a segment starts and ends at places, so the nearest place stamps give
     the snapshot indexes.
     """
+    from rosstuhl_nav.stamps import nearest_index   # the one "nearest stamp, ties to the earlier" rule
     stamps, indexes = memory_index
     if not stamps:
         return 0
-
-    def nearest(t):
-        return indexes[min(range(len(stamps)), key=lambda i: abs(stamps[i] - t))]
-
-    return abs(nearest(end) - nearest(start)) + 1
+    return abs(indexes[nearest_index(stamps, end)] - indexes[nearest_index(stamps, start)]) + 1
 
