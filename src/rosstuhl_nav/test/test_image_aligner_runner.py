@@ -7,15 +7,9 @@ import pytest
 from omnicam.image_msg import to_image_msg
 
 from rosstuhl_nav import image_aligner, indexer, planner, synthetic
-from rosstuhl_nav.image_aligner import ImageAlignerRunner, InfoCache, Layout, MemoryRange
+from rosstuhl_nav.image_aligner import ImageAlignerRunner, InfoCache, AlignerLayout, MemoryRange
 from rosstuhl_nav.storage import Storage
-
-# A route of 6 m with places A (0 m), B (3 m), C (6 m): 13 snapshots at 0.5 m, panoramas of 10 deg/px.
-WORLD = synthetic.World(3, avoid=synthetic.route([(0, 0), (6, 0)])[:, :2])
-
-
-def pano(x, y, yaw):
-    return WORLD.panorama(x, y, yaw, width=36, height=12, el_min_deg=-40, el_max_deg=50).astype(np.uint8)
+from rosstuhl_nav.synthetic import tiny_image
 
 
 def identity(image, info):
@@ -24,9 +18,10 @@ def identity(image, info):
 
 @pytest.fixture(scope="module")
 def storage(tmp_path_factory):
+    """A 6 m route with places A (0 m), B (3 m), C (6 m): 13 snapshots 0.5 m apart, grey level = x [dm]."""
     s = Storage(str(tmp_path_factory.mktemp("store")))
-    synthetic.write_session(s, "m", WORLD, synthetic.route([(0, 0), (6, 0)], step=0.1), {0: "A", 30: "B", 60: "C"},
-                            image_fn=pano)
+    synthetic.write_session(s, "m", None, synthetic.route([(0, 0), (6, 0)], step=0.1), {0: "A", 30: "B", 60: "C"},
+                            image_fn=tiny_image)
     return s
 
 
@@ -61,20 +56,20 @@ def ranges(storage, itinerary):
 
 
 def view(x, stamp_ns):
-    msg = to_image_msg(pano(x, 0.0, 0.0))
+    msg = to_image_msg(tiny_image(x, 0.0, 0.0))
     msg.header.stamp.secs, msg.header.stamp.nsecs = divmod(stamp_ns, 10**9)
     return msg
 
 
 def test_runner_loads_publishes_the_layout_and_aligns_each_view(storage):
     runner, f = make_runner(storage)
-    assert f.layouts == [Layout()]                              # start: nothing loaded
+    assert f.layouts == [AlignerLayout()]                              # start: nothing loaded
     assert runner.window(0, 5) == (False, "no memory loaded", 0, 0)
     segs, places = ranges(storage, ["C", "A"])
     reply = runner.load(segs, places)
     assert (reply.success, reply.message, reply.size, reply.place_indexes, reply.stamp) == (True, "", 13, [0, 6, 12],
                                                                                              101)
-    assert f.layouts[-1] == Layout(101, 13, ["C", "B", "A"], [0, 6, 12], [0, 7], [True, True])
+    assert f.layouts[-1] == AlignerLayout(101, 13, ["C", "B", "A"], [0, 6, 12], [0, 7], [True, True])
     assert f.logs == [("info", "loaded 13 snapshots from 2 segments")]
     assert runner.window(-3, 99) == (True, "", 0, 13)
     msg = view(2.0, 5 * 10**9)
@@ -89,7 +84,7 @@ def test_runner_unload_empties_releases_and_says_so(storage):
     runner.load(*ranges(storage, ["A", "C"]))
     reply = runner.load([], [])
     assert (reply.success, reply.message, reply.size, reply.stamp) == (True, "unloaded", 0, 102)
-    assert f.layouts[-1] == Layout(102) and f.released == 1 and runner.core.memory is None
+    assert f.layouts[-1] == AlignerLayout(102) and f.released == 1 and runner.core.memory is None
     runner.on_image(view(2.0, 1))
     assert f.results == []                                      # nothing loaded: no result
 
@@ -104,7 +99,7 @@ def test_runner_load_failures_are_answered_not_raised(storage):
     reply = bad.load(*ranges(storage, ["A", "C"]))
     assert (reply.success, reply.message) == (False, "preprocessing the snapshots failed: ZeroDivisionError: "
                                                      "division by zero")
-    assert f.layouts == [Layout()] and f2.layouts == [Layout()]   # a failed load publishes no layout
+    assert f.layouts == [AlignerLayout()] and f2.layouts == [AlignerLayout()]   # a failed load publishes no layout
 
 
 def test_runner_unload_aborts_a_load_in_flight(storage):
@@ -164,10 +159,10 @@ def test_converters_to_and_from_messages(storage):
     from std_msgs.msg import Header
     msgs = [MemorySegment("m", ns_to_time(10**9 + 5), ns_to_time(3 * 10**9), True)]
     assert image_aligner.ranges_from_msgs(msgs) == [MemoryRange("m", 10**9 + 5, 3 * 10**9, True)]
-    layout = image_aligner.layout_msg(Layout(ns_to_time(7), 3, ["A", "B"], [0, 2], [0], [False]))
+    layout = image_aligner.layout_msg(AlignerLayout(ns_to_time(7), 3, ["A", "B"], [0, 2], [0], [False]))
     assert (layout.header.stamp.to_nsec(), layout.size, layout.places, layout.place_indexes,
             layout.segment_starts, layout.segment_reverse) == (7, 3, ["A", "B"], [0, 2], [0], [False])
-    assert image_aligner.layout_msg(Layout()).header.stamp.to_nsec() == 0
+    assert image_aligner.layout_msg(AlignerLayout()).header.stamp.to_nsec() == 0
     header = Header(stamp=ns_to_time(42))
     out = (np.array([3, 4]), np.array([0.5, -0.25]), np.array([1.0, 2.0]), np.array([10**9 + 1, 2 * 10**9]),
            np.array([False, True]), np.array([0.1, -0.2]))

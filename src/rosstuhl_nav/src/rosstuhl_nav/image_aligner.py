@@ -302,7 +302,7 @@ def ranges_from_msgs(segments):
 
 
 @dataclass
-class Layout:
+class AlignerLayout:
     """The loaded synthetic memory as the localizer needs it (MemoryLayout; size 0: nothing loaded)."""
     stamp: object = None                 # the load's stamp (the runner's clock), None: none yet
     size: int = 0
@@ -323,7 +323,7 @@ class LoadReply:
 
 
 def layout_msg(layout):
-    """:class:`Layout` -> rosstuhl_nav/MemoryLayout (a None stamp stays zero)."""
+    """:class:`AlignerLayout` -> rosstuhl_nav/MemoryLayout (a None stamp stays zero)."""
     from rosstuhl_nav.msg import MemoryLayout
     msg = MemoryLayout(size=layout.size, places=list(layout.places), place_indexes=list(layout.place_indexes),
                        segment_starts=list(layout.segment_starts), segment_reverse=list(layout.segment_reverse))
@@ -374,7 +374,7 @@ class ImageAlignerRunner:
     storage : rosstuhl_nav.storage.Storage
     preprocess : callable, the pipeline (as for :func:`load_synthetic_memory`)
     publish_result : callable (header, tuple of :meth:`ImageAligner.align`) -> None
-    publish_layout : callable (Layout) -> None
+    publish_layout : callable (AlignerLayout) -> None
     clock : callable () -> stamp
         The stamp of a load (ROS time in the node); passed through, never compared.
     log : callable (level, text) -> None, level "info" or "warn"
@@ -400,7 +400,7 @@ class ImageAlignerRunner:
         self.infos = InfoCache(info_cache)
 
     def start(self):
-        self.publish_layout(Layout())
+        self.publish_layout(AlignerLayout())
 
     def load(self, ranges, places):
         """LoadMemory: ``ranges`` (:class:`MemoryRange`), ``places``; empty ranges unload. Returns LoadReply."""
@@ -410,7 +410,7 @@ class ImageAlignerRunner:
             with self.lock:
                 self.core.unload()
             self.release()
-            self.publish_layout(Layout(stamp))
+            self.publish_layout(AlignerLayout(stamp))
             return LoadReply(True, "unloaded", 0, [], stamp)
         token = self.gate.begin()
         try:
@@ -427,7 +427,7 @@ class ImageAlignerRunner:
             if not self.gate.current(token):   # an unload came between the last snapshot and here
                 return LoadReply(False, self.gate.cancelled(token)() or "aborted", 0, [], stamp)
             self.core.load(memory)
-        self.publish_layout(Layout(stamp, memory.size, memory.places, memory.place_indexes, memory.segment_starts,
+        self.publish_layout(AlignerLayout(stamp, memory.size, memory.places, memory.place_indexes, memory.segment_starts,
                                    [bool(r.reverse) for r in ranges]))
         self.log("info", f"loaded {memory.size} snapshots from {len(ranges)} segments")
         return LoadReply(True, "", memory.size, memory.place_indexes, stamp)
