@@ -14,7 +14,7 @@ import numpy as np
 from rosstuhl_nav import bag_io
 from rosstuhl_nav import storage as st
 from rosstuhl_nav.image_aligner import load_synthetic_memory
-from rosstuhl_nav.stamps import stamp_ns
+from rosstuhl_nav.stamps import nearest_indexes, stamp_ns
 
 __all__ = ["snapshot_poses", "DrivenPath", "place_positions"]
 
@@ -59,9 +59,8 @@ def snapshot_poses(storage, segments, places=()):
         stamps, poses = odometry[seg.memory]
         if not len(stamps):
             continue
-        for i in range(bounds[k], bounds[k + 1]):
-            j = int(np.argmin(np.abs(stamps - memory.stamps[i])))
-            out[i] = poses[j]
+        span = slice(bounds[k], bounds[k + 1])
+        out[span] = poses[nearest_indexes(stamps, memory.stamps[span])]
     return out, list(memory.place_indexes)
 
 
