@@ -4,6 +4,11 @@
 segments (reversed segments in reverse order) and preprocesses every
 snapshot once; :class:`ImageAligner` then aligns each current view with
 the snapshots inside its window using :func:`omnicam.vca.localize`.
+
+:class:`ImageAlignerRunner` is the ``image_aligner`` node without ROS: the
+load/unload and window services, the camera infos by stamp
+(:class:`InfoCache`) and one result per view, with its publishers and
+clock passed in; ``nodes/image_aligner_node`` only builds it.
 """
 import os
 import threading
