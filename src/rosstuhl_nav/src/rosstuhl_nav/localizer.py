@@ -27,10 +27,6 @@ segment is travelled the other way round (a reversed leg) it moves on to
 that segment's first snapshot as soon as it reaches the junction: the
 junction snapshot matches the chair there best, so without the step the
 chair would drive on past the end of the leg instead of turning round.
-
-:class:`LocalizerRunner` is the ``localizer`` node without ROS (layouts,
-odometry, results, the aligner window asked for only when it changes),
-with :func:`resolve_tau` for ``~tau`` / ``~tau_file``; the node only builds them.
 """
 import bisect
 import math
