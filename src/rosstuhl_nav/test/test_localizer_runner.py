@@ -64,6 +64,12 @@ def test_a_refused_or_failed_window_is_asked_again_with_the_next_result():
     assert out["log"] == ["cannot set the aligner window: /visual_navigation/aligner/window: timed out"]
 
 
+def test_the_layout_travel_reaches_the_core():
+    runner, _ = make(Aligner())
+    runner.on_layout("L", 3, [], [], [0], [False], [0.0, 0.5, 1.0])
+    assert runner.core.travel.tolist() == [0.0, 0.5, 1.0]
+
+
 def test_a_new_layout_forgets_the_window_and_an_empty_one_asks_none():
     aligner = Aligner()
     runner, out = make(aligner)
