@@ -5,7 +5,7 @@ import os
 import numpy as np
 import pytest
 
-from rosstuhl_nav import aligner, indexer, synthetic
+from rosstuhl_nav import image_aligner, indexer, synthetic
 from rosstuhl_nav import storage as st
 from rosstuhl_nav.storage import Storage
 from rosstuhl_nav.visual_memory_folder import (FolderError, export_memory, format_stamp, import_memory,
@@ -40,8 +40,8 @@ def test_export_then_import_gives_the_same_memory(taught, tmp_path):
         rows = list(csv.DictReader(f))
     assert [float(r["x"]) for r in rows] == pytest.approx([0, 0.5, 1, 1.5, 2, 2.5, 3])
     assert import_memory(folder, taught, "copy") == 7
-    a = aligner.read_snapshots(taught.bag_path(st.SNAPSHOTS, "taught"))
-    b = aligner.read_snapshots(taught.bag_path(st.SNAPSHOTS, "copy"))
+    a = image_aligner.read_snapshots(taught.bag_path(st.SNAPSHOTS, "taught"))
+    b = image_aligner.read_snapshots(taught.bag_path(st.SNAPSHOTS, "copy"))
     assert [s for s, _, _ in a] == [s for s, _, _ in b]
     for (_, ia, fa), (_, ib, fb) in zip(a, b):
         assert bytes(ia.data) == bytes(ib.data) and ia.encoding == ib.encoding
@@ -57,7 +57,7 @@ def test_import_of_a_bare_folder_of_pngs(taught, tmp_path):
     for k in range(3):
         cv2.imwrite(str(tmp_path / f"img{k}.png"), np.full((4, 6), k, np.uint8))
     assert import_memory(str(tmp_path), taught, "bare") == 3
-    snaps = aligner.read_snapshots(taught.bag_path(st.SNAPSHOTS, "bare"))
+    snaps = image_aligner.read_snapshots(taught.bag_path(st.SNAPSHOTS, "bare"))
     assert [img.data[0] for _, img, _ in snaps] == [0, 1, 2]
     assert np.all(np.diff([s for s, _, _ in snaps]) == 10**9)
 
@@ -66,7 +66,7 @@ def test_bad_folders_are_refused_and_leave_nothing(taught, tmp_path):
     with pytest.raises(FolderError, match="no PNG"):
         import_memory(str(tmp_path), taught, "x")
     (tmp_path / "000000.png").write_bytes(b"not a png")
-    with pytest.raises(FolderError, match="not a readable PNG"):
+    with pytest.raises(FolderError, match="not a readable image"):
         import_memory(str(tmp_path), taught, "x")
     assert not os.path.exists(taught.bag_path(st.SNAPSHOTS, "x") + ".active")
     assert "x" not in taught.sessions(st.SNAPSHOTS)
@@ -80,3 +80,20 @@ def test_bad_folders_are_refused_and_leave_nothing(taught, tmp_path):
         f.write("000001.png,1.0,0,0,0,0,0,0,1\n")     # a stamp going backwards
     with pytest.raises(FolderError, match="stamps must increase"):
         import_memory(str(out), taught, "y")
+
+
+def test_localize_and_import_take_the_same_files_of_a_folder(taught, tmp_path):
+    # Before: `omnicam localize` took JPEG folders that `memory import` refused ("no PNG snapshots").
+    import cv2
+    from omnicam.cli import memory_files
+    for k, name in enumerate(["b.JPG", "a.jpeg", "c.png", "d.Png"]):
+        cv2.imwrite(str(tmp_path / name.lower()), np.full((8, 8), 40 * k, np.uint8))
+        os.replace(tmp_path / name.lower(), tmp_path / name)
+    for other in ("notes.txt", "x.gif", ".hidden.png"):
+        (tmp_path / other).write_bytes(b"x")
+    (tmp_path / "sub.png").mkdir()
+    files = [os.path.basename(f) for f in memory_files(str(tmp_path))]
+    assert files == ["a.jpeg", "b.JPG", "c.png", "d.Png"]
+    assert import_memory(str(tmp_path), taught, "mixed") == 4
+    snaps = image_aligner.read_snapshots(taught.bag_path(st.SNAPSHOTS, "mixed"))
+    assert len(snaps) == 4 and snaps[2][1].data[0] == 80      # c.png, third by name; PNG exact
