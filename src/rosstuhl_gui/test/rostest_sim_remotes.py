@@ -42,9 +42,9 @@ from rosstuhl_gui.udp_client import UdpClient, UdpRemote
 from rosstuhl_gui.udp_protocol import load_key
 from rosstuhl_nav import storage as st
 from rosstuhl_nav.demonstrator import Demonstrator, DemonstratorParams
-from rosstuhl_nav.indexer import read_snapshot_stamps
+from rosstuhl_nav.indexer import read_places, read_snapshot_stamps
 from rosstuhl_nav.route_geometry import Polyline
-from rosstuhl_nav.sim_chair_client import Chair
+from rosstuhl_nav.sim_chair_client import SimChairClient
 from rosstuhl_nav.sim_report import Track, measure
 from rosstuhl_nav.sim_scenario import load_scenario
 
@@ -167,7 +167,7 @@ class SimRemotesTest(unittest.TestCase):
         cls.gui = None
         if shutil.which("xvfb-run") is not None:
             cls.gui = Gui(os.path.join(os.environ.get("ROSSTUHL_TEST_SCRATCH", tempfile.gettempdir()), "gui_sim"))
-        cls.chair = c = Chair()
+        cls.chair = c = SimChairClient()
         c.wait_for("ground truth", lambda: c.truth is not None, 60, alive)
         c.wait_for("autonomous mode", lambda: c.status is not None and c.status.autonomous_mode_enabled, 60, alive)
         c.wait_for("camera images", lambda: c.images > 3, 60, alive)
@@ -296,9 +296,7 @@ class SimRemotesTest(unittest.TestCase):
                          f"{remote}: the remote reported {t['snapshots']} snapshots, the memory holds "
                          f"{len(snapshots)}")
         self.assertGreaterEqual(len(snapshots), 8)       # 4 m at one snapshot per 0.5 m
-        import rosbag
-        with rosbag.Bag(storage.bag_path(st.PLACES, t["session"])) as bag:
-            names = [m.data for _, m, _ in bag.read_messages()]
+        names = [p for p, _ in read_places(storage.bag_path(st.PLACES, t["session"]))]
         self.assertEqual(names, t["places"])
         rospy.loginfo("sim_remotes: %s taught %s: %d snapshots (reported and on disk), places at %s (ground truth)",
                       remote, t["session"], len(snapshots),
