@@ -59,8 +59,7 @@ REMOTES = ("cli", "gui", "udp")
 FINAL_DISTANCE_M = 0.8
 CROSS_TRACK_MAX_M = 0.5         # to the path truly driven while taught
 CROSS_TRACK_MEAN_M = 0.25
-CANCEL_STANDSTILL_S = 1.0       # Ctrl-C of `remote follow` -> ground-truth speed ~0
-STANDSTILL_MPS = 0.02
+CANCEL_STANDSTILL_S = 1.0       # Ctrl-C of `follow` in the remote's shell -> ground-truth speed 0
 
 
 def alive():
