@@ -117,7 +117,7 @@ def test_cascade_asks_deeper_stages_only_when_needed():
 def test_cascade_from_tau_file(tmp_path):
     memory = route_views(np.random.default_rng(6), 8)
     (tmp_path / "t.yaml").write_text(yaml.safe_dump(dict(
-        format="rosstuhl-tau", format_version=1, pipeline=[], idf="sad", tau=1.0,
+        format="rosstuhl-tau", format_version=1, pipeline=[{"Grayscale": None}], idf="sad", tau=1.0,
         stages=[dict(name="grey", pipeline=[{"Grayscale": None}], idf="sad", tau=1.0),
                 dict(name="ssd", pipeline=[], idf="ssd", tau=5.0)])))
     casc = cascade.Cascade.from_tau_file(str(tmp_path / "t.yaml"), memory)
@@ -127,3 +127,68 @@ def test_cascade_from_tau_file(tmp_path):
                                                          idf="sad", tau=1.0, stages=[dict(pipeline=[], tau=1)])))
     with pytest.raises(cascade.TauFileError, match=r"stages\[0\]: missing 'idf'"):
         cascade.Cascade.from_tau_file(str(tmp_path / "u.yaml"), memory)
+
+
+def tau_file(path, **changes):
+    data = dict(format="rosstuhl-tau", format_version=1, pipeline=[], idf="sad", tau=1.0,
+                stages=[dict(name="raw", pipeline=[], idf="sad", tau=1.0),
+                        dict(name="grey", pipeline=[{"Grayscale": None}], idf="ssd", tau=5.0)])
+    data.update(changes)
+    path.write_text(yaml.safe_dump(data))
+    return str(path)
+
+
+@pytest.mark.parametrize("changes, message", [
+    (dict(tua=3), r"t.yaml: unknown key 'tua'"),
+    (dict(stages=[dict(name="raw", pipeline=[], idf="sad", tau=1.0, thresh=2)]), r"t.yaml: stages\[0\].thresh: unknown key"),
+    (dict(stages=[dict(name="raw", pipeline=[], idf="sad", tau=1.0), dict(pipeline=[], idf="sad", tau="x")]),
+     r"t.yaml: stages\[1\]: tau must be a finite number"),
+    (dict(stages=[dict(pipeline=[], idf="sad", tau=1.0), dict(pipeline=[{"Blurr": None}], idf="sad", tau=1.0)]),
+     r"t.yaml: stages\[1\].pipeline: .*Blurr"),
+    (dict(stages=[dict(pipeline=[], idf="sad", tau=1.0), dict(pipeline=[], idf="ncc", tau=1.0)]),
+     r"t.yaml: stages\[1\].idf: unknown IDF 'ncc'"),
+    (dict(stages=[dict(pipeline=[], idf="ssd", tau=1.0)]), r"t.yaml: stages\[0\] must be the top-level"),
+    (dict(stages=[]), r"t.yaml: stages: must be a non-empty list"),
+])
+def test_bad_cascade_files_name_file_and_key(tmp_path, changes, message):
+    with pytest.raises(cascade.TauFileError, match=message):
+        cascade.load_stages(tau_file(tmp_path / "t.yaml", **changes))
+
+
+def test_cascade_stage_0_must_be_what_navigation_runs(tmp_path):
+    path = tau_file(tmp_path / "t.yaml")
+    assert [s["name"] for s in cascade.load_stages(path, pipeline=[], idf="sad")] == ["raw", "grey"]
+    with pytest.raises(cascade.TauFileError, match=r"t.yaml: stages\[0\].pipeline: calibrated for \[\]"):
+        cascade.load_stages(path, pipeline=[{"Grayscale": None}], idf="sad")
+    with pytest.raises(cascade.TauFileError, match=r"t.yaml: stages\[0\].idf: calibrated for IDF 'sad'"):
+        cascade.load_stages(path, pipeline=[], idf="pld")
+    # Without stages a tau file is a one-stage cascade.
+    one = tau_file(tmp_path / "one.yaml", stages=None)
+    assert cascade.load_stages(one) == [dict(name="stage0", pipeline=[], idf="sad", tau=1.0)]
+
+
+def test_cascade_compares_only_the_given_snapshots():
+    memory = np.stack(route_views(np.random.default_rng(5), 12)).astype(np.float32)
+    casc = cascade.Cascade([cascade.Stage("raw", lambda im: np.asarray(im, np.float32), "sad", 2.0, memory)])
+    r = casc.localize(memory[5], indexes=[1, 2, 5, 9])
+    assert (r.accepted, r.index) == (True, 5)
+    r = casc.localize(memory[5], indexes=[1, 2, 9])       # the true one left out: another, rejected
+    assert not r.accepted and r.index in (1, 2, 9)
+    with pytest.raises(ValueError, match="indexes"):
+        casc.localize(memory[5], indexes=[3, 12])
+
+
+def test_cli_cascade_calibrates_every_stage_into_one_file(memory, omnicam):
+    (memory / "grey.yaml").write_text("pipeline: [Grayscale]\nidf: ssd\n")
+    r = omnicam("evaluate", "cascade", "--memory", str(memory / "mem"), "--stage", str(memory / "p.yaml"),
+                "--stage", str(memory / "grey.yaml"))
+    assert r.returncode == 0, r.stderr
+    path = memory / "mem" / "cascade.yaml"
+    assert "&id" not in path.read_text()                  # no YAML anchors: readable by hand
+    stages = cascade.load_stages(str(path), pipeline=[], idf="sad")
+    assert [(s["name"], s["idf"]) for s in stages] == [("p", "sad"), ("grey", "ssd")]
+    assert all(s["tau"] > 0 for s in stages)
+    # The top level is stage 0's own tau file: the localizer's ~tau_file reads it too.
+    assert cascade.load_tau_file(str(path), pipeline=[], idf="sad") == stages[0]["tau"]
+    casc = cascade.Cascade.from_tau_file(str(path), [cli.read_image(str(f)) for f in sorted((memory / "mem").glob("*.png"))])
+    assert casc.localize(cli.read_image(str(memory / "mem" / "000007.png"))).index == 7

@@ -12,10 +12,18 @@
   <arg name="snapshot_turn_deg" default="15.0"/>
   <arg name="half_window" default="5"/>
   <arg name="min_travel" default="0.2"/>
-  <!-- Failure detection (4.1): tau < 0 switches it off; tau depends on pipeline and scene. -->
+  <!-- Failure detection (4.1): by default each memory's own tau, calibrated by the recorder after the
+       demonstration (snapshots/<session>.tau.yaml, docs/navigation.md).  tau >= 0 or tau_file (a tau file of
+       `omnicam evaluate calibrate`) sets one tau for every memory instead; memory_tau:=false with neither
+       switches detection off. -->
   <arg name="tau" default="-1.0"/>
-  <!-- A tau file of `omnicam evaluate calibrate` (docs/evaluation.md): overrides tau when set. -->
   <arg name="tau_file" default=""/>
+  <arg name="memory_tau" default="true"/>
+  <!-- A runtime cascade (TVCC, 4.2) of `omnicam evaluate cascade`: "" = the single pipeline. -->
+  <arg name="cascade_file" default=""/>
+  <!-- The recorder calibrates each new memory's tau (taught views, tau = tau_margin * their r@p1 threshold). -->
+  <arg name="calibrate_tau" default="true"/>
+  <arg name="tau_margin" default="1.5"/>
   <arg name="failure_time" default="3.0"/>
   <arg name="relocalize" default="false"/>
   <arg name="threads" default="0"/>
@@ -36,6 +44,8 @@
     <param name="storage_root" value="$(arg storage_root)"/>
     <param name="snapshot_distance" value="$(arg snapshot_distance)"/>
     <param name="snapshot_turn_deg" value="$(arg snapshot_turn_deg)"/>
+    <param name="calibrate_tau" value="$(arg calibrate_tau)"/>
+    <param name="tau_margin" value="$(arg tau_margin)"/>
   </node>
   <node pkg="rosstuhl_nav" type="indexer_node" name="indexer" respawn="true">
     <param name="storage_root" value="$(arg storage_root)"/>
@@ -53,6 +63,9 @@
     <param name="min_travel" value="$(arg min_travel)"/>
     <param name="tau" value="$(arg tau)"/>
     <param name="tau_file" value="$(arg tau_file)"/>
+    <param name="memory_tau" value="$(arg memory_tau)"/>
+    <param name="cascade_file" value="$(arg cascade_file)"/>
+    <param name="storage_root" value="$(arg storage_root)"/>
     <param name="failure_time" value="$(arg failure_time)"/>
     <param name="relocalize" value="$(arg relocalize)"/>
     <param name="max_advance_per_m" value="$(arg max_advance_per_m)"/>

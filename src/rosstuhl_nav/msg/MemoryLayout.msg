@@ -5,3 +5,5 @@ string[] places             # the plan's places in travel order
 int32[] place_indexes       # index of each place's snapshot in the synthetic memory
 int32[] segment_starts      # first index of each segment
 bool[] segment_reverse      # whether each segment is travelled reversed
+MemorySegment[] segments    # the plan's segments as loaded (the localizer finds each memory's tau file by
+                            # name and loads a runtime cascade's snapshots from the same ranges)

@@ -7,11 +7,11 @@ import pytest
 from rosstuhl_nav.localizer import Localizer, LocalizerParams
 
 
-def result(loc, stamp, centre, window, sharp=1.0, floor=0.0):
+def result(loc, stamp, centre, window, sharp=1.0, floor=0.0, deeper=None):
     """A V-shaped IDF curve over ``window`` with its minimum at ``centre``."""
     idx = np.arange(*window)
     idfs = floor + sharp * np.abs(idx - centre)
-    return loc.on_result(stamp, idx, idfs, 0.01 * idx, np.zeros(len(idx), bool))
+    return loc.on_result(stamp, idx, idfs, 0.01 * idx, np.zeros(len(idx), bool), deeper=deeper)
 
 
 def make(size=20, **kw):
@@ -162,3 +162,38 @@ def test_the_hypothesis_does_not_move_back_unless_asked():
         result(loc, 0.0, 6, (0, 13))
         loc.on_odometry(1.0, 0.0)
         assert result(loc, 0.1, 3, (0, 13)).hypothesis.index == expected
+
+
+def test_each_segment_has_its_memorys_tau():
+    loc = Localizer(LocalizerParams(tau=math.inf, failure_time=0.5, min_travel=0.0, half_window=3))
+    loc.set_memory(20, [], [], segment_starts=[0, 10], segment_reverse=[False, False], segment_taus=[2.0, math.inf])
+    assert (loc.tau_at(3), loc.tau_at(10)) == (2.0, math.inf)
+    for t in (0.0, 0.4, 0.8):                         # in segment 0, above its tau 2: fires after 0.5 s
+        u = result(loc, t, 3, (0, 7), floor=3.0)
+    assert u.failure and "above tau 2 " in u.failure
+    loc.set_memory(20, [], [], segment_starts=[0, 10], segment_reverse=[False, False], segment_taus=[2.0, math.inf])
+    loc.hypothesis = None
+    for t in (0.0, 0.4, 0.8, 1.2):                    # in segment 1, no tau there: never fires
+        assert result(loc, t, 12, (9, 16), floor=30.0).failure is None
+    with pytest.raises(ValueError, match="segment_taus"):
+        loc.set_memory(20, [], [], segment_starts=[0, 10], segment_reverse=[False, False], segment_taus=[1.0])
+
+
+def test_a_deeper_cascade_stage_gives_the_match_when_stage_0_is_above_tau():
+    loc = make(half_window=3, tau=0.5, failure_time=0.5, min_travel=0.0)
+    asked = []
+
+    def deeper(indexes):          # a stage that sees what stage 0 cannot: the last allowed snapshot, IDF 0.2
+        asked.append(list(indexes))
+        return indexes[-1], 0.2, 0.3
+    u = result(loc, 0.0, 2, (0, 6), floor=0.1, deeper=deeper)      # stage 0 accepts: not asked
+    assert asked == [] and u.hypothesis.index == 2
+    for t in (0.4, 0.8, 1.2):
+        u = result(loc, t, 2, (0, 6), floor=5.0, deeper=deeper)
+    # Only the snapshots the hypothesis may move to are offered (here: at most 1 ahead without travel).
+    assert u.failure is None and asked[:2] == [[0, 1, 2, 3], [0, 1, 2, 3, 4]]
+    h = u.hypothesis
+    assert (h.index, h.idf, h.heading, h.localized) == (5, 0.2, 0.3, True)
+    for t in (1.6, 2.0, 2.4):                          # no stage accepts: above tau, the detector fires
+        u = result(loc, t, 4, (1, 8), floor=5.0, deeper=lambda idx: None)
+    assert u.failure and not u.hypothesis.localized

@@ -10,8 +10,11 @@ failure and stage 0's hypothesis is returned with ``accepted=False``.
 ``omnicam evaluate calibrate`` writes the thresholds into a tau file
 (format in :mod:`omnicam.evaluation.calibrate`, docs/evaluation.md);
 :func:`load_tau_file` reads one and checks that it was made for the
-pipeline and IDF navigation runs with; :func:`Cascade.from_tau_file`
-builds a cascade from its ``stages`` (or its single pipeline / tau).
+pipeline and IDF navigation runs with; :func:`load_stages` checks and
+returns its ``stages`` (``omnicam evaluate cascade`` writes them; without
+them the file is a one-stage cascade) and :func:`Cascade.from_tau_file`
+builds a cascade from them.  Unknown keys are refused with the file and
+the key named.
 
 No clock, no ROS: the caller passes images in and gets a result out.
 """
@@ -26,7 +29,7 @@ import yaml
 
 from omnicam import vca
 
-__all__ = ["Stage", "CascadeResult", "Cascade", "load_tau_file", "TauFileError"]
+__all__ = ["Stage", "CascadeResult", "Cascade", "load_tau_file", "load_stages", "TauFileError"]
 
 
 class TauFileError(ValueError):
@@ -82,24 +85,35 @@ class Cascade:
             raise ValueError(f"the stages' memories differ in length: {sorted(n)}")
         self.size = n.pop()
 
-    def localize(self, image, window=None, threads=1):
-        """Localize one raw image (within snapshot ``window = (lo, hi)``, hi exclusive, if given)."""
-        lo, hi = (0, self.size) if window is None else (int(window[0]), int(window[1]))
-        if not 0 <= lo < hi <= self.size:
-            raise ValueError(f"window {window} is not inside 0 .. {self.size}")
-        first = None
+    def localize(self, image, window=None, threads=1, indexes=None):
+        """Localize one raw image (within snapshot ``window = (lo, hi)``, hi exclusive, if given).
+
+        indexes : sequence of int, optional
+            Compare with these snapshots only (e.g. the candidates the
+            localizer allows); replaces ``window``.
+        """
+        if indexes is not None:
+            idx = np.asarray(indexes, dtype=np.int64).reshape(-1)
+            if idx.size == 0 or idx.min() < 0 or idx.max() >= self.size:
+                raise ValueError(f"indexes must be a non-empty subset of 0 .. {self.size - 1}")
+        else:
+            lo, hi = (0, self.size) if window is None else (int(window[0]), int(window[1]))
+            if not 0 <= lo < hi <= self.size:
+                raise ValueError(f"window {window} is not inside 0 .. {self.size}")
+            idx = np.arange(lo, hi)
+        best = None
         values = []
         for k, st in enumerate(self.stages):
             view = np.asarray(st.preprocess(image))
-            D, S = vca.localize(view.astype(st.memory.dtype, copy=False), st.memory[lo:hi], st.idf, threads)
+            D, S = vca.localize(view.astype(st.memory.dtype, copy=False), st.memory[idx], st.idf, threads)
             i = int(np.argmin(D))
             values.append(float(D[i]))
-            hit = (k, lo + i, float(D[i]), int(S[i]))
-            if first is None:
-                first = hit
+            hit = (k, int(idx[i]), float(D[i]), int(S[i]))
+            if best is None:
+                best = hit
             if D[i] <= st.tau:
                 return CascadeResult(True, *hit, stages_run=k + 1, values=tuple(values))
-        return CascadeResult(False, *first, stages_run=len(self.stages), values=tuple(values))
+        return CascadeResult(False, *best, stages_run=len(self.stages), values=tuple(values))
 
     @classmethod
     def from_tau_file(cls, path, raw_memory, model=None):
@@ -108,27 +122,23 @@ class Cascade:
         raw_memory : sequence of raw snapshot images (as the camera gave them)
         model : omnicam camera model, needed when a pipeline unwraps
         """
-        from omnicam.pipeline import Pipeline, PipelineError
-        data = _read(path)
-        specs = data.get("stages") or [dict(name="stage0", pipeline=data["pipeline"], idf=data["idf"], tau=data["tau"])]
+        from omnicam.pipeline import Pipeline
         stages = []
-        for k, s in enumerate(specs):
-            where = f"{path}: stages[{k}]"
-            for key in ("pipeline", "idf", "tau"):
-                if key not in s:
-                    raise TauFileError(f"{where}: missing {key!r}")
-            try:
-                pipeline = Pipeline.from_list(s["pipeline"])
-            except PipelineError as e:
-                raise TauFileError(f"{where}: {e}") from None
+        for k, s in enumerate(load_stages(path)):
+            pipeline = Pipeline.from_list(s["pipeline"])
             if pipeline.unwraps and model is None:
-                raise TauFileError(f"{where}: the pipeline unwraps; a camera model is needed")
+                raise TauFileError(f"{path}: stages[{k}].pipeline: the pipeline unwraps; a camera model is needed")
 
             def run(img, p=pipeline):
                 return p.apply(img, model)[0]
-            stages.append(Stage(str(s.get("name", f"stage{k}")), run, s["idf"], float(s["tau"]),
-                                np.stack([run(img) for img in raw_memory])))
+            stages.append(Stage(s["name"], run, s["idf"], s["tau"], np.stack([run(img) for img in raw_memory])))
         return cls(stages)
+
+
+#: Keys of a tau file and of one of its stages (anything else is refused: a typo must not pass silently).
+TAU_KEYS = frozenset({"format", "format_version", "memory", "memory_digest", "pipeline", "idf", "tau", "epsilon",
+                      "exclude", "margin", "source", "recall", "cases", "created_utc", "stages"})
+STAGE_KEYS = frozenset({"name", "pipeline", "idf", "tau", "epsilon", "margin", "source", "recall", "cases"})
 
 
 def _read(path):
@@ -144,10 +154,70 @@ def _read(path):
                            "write one with `omnicam evaluate calibrate`)")
     if data.get("format_version") != 1:
         raise TauFileError(f"{path}: tau file version {data.get('format_version')!r} (this omnicam reads 1)")
+    unknown = sorted(str(k) for k in data if k not in TAU_KEYS)
+    if unknown:
+        raise TauFileError(f"{path}: unknown key {unknown[0]!r} (known: {', '.join(sorted(TAU_KEYS))})")
     for key in ("pipeline", "idf", "tau"):
         if key not in data:
             raise TauFileError(f"{path}: missing field {key!r}")
     return data
+
+
+def _check_stage(path, where, spec):
+    """A stage mapping with a buildable pipeline, a known IDF and a finite tau >= 0, or TauFileError."""
+    from omnicam.pipeline import Pipeline, PipelineError
+    if not isinstance(spec, dict):
+        raise TauFileError(f"{path}: {where}: must be a mapping with pipeline, idf and tau")
+    unknown = sorted(str(k) for k in spec if k not in STAGE_KEYS)
+    if unknown:
+        raise TauFileError(f"{path}: {where}.{unknown[0]}: unknown key (known: {', '.join(sorted(STAGE_KEYS))})")
+    for key in ("pipeline", "idf", "tau"):
+        if key not in spec:
+            raise TauFileError(f"{path}: {where}: missing {key!r}")
+    try:
+        Pipeline.from_list(spec["pipeline"] or [])
+    except (PipelineError, TypeError, ValueError, AttributeError) as e:
+        raise TauFileError(f"{path}: {where}.pipeline: {e}") from None
+    if spec["idf"] not in vca.IDFS:
+        raise TauFileError(f"{path}: {where}.idf: unknown IDF {spec['idf']!r} (one of {', '.join(vca.IDFS)})")
+    tau = spec["tau"]
+    if isinstance(tau, bool) or not isinstance(tau, (int, float)) or not math.isfinite(tau) or tau < 0:
+        raise TauFileError(f"{path}: {where}: tau must be a finite number >= 0, got {tau!r}")
+
+
+def load_stages(path, pipeline=None, idf=None):
+    """The cascade stages of a tau file, best first: list of dicts ``name, pipeline, idf, tau``.
+
+    A file without ``stages`` is a one-stage cascade (its pipeline, idf,
+    tau).  With ``pipeline`` (list) / ``idf`` given, stage 0 must be that
+    pipeline and IDF: at run time stage 0 is the image aligner's own
+    result.
+
+    Raises
+    ------
+    TauFileError
+        naming the file and the key (``stages[1].tau``, ...).
+    """
+    data = _read(path)
+    _check_stage(path, "top level", {k: data[k] for k in ("pipeline", "idf", "tau")})
+    specs = data.get("stages")
+    if specs is None:
+        specs = [dict(name="stage0", pipeline=data["pipeline"], idf=data["idf"], tau=data["tau"])]
+    if not isinstance(specs, list) or not specs:
+        raise TauFileError(f"{path}: stages: must be a non-empty list of stages, best first")
+    out = []
+    for k, s in enumerate(specs):
+        _check_stage(path, f"stages[{k}]", s)
+        out.append(dict(name=str(s.get("name", f"stage{k}")), pipeline=list(s["pipeline"] or []), idf=s["idf"],
+                        tau=float(s["tau"])))
+    if _canon(out[0]["pipeline"]) != _canon(data["pipeline"]) or out[0]["idf"] != data["idf"]:
+        raise TauFileError(f"{path}: stages[0] must be the top-level pipeline and idf (the file's single-stage tau)")
+    if pipeline is not None and _canon(pipeline) != _canon(out[0]["pipeline"]):
+        raise TauFileError(f"{path}: stages[0].pipeline: calibrated for {out[0]['pipeline']!r}, but navigation "
+                           f"runs {pipeline!r}; calibrate again with this pipeline")
+    if idf is not None and idf != out[0]["idf"]:
+        raise TauFileError(f"{path}: stages[0].idf: calibrated for IDF {out[0]['idf']!r}, but navigation uses {idf!r}")
+    return out
 
 
 def load_tau_file(path, pipeline=None, idf=None):
@@ -158,9 +228,8 @@ def load_tau_file(path, pipeline=None, idf=None):
     TauFileError
     """
     data = _read(path)
+    _check_stage(path, "top level", {k: data[k] for k in ("pipeline", "idf", "tau")})
     tau = data["tau"]
-    if isinstance(tau, bool) or not isinstance(tau, (int, float)) or not math.isfinite(tau) or tau < 0:
-        raise TauFileError(f"{path}: tau must be a finite number >= 0, got {tau!r}")
     if pipeline is not None and _canon(pipeline) != _canon(data["pipeline"]):
         raise TauFileError(f"{path}: calibrated for pipeline {data['pipeline']!r}, but navigation runs {pipeline!r}; "
                            "calibrate again with this pipeline")

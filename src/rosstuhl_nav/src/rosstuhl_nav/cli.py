@@ -5,6 +5,9 @@
     memory export  [--storage ROOT] SESSION DIR     snapshots bag -> visual memory folder
     memory import  [--storage ROOT] DIR SESSION     visual memory folder -> snapshots (+ places) bag
     memory demo    [--storage ROOT]                 write a synthetic taught route (places A, B, C)
+    memory calibrate [--storage ROOT] --pipeline FILE [--margin M] SESSION...
+                                                    each memory's own tau -> snapshots/SESSION.tau.yaml
+                                                    (what the recorder does after a demonstration)
     memory render  (--poses CSV | --route "X,Y X,Y ...") [options] DIR
                                                     render a route in the simulated world into a
                                                     visual memory folder (render_memory.py; exit 2 on errors)
@@ -15,9 +18,10 @@ A user's mistake is one line on stderr and exit status 2 (no traceback);
 import os
 import sys
 
-from omnicam.cli_args import OneLineParser
+from omnicam.cli_args import OneLineParser, finite_float
 
-from . import bag_io, indexer, visual_memory_folder
+from . import bag_io, indexer, memory_tau, visual_memory_folder
+from .preprocessing import PipelineError
 from .recorder import Recorder
 from .storage import Storage, default_root
 
@@ -35,13 +39,19 @@ def main(argv=None):
     p.add_argument("folder")
     p.add_argument("session")
     sub.add_parser("demo")
+    p = sub.add_parser("calibrate", help="calibrate each memory's failure threshold tau on its taught views")
+    p.add_argument("session", nargs="+")
+    p.add_argument("--pipeline", required=True, help="pipeline YAML with pipeline and idf (as navigation.launch's "
+                   "pipeline_file)")
+    p.add_argument("--margin", type=finite_float, default=memory_tau.MARGIN,
+                   help="tau = margin * the taught views' threshold (default %(default)s)")
     _add_render_parser(sub)
     args = parser.parse_args(argv)
     if args.command == "render":
         return _render(args)
     storage = Storage(args.storage)
     try:
-        if args.command in ("list", "recover", "export") and not os.path.isdir(storage.root):
+        if args.command in ("list", "recover", "export", "calibrate") and not os.path.isdir(storage.root):
             raise ValueError(f"{storage.root}: no such storage root (--storage)")
         if args.command == "list":
             memories, problems = indexer.Indexer(storage).scan()
@@ -63,6 +73,12 @@ def main(argv=None):
         elif args.command == "import":
             n = visual_memory_folder.import_memory(args.folder, storage, args.session)
             print(f"imported {n} snapshots from {args.folder} as {args.session}")
+        elif args.command == "calibrate":
+            spec, idf = memory_tau.read_pipeline_file(args.pipeline)
+            for session in args.session:
+                path, content = memory_tau.calibrate_session(storage, session, spec, idf, margin=args.margin)
+                print(f"{session}: tau {content['tau']:.6g} (recall {content['recall']:.2f} on its "
+                      f"{sum(content['cases'].values())} taught views) -> {path}")
         elif args.command == "demo":
             from . import synthetic
             poses = synthetic.route([(0, 0), (5, 0), (8, 3)], step=0.1)
@@ -71,7 +87,8 @@ def main(argv=None):
             n = synthetic.write_session(storage, name, world, poses, {0: "A", 50: "B", len(poses) - 1: "C"})
             os.remove(storage.bag_path("raw", name, active=True))   # the reservation: write_session wrote the bag
             print(f"wrote session {name}: {n} snapshots, places A, B, C")
-    except (visual_memory_folder.FolderError, bag_io.BagError, ValueError, OSError) as exc:
+    except (visual_memory_folder.FolderError, bag_io.BagError, memory_tau.MemoryTauError, PipelineError, ValueError,
+            OSError) as exc:
         print(f"memory: {exc}", file=sys.stderr)
         return 2
     return 0

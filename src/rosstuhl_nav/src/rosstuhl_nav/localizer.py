@@ -27,6 +27,13 @@ segment is travelled the other way round (a reversed leg) it moves on to
 that segment's first snapshot as soon as it reaches the junction: the
 junction snapshot matches the chair there best, so without the step the
 chair would drive on past the end of the leg instead of turning round.
+
+tau may differ per segment (each memory's own calibrated tau,
+:mod:`rosstuhl_nav.memory_tau`).  With a runtime cascade (TVCC, 4.2;
+:mod:`rosstuhl_nav.localizer_cascade`) the aligner's result is stage 0:
+when its best IDF is above tau the deeper stages are asked, and the first
+that accepts gives the match; the localization is above tau (and counts
+towards a failure) only when no stage accepts.
 """
 import bisect
 import math
@@ -89,16 +96,22 @@ class Localizer:
         self.params = (params or LocalizerParams()).check()
         self.set_memory(0, [], [])
 
-    def set_memory(self, size, places, place_indexes, segment_starts=(), segment_reverse=()):
+    def set_memory(self, size, places, place_indexes, segment_starts=(), segment_reverse=(), segment_taus=()):
         """A new synthetic memory: forget everything.
 
         ``segment_starts`` (first index of each segment) and ``segment_reverse``
-        may be empty (one segment).
+        may be empty (one segment).  ``segment_taus`` (one per segment: the
+        calibrated tau of its memory, ``inf`` = no detection there) replace
+        ``params.tau`` when given.
         """
         if len(places) != len(place_indexes):
             raise ValueError("places and place_indexes differ in length")
         if len(segment_starts) != len(segment_reverse):
             raise ValueError("segment_starts and segment_reverse differ in length")
+        if segment_taus and (len(segment_taus) != max(1, len(segment_starts)) or
+                             any(math.isnan(t) for t in segment_taus)):
+            raise ValueError(f"segment_taus: need one number per segment, got {list(segment_taus)}")
+        self.segment_taus = [float(t) for t in segment_taus]
         self.segment_starts = [int(i) for i in segment_starts] or [0]
         self.segment_reverse = [bool(r) for r in segment_reverse] or [False]
         self.size = int(size)
@@ -111,6 +124,10 @@ class Localizer:
         self._above_since = None
         self.failed = False
         self.global_search = False
+
+    def tau_at(self, index):
+        """The failure threshold at snapshot ``index``: its segment's tau, else ``params.tau``."""
+        return self.segment_taus[self._segment_of(index)] if self.segment_taus else self.params.tau
 
     def _segment_of(self, index):
         return max(0, bisect.bisect_right(self.segment_starts, index) - 1)
@@ -136,10 +153,14 @@ class Localizer:
             self._travel += math.hypot(x - self._last_xy[0], y - self._last_xy[1])
         self._last_xy = (x, y)
 
-    def on_result(self, stamp, indexes, idfs, headings, reverse, offsets=()):
+    def on_result(self, stamp, indexes, idfs, headings, reverse, offsets=(), deeper=None):
         """One aligner result; ``stamp`` in seconds, arrays of one entry per window snapshot.
 
         ``offsets`` (the off-route direction Tx to each snapshot) may be empty.
+        ``deeper`` (a runtime cascade, 4.2: :mod:`rosstuhl_nav.localizer_cascade`)
+        is asked when the best IDF is above tau: callable (allowed snapshot
+        indexes) -> None (no deeper stage accepts) or ``(index, idf, heading)``
+        of the first deeper stage that accepts, which then is the match.
 
         Raises ValueError for arrays of different lengths, NaN IDFs or
         indexes outside the loaded memory (nothing is changed then).
@@ -174,7 +195,15 @@ class Localizer:
                 candidates = idfs
         best = int(np.argmin(candidates))
         best_idf = float(idfs[best])
-        above = not best_idf <= self.params.tau
+        tau = self.tau_at(int(indexes[best]))
+        above = not best_idf <= tau
+        if above and deeper is not None:
+            match = deeper(np.asarray(indexes)[np.isfinite(candidates)])
+            if match is not None:   # a deeper stage accepts: its snapshot, IDF and heading
+                best = int(np.flatnonzero(np.asarray(indexes) == match[0])[0])
+                idfs, headings = idfs.copy(), np.array(headings, dtype=float)
+                idfs[best], headings[best] = match[1], match[2]
+                best_idf, above = float(match[1]), False
         if above:
             if self._above_since is None:
                 self._above_since = stamp
@@ -182,7 +211,7 @@ class Localizer:
             if duration > self.params.failure_time:
                 self.failed = True
                 update.failure = (f"localization failure: best IDF {best_idf:.4g} above tau "
-                                  f"{self.params.tau:.4g} for {duration:.1f} s")
+                                  f"{tau:.4g} for {duration:.1f} s")
                 update.failure_idf, update.failure_duration = best_idf, duration
         else:
             self._above_since = None

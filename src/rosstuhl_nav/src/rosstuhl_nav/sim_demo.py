@@ -204,3 +204,36 @@ def repeat_line(elapsed, travelled, reached, itinerary, index, idf, heading, cro
     return (f"[repeat] {elapsed:5.0f} s, {travelled:5.1f} m driven, places {len(reached)}/{len(itinerary)}"
             f" ({' '.join(reached) or '-'}), snapshot {index}, IDF {idf:.3g}, heading {math.degrees(heading):+5.1f} deg,"
             f" cross-track {cross:+.2f} m")
+
+
+def ensure_tau(storage_root, session, pipeline_file):
+    """The taught memory's own tau (failure detection on): the recorder's tau file, calibrated now if missing.
+
+    A memory taught before the recorder calibrated (or with ``calibrate_tau``
+    off) gets its tau file here.  Returns (tau, path, note) for the report.
+    """
+    from . import memory_tau
+    from .storage import Storage
+    from omnicam.cascade import load_tau_file
+    from omnicam.cascade import TauFileError
+    storage = Storage(storage_root)
+    try:
+        spec, idf = memory_tau.read_pipeline_file(pipeline_file)
+        path = memory_tau.tau_path(storage, session)
+        note = "calibrated by the recorder"
+        if not os.path.exists(path):
+            path, _ = memory_tau.calibrate_session(storage, session, spec, idf)
+            note = "calibrated now (the memory had no tau file)"
+        return load_tau_file(path, spec, idf), path, note
+    except (memory_tau.MemoryTauError, TauFileError, ValueError) as exc:
+        raise DemoError(f"failure detection: {exc}") from None
+
+
+def idf_summary(hypotheses, tau):
+    """Max and 95th percentile of the hypotheses' IDF and the largest IDF / tau ratio (detection's headroom)."""
+    import numpy as np
+    idf = np.array([row[3] for row in hypotheses or []], dtype=float)
+    if idf.size == 0:
+        return {}
+    return {"tau": round(float(tau), 4), "idf_max": round(float(idf.max()), 4),
+            "idf_p95": round(float(np.percentile(idf, 95)), 4), "idf_max_over_tau": round(float(idf.max() / tau), 3)}

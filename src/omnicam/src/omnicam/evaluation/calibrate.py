@@ -49,7 +49,8 @@ from omnicam.evaluation.experiment import _now, panoramas
 from omnicam.evaluation.memories import Memory, ground_truth
 from omnicam.pipeline import LBP, Pipeline, PipelineError
 
-__all__ = ["calibrate_taught", "calibrate_repeat", "run_cli", "TAU_FORMAT"]
+__all__ = ["calibrate_taught", "calibrate_repeat", "calibrate_memory", "write_tau_file", "run_cli",
+           "run_cascade_cli", "TAU_FORMAT"]
 
 TAU_FORMAT = "rosstuhl-tau"
 
@@ -98,53 +99,102 @@ def _pipeline_list(path):
     return data["pipeline"] if isinstance(data, dict) and "pipeline" in data else data
 
 
-def run_cli(args):
-    """``omnicam evaluate calibrate``; returns the written tau file's content."""
-    mem = Memory(args.memory)
-    spec = _pipeline_list(args.pipeline)
-    idf = args.idf
+def _pipeline_file(path, idf=None):
+    """(pipeline list, idf) of a pipeline YAML; the IDF from the file, else `idf`, else PLD after LBP / SAD."""
+    spec = _pipeline_list(path)
     if idf is None:
-        with open(args.pipeline) as f:
+        with open(path) as f:
             data = yaml.safe_load(f)
         idf = data.get("idf") if isinstance(data, dict) else None
     if idf is None:
         last = Pipeline.from_list(spec).elements[-1] if spec else None
         idf = "pld" if isinstance(last, LBP) else "sad"
-    calib = args.calib or mem.calibration
-    m = panoramas(mem.files, spec, calib)
-    if args.current:
-        cur = Memory(args.current)
-        c = panoramas(cur.files, spec, args.calib or cur.calibration or calib)
+    if idf not in vca.IDFS:
+        raise UserError(f"{path}: idf: unknown IDF {idf!r} (one of {', '.join(vca.IDFS)})")
+    return spec, idf
+
+
+def calibrate_memory(memory, spec, idf, calib=None, current=None, ground_truth_kind="odometry", epsilon=2,
+                     exclude=0, margin=1.0, threads=0):
+    """The content of a tau file (a dict, format ``rosstuhl-tau`` 1) for one memory and pipeline.
+
+    memory, current : Memory (current None: calibrate on the taught views themselves)
+    spec : pipeline list; idf : str; calib : calibration path (default: the memory's camera.yaml)
+
+    Raises UserError when no tau reaches precision 1 or the inputs do not fit.
+    """
+    if not margin > 0:
+        raise UserError(f"--margin must be > 0, got {margin}")
+    calib = calib or memory.calibration
+    m = panoramas(memory.files, spec, calib)
+    if current is not None:
+        c = panoramas(current.files, spec, current.calibration or calib)
         if c.shape[1:] != m.shape[1:]:
-            raise UserError(f"{args.current}: its images are {c.shape[1:]} after the pipeline, the memory's {m.shape[1:]}")
-        gt = {"index": {"keys": [[0, 0], [len(cur) - 1, len(mem) - 1]]}, "odometry": {"positions": "odometry"},
-              "gps": {"positions": "gps"}}[getattr(args, "ground_truth", None) or "odometry"]
-        g = ground_truth(gt, mem, cur, where="--ground-truth")
-        D, _ = vca.localize_matrix(m, c, idf, threads=args.threads)
-        r = calibrate_repeat(D, g, args.epsilon)
-        source = "repeat:" + cur.folder
+            raise UserError(f"{current.source}: its images are {c.shape[1:]} after the pipeline, "
+                            f"the memory's {m.shape[1:]}")
+        gt = {"index": {"keys": [[0, 0], [len(current) - 1, len(memory) - 1]]}, "odometry": {"positions": "odometry"},
+              "gps": {"positions": "gps"}}[ground_truth_kind or "odometry"]
+        g = ground_truth(gt, memory, current, where="--ground-truth")
+        D, _ = vca.localize_matrix(m, c, idf, threads=threads)
+        r = calibrate_repeat(D, g, epsilon)
+        source = "repeat:" + current.source
     else:
-        D, _ = vca.localize_matrix(m, m, idf, threads=args.threads)
+        D, _ = vca.localize_matrix(m, m, idf, threads=threads)
         try:
-            r = calibrate_taught(D, args.epsilon, args.exclude)
+            r = calibrate_taught(D, epsilon, exclude)
         except ValueError as e:
-            raise UserError(f"{args.memory}: {e}") from None
+            raise UserError(f"{memory.source}: {e}") from None
         source = "taught-views"
     if not r.possible:
-        raise UserError(f"{args.memory}: no tau gives precision 1 on these views (the best incorrect match is below "
+        raise UserError(f"{memory.source}: no tau gives precision 1 on these views (the best incorrect match is below "
                         "every correct one); try another pipeline or a larger --epsilon")
-    if not args.margin > 0:
-        raise UserError(f"--margin must be > 0, got {args.margin}")
-    tau = float(r.tau * args.margin)
-    out = dict(format=TAU_FORMAT, format_version=1, memory=mem.folder, memory_digest=mem.digest(), pipeline=spec,
-               idf=idf, tau=tau, epsilon=int(args.epsilon), margin=float(args.margin), source=source,
-               recall=float(r.recall), cases={k: getattr(r, k) for k in metrics.CASES}, created_utc=_now())
-    path = args.output or os.path.join(mem.folder, "tau.yaml")
+    return dict(format=TAU_FORMAT, format_version=1, memory=memory.source, memory_digest=memory.digest(),
+                pipeline=spec, idf=idf, tau=float(r.tau * margin), epsilon=int(epsilon), margin=float(margin),
+                source=source, recall=float(r.recall), cases={k: getattr(r, k) for k in metrics.CASES},
+                created_utc=_now())
+
+
+class _PlainDumper(yaml.SafeDumper):
+    """No anchors and aliases (stage 0 repeats the top level's pipeline): the file stays readable by hand."""
+
+    def ignore_aliases(self, data):
+        return True
+
+
+def write_tau_file(path, content):
+    """Write a tau file atomically (a reader never sees half of one)."""
     tmp = path + ".tmp"
     try:
         with open(tmp, "w") as f:
-            yaml.safe_dump(out, f, sort_keys=False)
+            yaml.dump(content, f, Dumper=_PlainDumper, sort_keys=False)
         os.replace(tmp, path)
     except OSError as e:
         raise UserError(f"{path}: cannot write the tau file ({e.strerror})") from None
-    return dict(output=path, tau=tau, recall=r.recall, source=source)
+    return path
+
+
+def run_cli(args):
+    """``omnicam evaluate calibrate``; returns what it wrote (path, tau, recall, source)."""
+    mem = Memory(args.memory)
+    spec, idf = _pipeline_file(args.pipeline, args.idf)
+    out = calibrate_memory(mem, spec, idf, args.calib, Memory(args.current) if args.current else None,
+                           getattr(args, "ground_truth", None), args.epsilon, args.exclude, args.margin, args.threads)
+    path = write_tau_file(args.output or mem.side_file("tau.yaml"), out)
+    return dict(output=path, tau=out["tau"], recall=out["recall"], source=out["source"])
+
+
+def run_cascade_cli(args):
+    """``omnicam evaluate cascade``: one tau per stage (best first) into one file with ``stages``."""
+    mem = Memory(args.memory)
+    current = Memory(args.current) if args.current else None
+    stages, files = [], []
+    for path in args.stage:
+        spec, idf = _pipeline_file(path)
+        t = calibrate_memory(mem, spec, idf, args.calib, current, getattr(args, "ground_truth", None),
+                             args.epsilon, args.exclude, args.margin, args.threads)
+        name = os.path.splitext(os.path.basename(path))[0]
+        stages.append(dict(name=name, pipeline=spec, idf=idf, tau=t["tau"], recall=t["recall"], cases=t["cases"]))
+        files.append(t)
+    out = dict(files[0], stages=stages)   # the top level is stage 0's own tau file
+    path = write_tau_file(args.output or mem.side_file("cascade.yaml"), out)
+    return dict(output=path, stages=[dict(name=s["name"], tau=s["tau"], recall=s["recall"]) for s in stages])

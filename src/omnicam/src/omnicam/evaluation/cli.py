@@ -1,4 +1,4 @@
-"""``omnicam evaluate run | report | offroute | calibrate | simulate | transfer | grid`` (docs/evaluation.md).
+"""``omnicam evaluate run | report | offroute | calibrate | cascade | simulate | transfer | grid`` (docs/evaluation.md).
 
 Added to ``omnicam``'s parser by :func:`add_parser`; errors are
 :class:`omnicam.cli.UserError` (one line on stderr, exit status 2).
@@ -38,6 +38,11 @@ def cmd_calibrate(args):
     from omnicam.evaluation import calibrate
     r = calibrate.run_cli(args)
     print(json.dumps(r))
+
+
+def cmd_cascade(args):
+    from omnicam.evaluation import calibrate
+    print(json.dumps(calibrate.run_cascade_cli(args)))
 
 
 def cmd_simulate(args):
@@ -116,21 +121,33 @@ def add_parser(sub):
     o.add_argument("-o", "--output", help="write a JSON and a figure (PNG + SVG) with this stem")
     o.set_defaults(func=cmd_offroute)
 
+    def calibration_args(c, what):
+        c.add_argument("--memory", required=True, help="the taught memory: a memory folder or a snapshots bag")
+        c.add_argument("--current", help="a repeat of the route (folder or bag); default: the taught views themselves")
+        c.add_argument("--calib", help="calibration (default: the memory's camera.yaml)")
+        c.add_argument("--epsilon", type=int_in(0, 100000), default=2,
+                       help="largest localization error counted as correct")
+        c.add_argument("--exclude", type=int_in(0, 100000), default=0,
+                       help="taught views only: also leave out this many snapshots either side of the view's own")
+        c.add_argument("--ground-truth", choices=("odometry", "gps", "index"), default="odometry",
+                       help="with --current: nearest position, or interpolated between first and last view")
+        c.add_argument("--margin", type=finite_float, default=1.0,
+                       help="tau = margin * threshold found (<= 1 is stricter)")
+        c.add_argument("-o", "--output", help=f"output file (default: {what})")
+        c.add_argument("--threads", type=int_in(0, 1024), default=0)
+
     c = es.add_parser("calibrate", help="failure threshold tau for a taught memory (writes a tau file)")
-    c.add_argument("--memory", required=True, help="the taught memory folder")
-    c.add_argument("--current", help="a repeat of the route (memory folder); default: the taught views themselves")
     c.add_argument("--pipeline", required=True, help="pipeline YAML (as navigation uses it)")
-    c.add_argument("--calib", help="calibration (default: the memory folder's camera.yaml)")
     c.add_argument("--idf", choices=("ssd", "sad", "pld"))
-    c.add_argument("--epsilon", type=int_in(0, 100000), default=2, help="largest localization error counted as correct")
-    c.add_argument("--exclude", type=int_in(0, 100000), default=0,
-                   help="taught views only: also leave out this many snapshots either side of the view's own")
-    c.add_argument("--ground-truth", choices=("odometry", "gps", "index"), default="odometry",
-                   help="with --current: nearest position, or interpolated between first and last view")
-    c.add_argument("--margin", type=finite_float, default=1.0, help="tau = margin * threshold found (<= 1 is stricter)")
-    c.add_argument("-o", "--output", help="tau file (default: MEMORY/tau.yaml)")
-    c.add_argument("--threads", type=int_in(0, 1024), default=0)
+    calibration_args(c, "MEMORY/tau.yaml, or SESSION.tau.yaml beside a bag")
     c.set_defaults(func=cmd_calibrate)
+
+    c = es.add_parser("cascade", help="a runtime cascade (TVCC, 4.2): one tau per stage, written as one tau file "
+                      "with stages (the localizer's ~cascade_file)")
+    c.add_argument("--stage", action="append", required=True,
+                   help="pipeline YAML with pipeline and idf, best first; the first must be navigation's pipeline")
+    calibration_args(c, "MEMORY/cascade.yaml, or SESSION.cascade.yaml beside a bag")
+    c.set_defaults(func=cmd_cascade)
 
     s = es.add_parser("simulate", help="render memory folders on and beside a route in omnicam's simulated world")
     s.add_argument("output", help="folder for the memory folders (route, left0.2, right0.2, ...)")

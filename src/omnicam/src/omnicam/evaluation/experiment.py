@@ -255,7 +255,7 @@ class Experiment:
             raise UserError(f"{path}: {e}") from None
 
     def pair_record(self, pair):
-        return {"memory": pair.memory.folder, "current": pair.current.folder,
+        return {"memory": pair.memory.source, "current": pair.current.source,
                 "memory_digest": pair.memory.digest(), "current_digest": pair.current.digest(),
                 "calibration": pair.calibration or "", "current_calibration": pair.current_calibration or "",
                 "calibration_digest": _file_digest(pair.calibration),

@@ -1,0 +1,179 @@
+"""A taught memory's own failure threshold tau (dissertation 4.1, 5.2) and how the localizer finds it.
+
+After a demonstration the recorder (and ``memory calibrate SESSION``)
+calibrates tau from the taught views themselves: every snapshot, through
+the navigation pipeline exactly as the image aligner preprocesses it, is
+localized among the memory's other snapshots (its own left out), so its
+best match is a neighbour 0.5 m or 15 deg away (correct when within
+``epsilon`` snapshots) or an aliased place (incorrect).  tau is the r@p1
+threshold of these matches (precision 1, recall maximal;
+:func:`omnicam.evaluation.calibrate.calibrate_taught`) times ``margin``.
+It is written beside the snapshots bag as ``snapshots/<session>.tau.yaml``
+(the tau file format of ``omnicam evaluate calibrate``), and the localizer
+reads the tau of each memory of a loaded plan from there.
+
+No ROS: storage, pipeline and IDF are passed in.
+"""
+import hashlib
+import math
+import os
+
+import numpy as np
+
+from . import storage as st
+
+TAU_SUFFIX = ".tau.yaml"
+#: tau = MARGIN * the taught views' r@p1 threshold.  The threshold is the
+#: worst IDF of a correct neighbour match 0.5 m away; a repeat sees its
+#: nearest snapshot from up to 0.25 m along the route and a few decimetres
+#: beside it, under other light: the margin keeps those matches accepted
+#: (docs/navigation.md gives the figures this was chosen on).
+MARGIN = 1.5
+EPSILON = 2
+
+
+class MemoryTauError(Exception):
+    """A memory whose tau cannot be calibrated (too few snapshots, no precision 1); names the session."""
+
+
+def read_pipeline_file(path):
+    """(pipeline list, idf) of a pipeline YAML as navigation.launch loads it; ValueError naming file and key."""
+    import yaml
+    from omnicam import vca
+    try:
+        with open(path) as f:
+            data = yaml.safe_load(f)
+    except (OSError, yaml.YAMLError) as exc:
+        raise ValueError(f"{path}: cannot read the pipeline file ({str(exc).splitlines()[0]})") from None
+    if not isinstance(data, dict) or not isinstance(data.get("pipeline", []), list):
+        raise ValueError(f"{path}: expected a mapping with pipeline (a list) and idf")
+    unknown = sorted(set(data) - {"pipeline", "idf"})
+    if unknown:
+        raise ValueError(f"{path}: unknown key {unknown[0]!r} (pipeline, idf)")
+    idf = data.get("idf", "sad")
+    if idf not in vca.IDFS:
+        raise ValueError(f"{path}: idf: unknown IDF {idf!r} (one of {', '.join(vca.IDFS)})")
+    return data.get("pipeline") or [], idf
+
+
+def tau_path(storage, session):
+    """``<root>/snapshots/<session>.tau.yaml``."""
+    st.check_session_name(session)
+    return os.path.join(storage.folder(st.SNAPSHOTS), session + TAU_SUFFIX)
+
+
+def _bag_digest(path):
+    h = hashlib.sha256()
+    with open(path, "rb") as f:
+        for block in iter(lambda: f.read(1 << 20), b""):
+            h.update(block)
+    return h.hexdigest()
+
+
+def calibrate_session(storage, session, pipeline, idf, margin=MARGIN, epsilon=EPSILON, threads=0):
+    """Calibrate one session's tau on its taught views and write its tau file.
+
+    Parameters
+    ----------
+    pipeline : list
+        The navigation pipeline (``visual_navigation/pipeline``), run as the
+        image aligner runs it (:func:`rosstuhl_nav.preprocessing.make_preprocessor`).
+    idf : str
+
+    Returns
+    -------
+    (path, content) : the tau file written and its content (dict)
+
+    Raises
+    ------
+    MemoryTauError, rosstuhl_nav.bag_io.BagError, rosstuhl_nav.preprocessing.PipelineError
+    """
+    from omnicam import vca
+    from omnicam.evaluation import metrics
+    from omnicam.evaluation.calibrate import TAU_FORMAT, calibrate_taught, write_tau_file
+    from omnicam.evaluation.experiment import _now
+    from omnicam.image_msg import from_image_msg
+    from .aligner import read_snapshots
+    from .preprocessing import make_preprocessor
+    if not (margin > 0 and math.isfinite(margin)):
+        raise ValueError(f"margin must be a finite number > 0, got {margin}")
+    bag = storage.bag_path(st.SNAPSHOTS, session)
+    if not os.path.exists(bag):
+        raise MemoryTauError(f"session {session!r}: no snapshots bag {bag}")
+    snaps = read_snapshots(bag)
+    if len(snaps) <= epsilon + 1:
+        raise MemoryTauError(f"session {session!r}: {len(snaps)} snapshots, too few to calibrate tau")
+    preprocess = make_preprocessor(pipeline)
+    views = np.stack([np.asarray(preprocess(from_image_msg(img), info)) for _, img, info in snaps])
+    D, _ = vca.localize_matrix(views, views, idf, threads=threads)
+    r = calibrate_taught(D, epsilon=epsilon)
+    if not r.possible:
+        raise MemoryTauError(f"session {session!r}: no tau gives precision 1 on its taught views (an aliased "
+                             "place matches better than every neighbour); failure detection needs an explicit tau")
+    content = dict(format=TAU_FORMAT, format_version=1, memory=bag, memory_digest=_bag_digest(bag),
+                   pipeline=list(pipeline or []), idf=idf, tau=float(r.tau * margin), epsilon=int(epsilon),
+                   margin=float(margin), source="taught-views", recall=float(r.recall),
+                   cases={k: getattr(r, k) for k in metrics.CASES}, created_utc=_now())
+    path = tau_path(storage, session)
+    try:
+        write_tau_file(path, content)
+    except Exception as exc:   # omnicam's UserError: the message names the file
+        raise MemoryTauError(str(exc)) from None
+    return path, content
+
+
+def memory_taus(storage, memories, pipeline, idf):
+    """tau of each memory from its tau file.
+
+    Returns
+    -------
+    taus : list of float, one per memory (``inf``: none usable, detection off there)
+    notes : list of str, one per distinct memory, saying which tau is used or why none
+        (a file made for another pipeline or IDF, malformed, unknown keys: the
+        error names file and key)
+    """
+    from omnicam.cascade import TauFileError, load_tau_file
+    found, notes = {}, []
+    for name in memories:
+        if name in found:
+            continue
+        try:
+            path = tau_path(storage, name)
+        except ValueError as exc:
+            found[name] = math.inf
+            notes.append(f"{name}: {exc}")
+            continue
+        if not os.path.exists(path):
+            found[name] = math.inf
+            notes.append(f"{name}: no tau file ({path}): failure detection off on its segments "
+                         f"(`memory calibrate {name}` writes one)")
+            continue
+        try:
+            found[name] = load_tau_file(path, pipeline, idf)
+            notes.append(f"{name}: tau {found[name]:.6g} from {path}")
+        except TauFileError as exc:
+            found[name] = math.inf
+            notes.append(f"{name}: {exc}: failure detection off on its segments")
+    return [found[name] for name in memories], notes
+
+
+def explicit_tau(tau, tau_file, pipeline, idf):
+    """The tau set explicitly for the localizer, or None (then each memory's own).
+
+    ``tau`` >= 0 (the ``~tau`` param) wins; else a ``tau_file`` ("" = none),
+    checked against navigation's pipeline and IDF.
+
+    Returns
+    -------
+    (tau or None, where it came from)
+
+    Raises
+    ------
+    omnicam.cascade.TauFileError
+    """
+    if tau is not None and tau >= 0:
+        return float(tau), "~tau"
+    if tau_file:
+        from omnicam.cascade import load_tau_file
+        return load_tau_file(tau_file, pipeline, idf), tau_file
+    return None, ""
