@@ -96,6 +96,7 @@ class LocalizerCase(unittest.TestCase):
         from rosstuhl_nav.msg import Hypothesis, LocalizationFailure, PlacesReached
         from rosstuhl_nav.srv import LoadMemory
         cls.storage, cls.world = build_storage(rospy.get_param("~storage_root"))
+        cls.prepare()
         cls.cam = Camera()
         cls.lock = threading.Condition()
         cls.hyps, cls.places, cls.failures = {}, [], []
@@ -105,6 +106,10 @@ class LocalizerCase(unittest.TestCase):
         rospy.wait_for_service("visual_navigation/aligner/load", 30)
         cls.load = rospy.ServiceProxy("visual_navigation/aligner/load", LoadMemory)
         cls.cam.wait_for_subscribers()
+
+    @classmethod
+    def prepare(cls):
+        """After the storage is written, before waiting for the nodes (e.g. start a node that needs it)."""
 
     @classmethod
     def on_hyp(cls, msg):

@@ -42,7 +42,7 @@ class RuntimeCascade:
         self._prep = [make_preprocess(s["pipeline"]) for s in self.stages[1:]]
         self._views = collections.OrderedDict()
         self._keep = int(views)
-        self._lock = threading.Lock()
+        self._lock = threading.Condition()
         self._cascade = None
         self._generation = 0
         self.accepted = collections.Counter()   # stage name -> views it accepted
@@ -56,6 +56,7 @@ class RuntimeCascade:
             self._views[int(stamp_ns)] = (image, info)
             while len(self._views) > self._keep:
                 self._views.popitem(last=False)
+            self._lock.notify_all()
 
     def begin_load(self):
         """Forget the loaded plan (a new layout came); returns a token for :meth:`load`."""
@@ -89,9 +90,22 @@ class RuntimeCascade:
     def ready(self):
         return self._cascade is not None
 
-    def deeper_for(self, stamp_ns):
-        """The ``deeper`` callable for the view of ``stamp_ns`` (None when it or the stages are missing)."""
+    def missing(self, stamp_ns):
+        """Why :meth:`deeper_for` has nothing for this view: "" (it has), or the reason."""
         with self._lock:
+            if self._cascade is None:
+                return "the deeper stages are not loaded (yet)"
+            return "" if int(stamp_ns) in self._views else "the raw view of this result has not arrived"
+
+    def deeper_for(self, stamp_ns, wait=0.0):
+        """The ``deeper`` callable for the view of ``stamp_ns`` (None when it or the stages are missing).
+
+        wait : float, s
+            How long to wait for that view (its raw image and the aligner's
+            result come on two topics; the result may be first).
+        """
+        with self._lock:
+            self._lock.wait_for(lambda: int(stamp_ns) in self._views, timeout=wait)
             view = self._views.get(int(stamp_ns))
             casc = self._cascade
         if view is None or casc is None:

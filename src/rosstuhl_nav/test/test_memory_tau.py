@@ -1,0 +1,92 @@
+"""Each memory's own tau (memory_tau.py): calibrated on its taught views, found by the localizer, CLI."""
+import math
+
+import numpy as np
+import pytest
+import yaml
+
+from omnicam import vca
+from omnicam.cascade import TauFileError, load_tau_file
+from rosstuhl_nav import cli, memory_tau, synthetic
+from rosstuhl_nav.storage import Storage
+
+ROUTE = [(0, 0), (6, 0)]
+WORLD = synthetic.World(7, avoid=synthetic.route(ROUTE)[:, :2])
+FOREIGN = synthetic.World(8)
+PIPELINE = []   # the panoramas are stored as they are compared (as in test_aligner)
+
+
+def pano(world):
+    return lambda x, y, yaw: world.panorama(x, y, yaw, width=72, height=24, el_min_deg=-40,
+                                            el_max_deg=50).astype(np.uint8)
+
+
+@pytest.fixture(scope="module")
+def storage(tmp_path_factory):
+    s = Storage(str(tmp_path_factory.mktemp("store")))
+    synthetic.write_session(s, "taught", WORLD, synthetic.route(ROUTE, step=0.1), {0: "A", 60: "B"},
+                            image_fn=pano(WORLD))
+    return s
+
+
+def test_the_taught_views_tau_accepts_a_redrive_and_rejects_another_world(storage):
+    path, content = memory_tau.calibrate_session(storage, "taught", PIPELINE, "sad", margin=1.0)
+    assert path == storage.root + "/snapshots/taught.tau.yaml"
+    assert content["source"] == "taught-views" and content["cases"]["fp"] == 0 and content["memory"].endswith(
+        "snapshots/taught.bag")
+    tau = load_tau_file(path, PIPELINE, "sad")
+    assert tau == content["tau"] > 0
+    snaps = np.stack([pano(WORLD)(0.5 * k, 0, 0) for k in range(13)]).astype(np.float32)
+    # A re-drive 0.2 m beside the route, between snapshots: every view's best match is below tau ...
+    on = [vca.localize(pano(WORLD)(0.5 * k + 0.25, 0.2, 0.05).astype(np.float32), snaps, "sad")[0].min()
+          for k in range(12)]
+    # ... and views of another world are above it: the detector tells the two apart.
+    off = [vca.localize(pano(FOREIGN)(0.5 * k, 0, 0).astype(np.float32), snaps, "sad")[0].min() for k in range(12)]
+    assert max(on) <= tau < min(off), (max(on), tau, min(off))
+    with_margin = memory_tau.calibrate_session(storage, "taught", PIPELINE, "sad")[1]
+    assert with_margin["tau"] == pytest.approx(memory_tau.MARGIN * tau) and with_margin["margin"] == memory_tau.MARGIN
+
+
+def test_the_localizer_finds_each_memorys_tau_or_says_why_not(storage, tmp_path):
+    memory_tau.calibrate_session(storage, "taught", PIPELINE, "sad")
+    taus, notes = memory_tau.memory_taus(storage, ["taught", "other", "taught"], PIPELINE, "sad")
+    assert taus[0] == taus[2] == load_tau_file(memory_tau.tau_path(storage, "taught")) and taus[1] == math.inf
+    assert len(notes) == 2 and "taught: tau" in notes[0] and "other: no tau file" in notes[1]
+    assert "memory calibrate other" in notes[1]
+    # Made for another pipeline: no detection there, and the note names the file and the key.
+    taus, notes = memory_tau.memory_taus(storage, ["taught"], [{"Grayscale": None}], "sad")
+    assert taus == [math.inf] and "taught.tau.yaml: calibrated for pipeline" in notes[0]
+    taus, notes = memory_tau.memory_taus(storage, ["taught"], PIPELINE, "pld")
+    assert taus == [math.inf] and "calibrated for IDF 'sad'" in notes[0]
+
+
+def test_explicit_tau_wins_over_each_memorys(tmp_path):
+    assert memory_tau.explicit_tau(-1.0, "", [], "sad") == (None, "")
+    assert memory_tau.explicit_tau(12.0, "/nonexistent", [], "sad") == (12.0, "~tau")
+    path = tmp_path / "t.yaml"
+    path.write_text(yaml.safe_dump(dict(format="rosstuhl-tau", format_version=1, pipeline=[], idf="sad", tau=3.5)))
+    assert memory_tau.explicit_tau(-1.0, str(path), [], "sad") == (3.5, str(path))
+    path.write_text(yaml.safe_dump(dict(format="rosstuhl-tau", format_version=1, pipeline=[], idf="sad", tau=3.5,
+                                        threshold=2)))
+    with pytest.raises(TauFileError, match="t.yaml: unknown key 'threshold'"):
+        memory_tau.explicit_tau(-1.0, str(path), [], "sad")
+
+
+def test_memory_calibrate_cli(storage, tmp_path, capsys):
+    (tmp_path / "p.yaml").write_text("pipeline: []\nidf: sad\n")
+    assert cli.main(["--storage", storage.root, "calibrate", "--pipeline", str(tmp_path / "p.yaml"), "taught"]) == 0
+    out = capsys.readouterr().out
+    assert out.startswith("taught: tau ") and "taught.tau.yaml" in out
+    for argv, message in [
+        (["taught", "ghost"], "session 'ghost': no snapshots bag"),
+        (["--margin", "0", "taught"], "margin must be a finite number > 0"),
+    ]:
+        assert cli.main(["--storage", storage.root, "calibrate", "--pipeline", str(tmp_path / "p.yaml")] + argv) == 2
+        err = capsys.readouterr().err
+        assert err.count("\n") == 1 and message in err, err
+    for text, message in [("pipeline: []\nidf: ncc\n", "p.yaml: idf: unknown IDF 'ncc'"),
+                          ("pipeline: []\nidf: sad\nthreshold: 3\n", "p.yaml: unknown key 'threshold'"),
+                          ("[1, 2]\n", "p.yaml: expected a mapping")]:
+        (tmp_path / "p.yaml").write_text(text)
+        assert cli.main(["--storage", storage.root, "calibrate", "--pipeline", str(tmp_path / "p.yaml"), "taught"]) == 2
+        assert message in capsys.readouterr().err
