@@ -127,3 +127,22 @@ def test_gui_and_rviz_need_a_display(monkeypatch):
         sim_demo.parse_args(["--gui"])
     monkeypatch.setenv("DISPLAY", ":99")
     assert sim_demo.parse_args(["--rviz"]).rviz
+
+
+def test_the_demo_runs_with_the_taught_memorys_own_tau(tmp_path):
+    from rosstuhl_nav import memory_tau, synthetic
+    from rosstuhl_nav.storage import Storage
+    storage = Storage(str(tmp_path / "storage"))
+    poses = synthetic.route([(0, 0), (4, 0)], step=0.1)
+    synthetic.write_session(storage, "s", None, poses, {0: "A", 40: "B"},
+                            image_fn=lambda x, y, yaw: np.full((4, 16), 20 + round(20 * x), np.uint8))
+    (tmp_path / "p.yaml").write_text("pipeline: []\nidf: sad\n")
+    tau, path, note = sim_demo.ensure_tau(storage.root, "s", str(tmp_path / "p.yaml"))   # none yet: calibrated
+    assert path == memory_tau.tau_path(storage, "s") and note.startswith("calibrated now") and tau > 0
+    assert sim_demo.ensure_tau(storage.root, "s", str(tmp_path / "p.yaml"))[2] == "calibrated by the recorder"
+    (tmp_path / "q.yaml").write_text("pipeline: []\nidf: ssd\n")
+    with pytest.raises(sim_demo.DemoError, match="failure detection: .*s.tau.yaml: calibrated for IDF 'sad'"):
+        sim_demo.ensure_tau(storage.root, "s", str(tmp_path / "q.yaml"))
+    rows = [(0.0, 1, 0.0, idf, 0.0) for idf in (1.0, 2.0, 4.0)]
+    assert sim_demo.idf_summary(rows, 8.0) == {"tau": 8.0, "idf_max": 4.0, "idf_p95": 3.8, "idf_max_over_tau": 0.5}
+    assert sim_demo.idf_summary([], 8.0) == {}
