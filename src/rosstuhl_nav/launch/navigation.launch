@@ -23,7 +23,7 @@
   <arg name="cascade_file" default=""/>
   <!-- The recorder calibrates each new memory's tau (taught views, tau = tau_margin * their r@p1 threshold). -->
   <arg name="calibrate_tau" default="true"/>
-  <arg name="tau_margin" default="1.5"/>
+  <arg name="tau_margin" default="2.0"/>
   <arg name="failure_time" default="3.0"/>
   <arg name="relocalize" default="false"/>
   <arg name="threads" default="0"/>

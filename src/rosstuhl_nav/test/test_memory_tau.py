@@ -45,6 +45,10 @@ def test_the_taught_views_tau_accepts_a_redrive_and_rejects_another_world(storag
     assert max(on) <= tau < min(off), (max(on), tau, min(off))
     with_margin = memory_tau.calibrate_session(storage, "taught", PIPELINE, "sad")[1]
     assert with_margin["tau"] == pytest.approx(memory_tau.MARGIN * tau) and with_margin["margin"] == memory_tau.MARGIN
+    # The default margin (2) trades detection for no false failures under other light: here most views
+    # of another world are still above it (docs/navigation.md, "Failure detection").
+    print("re-drive max", max(on), "tau", tau, "another world", sorted(off), "default-margin tau", with_margin["tau"])
+    assert np.mean(np.array(off) > with_margin["tau"]) >= 0.75
 
 
 def test_the_localizer_finds_each_memorys_tau_or_says_why_not(storage, tmp_path):

@@ -28,7 +28,7 @@ TAU_SUFFIX = ".tau.yaml"
 #: nearest snapshot from up to 0.25 m along the route and a few decimetres
 #: beside it, under other light: the margin keeps those matches accepted
 #: (docs/navigation.md gives the figures this was chosen on).
-MARGIN = 1.5
+MARGIN = 2.0
 EPSILON = 2
 
 
