@@ -125,7 +125,7 @@ def test_cascade_from_tau_file(tmp_path):
     assert casc.localize(memory[3]).index == 3
     (tmp_path / "u.yaml").write_text(yaml.safe_dump(dict(format="rosstuhl-tau", format_version=1, pipeline=[],
                                                          idf="sad", tau=1.0, stages=[dict(pipeline=[], tau=1)])))
-    with pytest.raises(cascade.TauFileError, match=r"stages\[0\]: missing 'idf'"):
+    with pytest.raises(cascade.TauFileError, match=r"stages\[0\].idf: missing"):
         cascade.Cascade.from_tau_file(str(tmp_path / "u.yaml"), memory)
 
 
@@ -139,7 +139,7 @@ def tau_file(path, **changes):
 
 
 @pytest.mark.parametrize("changes, message", [
-    (dict(tua=3), r"t.yaml: unknown key 'tua'"),
+    (dict(tua=3), r"t.yaml: tua: unknown key"),
     (dict(stages=[dict(name="raw", pipeline=[], idf="sad", tau=1.0, thresh=2)]), r"t.yaml: stages\[0\].thresh: unknown key"),
     (dict(stages=[dict(name="raw", pipeline=[], idf="sad", tau=1.0), dict(pipeline=[], idf="sad", tau="x")]),
      r"t.yaml: stages\[1\]: tau must be a finite number"),

@@ -134,6 +134,19 @@ class LocalizerCase(unittest.TestCase):
         rospy.sleep(0.5)   # the localizer resets on the latched layout
         return reply
 
+    def drive_until_failure(self, world, poses, rate_hz=10.0):
+        """Publish views of ``poses`` until the localizer reports a failure; returns (time, failure msg)."""
+        rate = rospy.Rate(rate_hz)
+        for pose in poses:
+            self.cam.publish(world, pose)
+            with self.lock:
+                if self.failures:
+                    break
+            rate.sleep()
+        with self.lock:
+            self.assertEqual(len(self.failures), 1, "the failure detector did not fire")
+            return self.failures[0]
+
     def drive(self, world, poses):
         """Publish one view per pose and wait for its hypothesis; returns them in order."""
         out = []

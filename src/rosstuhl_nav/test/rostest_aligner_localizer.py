@@ -56,16 +56,7 @@ class Replay(LocalizerCase):
         reply = self.load_route()
         foreign = synthetic.World(FOREIGN_SEED)
         start = rospy.Time.now()
-        rate = rospy.Rate(10)
-        for pose in repeat_poses()[:40]:
-            self.cam.publish(foreign, pose)
-            with self.lock:
-                if self.failures:
-                    break
-            rate.sleep()
-        with self.lock:
-            self.assertEqual(len(self.failures), 1, "the failure detector did not fire")
-            when, msg = self.failures[0]
+        when, msg = self.drive_until_failure(foreign, repeat_poses()[:40])
         self.assertEqual(msg.header.stamp, reply.stamp)
         self.assertIn("above tau", msg.reason)
         # failure_time is 1 s: it must fire after it, and soon after.

@@ -88,16 +88,9 @@ class CascadeReplay(LocalizerCase):
     def test_2_another_world_still_trips_the_failure_detector(self):
         reply = self.load_route()
         foreign = Darker(synthetic.World(FOREIGN_SEED))
-        rate = rospy.Rate(10)
-        for pose in repeat_poses()[:40]:
-            self.cam.publish(foreign, pose)
-            with self.lock:
-                if self.failures:
-                    break
-            rate.sleep()
-        with self.lock:
-            self.assertEqual(len(self.failures), 1, "the failure detector did not fire")
-            self.assertEqual(self.failures[0][1].header.stamp, reply.stamp)
+        _, msg = self.drive_until_failure(foreign, repeat_poses()[:40])
+        self.assertEqual(msg.header.stamp, reply.stamp)
+        self.assertIn("above tau", msg.reason)
 
 
 if __name__ == "__main__":

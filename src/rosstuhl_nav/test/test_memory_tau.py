@@ -72,7 +72,7 @@ def test_explicit_tau_wins_over_each_memorys(tmp_path):
     assert memory_tau.explicit_tau(-1.0, str(path), [], "sad") == (3.5, str(path))
     path.write_text(yaml.safe_dump(dict(format="rosstuhl-tau", format_version=1, pipeline=[], idf="sad", tau=3.5,
                                         threshold=2)))
-    with pytest.raises(TauFileError, match="t.yaml: unknown key 'threshold'"):
+    with pytest.raises(TauFileError, match="t.yaml: threshold: unknown key"):
         memory_tau.explicit_tau(-1.0, str(path), [], "sad")
 
 

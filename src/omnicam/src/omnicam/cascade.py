@@ -154,13 +154,18 @@ def _read(path):
                            "write one with `omnicam evaluate calibrate`)")
     if data.get("format_version") != 1:
         raise TauFileError(f"{path}: tau file version {data.get('format_version')!r} (this omnicam reads 1)")
-    unknown = sorted(str(k) for k in data if k not in TAU_KEYS)
-    if unknown:
-        raise TauFileError(f"{path}: unknown key {unknown[0]!r} (known: {', '.join(sorted(TAU_KEYS))})")
-    for key in ("pipeline", "idf", "tau"):
-        if key not in data:
-            raise TauFileError(f"{path}: missing field {key!r}")
+    _check_keys(path, "", data, TAU_KEYS)
     return data
+
+
+def _check_keys(path, where, spec, known):
+    """Refuse unknown keys and a missing pipeline / idf / tau, naming file, element and key."""
+    unknown = sorted(str(k) for k in spec if k not in known)
+    if unknown:
+        raise TauFileError(f"{path}: {where}{unknown[0]}: unknown key (known: {', '.join(sorted(known))})")
+    for key in ("pipeline", "idf", "tau"):
+        if key not in spec:
+            raise TauFileError(f"{path}: {where}{key}: missing")
 
 
 def _check_stage(path, where, spec):
@@ -168,12 +173,7 @@ def _check_stage(path, where, spec):
     from omnicam.pipeline import Pipeline, PipelineError
     if not isinstance(spec, dict):
         raise TauFileError(f"{path}: {where}: must be a mapping with pipeline, idf and tau")
-    unknown = sorted(str(k) for k in spec if k not in STAGE_KEYS)
-    if unknown:
-        raise TauFileError(f"{path}: {where}.{unknown[0]}: unknown key (known: {', '.join(sorted(STAGE_KEYS))})")
-    for key in ("pipeline", "idf", "tau"):
-        if key not in spec:
-            raise TauFileError(f"{path}: {where}: missing {key!r}")
+    _check_keys(path, f"{where}.", spec, STAGE_KEYS)
     try:
         Pipeline.from_list(spec["pipeline"] or [])
     except (PipelineError, TypeError, ValueError, AttributeError) as e:
