@@ -3,10 +3,9 @@ import math
 
 import numpy as np
 import pytest
-import yaml
 
 from omnicam import vca
-from omnicam.cascade import TauFileError, load_tau_file
+from omnicam.cascade import load_tau_file
 from rosstuhl_nav import cli, memory_tau, synthetic
 from rosstuhl_nav.storage import Storage
 
@@ -62,18 +61,6 @@ def test_the_localizer_finds_each_memorys_tau_or_says_why_not(storage, tmp_path)
     assert taus == [math.inf] and "taught.tau.yaml: calibrated for pipeline" in notes[0]
     taus, notes = memory_tau.memory_taus(storage, ["taught"], PIPELINE, "pld")
     assert taus == [math.inf] and "calibrated for IDF 'sad'" in notes[0]
-
-
-def test_explicit_tau_wins_over_each_memorys(tmp_path):
-    assert memory_tau.explicit_tau(-1.0, "", [], "sad") == (None, "")
-    assert memory_tau.explicit_tau(12.0, "/nonexistent", [], "sad") == (12.0, "~tau")
-    path = tmp_path / "t.yaml"
-    path.write_text(yaml.safe_dump(dict(format="rosstuhl-tau", format_version=1, pipeline=[], idf="sad", tau=3.5)))
-    assert memory_tau.explicit_tau(-1.0, str(path), [], "sad") == (3.5, str(path))
-    path.write_text(yaml.safe_dump(dict(format="rosstuhl-tau", format_version=1, pipeline=[], idf="sad", tau=3.5,
-                                        threshold=2)))
-    with pytest.raises(TauFileError, match="t.yaml: threshold: unknown key"):
-        memory_tau.explicit_tau(-1.0, str(path), [], "sad")
 
 
 def test_memory_calibrate_cli(storage, tmp_path, capsys):

@@ -93,7 +93,7 @@ def calibrate_session(storage, session, pipeline, idf, margin=MARGIN, epsilon=EP
     from omnicam.evaluation.calibrate import TAU_FORMAT, calibrate_taught, write_tau_file
     from omnicam.evaluation.experiment import _now
     from omnicam.image_msg import from_image_msg
-    from .aligner import read_snapshots
+    from .image_aligner import read_snapshots
     from .preprocessing import make_preprocessor
     if not (margin > 0 and math.isfinite(margin)):
         raise ValueError(f"margin must be a finite number > 0, got {margin}")
@@ -120,6 +120,22 @@ def calibrate_session(storage, session, pipeline, idf, margin=MARGIN, epsilon=EP
     except Exception as exc:   # omnicam's UserError: the message names the file
         raise MemoryTauError(str(exc)) from None
     return path, content
+
+
+def after_demonstration(storage, pipeline, idf, margin=MARGIN, log=lambda level, text: None):
+    """The recorder's ``after_stop``: calibrate the new session's tau; returns the StopRecording message.
+
+    A memory without a tau is still a memory: the reason is logged and returned, never raised.
+    """
+    def calibrate(session):
+        try:
+            path, content = calibrate_session(storage, session, pipeline, idf, margin=margin)
+        except Exception as exc:   # too few snapshots, no precision 1, a pipeline error: keep the session
+            log("warn", f"no tau for {session}: {exc}")
+            return f"no tau calibrated: {exc}"
+        log("info", f"tau {content['tau']:.6g} (recall {content['recall']:.2f} on the taught views) written to {path}")
+        return f"tau {content['tau']:.6g} calibrated into {path}"
+    return calibrate
 
 
 def memory_taus(storage, memories, pipeline, idf):
@@ -155,25 +171,3 @@ def memory_taus(storage, memories, pipeline, idf):
             found[name] = math.inf
             notes.append(f"{name}: {exc}: failure detection off on its segments")
     return [found[name] for name in memories], notes
-
-
-def explicit_tau(tau, tau_file, pipeline, idf):
-    """The tau set explicitly for the localizer, or None (then each memory's own).
-
-    ``tau`` >= 0 (the ``~tau`` param) wins; else a ``tau_file`` ("" = none),
-    checked against navigation's pipeline and IDF.
-
-    Returns
-    -------
-    (tau or None, where it came from)
-
-    Raises
-    ------
-    omnicam.cascade.TauFileError
-    """
-    if tau is not None and tau >= 0:
-        return float(tau), "~tau"
-    if tau_file:
-        from omnicam.cascade import load_tau_file
-        return load_tau_file(tau_file, pipeline, idf), tau_file
-    return None, ""

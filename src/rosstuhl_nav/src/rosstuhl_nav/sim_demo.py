@@ -28,13 +28,14 @@ from dataclasses import asdict, dataclass, field
 from typing import Dict, List
 
 from .sim_scenario import Scenario
+from .errors import NavError
 
 LAWS = {
     # name: navigation launch args (docs/navigation.md, "Closed-loop steering")
     "converging": {"law": "converging", "subcolumn": "true", "off_route": "true", "snapshot_turn_deg": "15.0",
-                   "max_advance_per_m": "4.0", "monotone": "false", "settle_count": "3"},
+                   "max_advance_per_m": "4.0", "monotone": "false", "gate": "1.0", "settle_count": "3"},
     "dissertation": {"law": "heading", "subcolumn": "false", "off_route": "false", "snapshot_turn_deg": "0.0",
-                     "max_advance_per_m": "1000000.0", "monotone": "false", "settle_count": "1"},
+                     "max_advance_per_m": "1000000.0", "monotone": "false", "gate": "-1.0", "settle_count": "1"},
 }
 
 
@@ -47,7 +48,7 @@ def memory_settings(law):
     return {"snapshot_rule": SNAPSHOT_RULE, "snapshot_turn_deg": LAWS[law]["snapshot_turn_deg"]}
 
 
-class DemoError(Exception):
+class DemoError(NavError):
     """Something the user can fix (bad option, scenario, missing memory); one line, exit status 2."""
 
 
@@ -178,7 +179,7 @@ def camera_params(scenario: Scenario, appearance=None, spacing=0.25):
 
 
 @dataclass
-class Progress:
+class DemoProgress:
     """One progress line a second at most (``print`` is passed in)."""
     out: object = print
     period: float = 1.0
