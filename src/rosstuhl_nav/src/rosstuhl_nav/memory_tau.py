@@ -21,6 +21,7 @@ import os
 import numpy as np
 
 from . import storage as st
+from .errors import NavError
 
 TAU_SUFFIX = ".tau.yaml"
 #: tau = MARGIN * the taught views' r@p1 threshold.  The threshold is the
@@ -32,7 +33,7 @@ MARGIN = 2.0
 EPSILON = 2
 
 
-class MemoryTauError(Exception):
+class MemoryTauError(NavError):
     """A memory whose tau cannot be calibrated (too few snapshots, no precision 1); names the session."""
 
 
