@@ -83,3 +83,18 @@ def test_failed_writes_are_logged_as_write_errors_for_the_node_to_throttle():
     runner.record("odom", Odometry())
     assert logs == [("write_error", "[Errno 28] No space left on device (1 writes failed so far)"),
                     ("write_error", "[Errno 28] No space left on device (2 writes failed so far)")]
+
+
+def test_after_a_complete_stop_the_new_memory_gets_its_tau(tmp_path):
+    """The node's after_stop is memory_tau.after_demonstration: its answer is stop's message, never an error."""
+    from rosstuhl_nav import memory_tau
+    logs = []
+    storage = Storage(str(tmp_path))
+    runner = RecorderRunner(Recorder(storage, flush_period=0.0, min_free_bytes=0), clock=lambda: genpy.Time(100),
+                            publish_status=lambda s: None,
+                            after_stop=memory_tau.after_demonstration(storage, [], "sad",
+                                                                      log=lambda *a: logs.append(a)))
+    runner.start("demo")
+    ok, message, session, count = runner.stop()     # no images: no snapshots, so no tau, and the stop still succeeds
+    assert ok and count == 0 and message.startswith(f"no tau calibrated: session '{session}': 0 snapshots")
+    assert logs and logs[0][0] == "warn"

@@ -354,6 +354,7 @@ class AlignerLayout:
     segment_starts: List[int] = field(default_factory=list)
     segment_reverse: List[bool] = field(default_factory=list)
     travel: List[float] = field(default_factory=list)   # [m] along the memory to each snapshot (empty: unknown)
+    ranges: List[MemoryRange] = field(default_factory=list)   # the plan's segments as loaded (tau files, cascade)
 
 
 @dataclass
@@ -368,10 +369,12 @@ class LoadReply:
 
 def layout_msg(layout):
     """:class:`AlignerLayout` -> rosstuhl_nav/MemoryLayout (a None stamp stays zero)."""
-    from rosstuhl_nav.msg import MemoryLayout
+    from rosstuhl_nav.msg import MemoryLayout, MemorySegment
     msg = MemoryLayout(size=layout.size, places=list(layout.places), place_indexes=list(layout.place_indexes),
                        segment_starts=list(layout.segment_starts), segment_reverse=list(layout.segment_reverse),
-                       travel=list(layout.travel))
+                       travel=list(layout.travel), segments=[MemorySegment(r.memory, ns_to_time(r.start),
+                                                                           ns_to_time(r.end), r.reverse)
+                                                             for r in layout.ranges])
     if layout.stamp is not None:
         msg.header.stamp = layout.stamp
     return msg
@@ -474,7 +477,7 @@ class ImageAlignerRunner:
             self.core.load(memory)
         self.publish_layout(AlignerLayout(stamp, memory.size, memory.places, memory.place_indexes,
                                           memory.segment_starts, [bool(r.reverse) for r in ranges],
-                                          list(memory.travel())))
+                                          list(memory.travel()), list(ranges)))
         self.log("info", f"loaded {memory.size} snapshots from {len(ranges)} segments")
         return LoadReply(True, "", memory.size, memory.place_indexes, stamp)
 
