@@ -66,6 +66,35 @@ def test_a_session_writes_raw_places_and_snapshots(tmp_path):
     assert problems == [] and [p for p, _ in m.places] == ["A", "B"] and m.place_indexes == [0, 6]
 
 
+def test_a_place_marked_while_standing_gets_its_own_snapshot(tmp_path):
+    """Drive 1.2 m, stand 3 s and mark C 1 s into it, drive on 1.2 m: C is where the chair stood."""
+    import genpy
+    from nav_msgs.msg import Odometry
+    from sensor_msgs.msg import Image
+    from omnicam.image_msg import to_image_msg
+    from rosstuhl_nav.synthetic import tiny_image
+    rec = Recorder(Storage(str(tmp_path)), flush_period=0.0)
+    session = rec.start("stand")
+    xs = [0.1 * k for k in range(13)] + [1.2] * 30 + [1.2 + 0.1 * k for k in range(1, 13)]
+    for k, x in enumerate(xs):
+        t = genpy.Time.from_sec(100.0 + 0.1 * k)
+        if k in (0, 23, len(xs) - 1):
+            rec.mark_place({0: "A", 23: "C"}.get(k, "B"), t)
+        odom = Odometry()
+        odom.header.stamp = t
+        odom.pose.pose.position.x = x
+        rec.record("odom", odom, t)
+        img = to_image_msg(tiny_image(x, 0, 0), msg_class=Image)
+        img.header.stamp = t
+        rec.record("sensors/omnicamera/image_raw", img, t)
+    rec.stop()
+    (m,), problems = indexer.Indexer(Storage(str(tmp_path))).scan()
+    assert problems == [] and m.name == session
+    c = m.place_indexes[1]
+    assert m.stamps[c] == genpy.Time.from_sec(100.0 + 2.3).to_nsec()    # the image at the mark itself
+    # Without the mark's snapshot C sat at the 1.0 m snapshot (t = 101.0 s), 0.2 m before the chair.
+
+
 def test_a_killed_recorder_leaves_a_recoverable_session_and_is_never_overwritten(tmp_path):
     proc = feed_in_process(tmp_path, kill_after=20)          # killed after 2 m of 3
     assert proc.returncode == -signal.SIGKILL

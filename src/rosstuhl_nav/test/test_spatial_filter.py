@@ -35,6 +35,19 @@ def test_select_snapshots_standing_still_keeps_one_and_no_odometry_keeps_none():
         spatial_filter.select_snapshots(stamps, np.zeros((20, 2)), stamps, 0.0)
 
 
+def test_select_snapshots_keeps_the_image_nearest_each_place_mark():
+    # Drives 0.3 m, stands still 3 s (images every 0.1 s), where the place is marked, then drives on.
+    xy = np.concatenate([np.linspace(0, 0.3, 4), np.full(30, 0.3), 0.3 + np.linspace(0.1, 0.6, 6)])
+    stamps = np.arange(len(xy)) * 10**8
+    xy = np.stack([xy, np.zeros(len(xy))], axis=1)
+    plain = spatial_filter.select_snapshots(stamps, xy, stamps, 0.5)
+    assert plain.tolist() == [0, 35, 39]                  # 0.5 m: index 35; the end 0.9 m
+    mark = stamps[20] + 3 * 10**7                          # marked standing, 0.3 m along
+    kept = spatial_filter.select_snapshots(stamps, xy, stamps, 0.5, marks=[mark])
+    assert kept.tolist() == [0, 20, 35, 39]
+    assert spatial_filter.select_snapshots(stamps, xy, stamps, 0.5, marks=[stamps[0]]).tolist() == plain.tolist()
+
+
 def test_select_snapshots_also_every_15_degrees_of_turning():
     # A quarter turn of radius 1 m (1.57 m of arc) sampled every 1 deg, then 1 m straight.
     a = np.radians(np.arange(91))

@@ -22,7 +22,7 @@ import threading
 import rosbag
 from std_msgs.msg import String
 
-from . import bag_io
+from . import bag_io, indexer
 from . import spatial_filter
 from . import storage as st
 from .errors import NavError
@@ -98,7 +98,7 @@ class Recorder:
             try:
                 spatial_filter.filter_bag(self.storage.bag_path(st.RAW, session),
                                           self.storage.bag_path(st.SNAPSHOTS, session), self.distance,
-                                          turn=self.turn)
+                                          turn=self.turn, marks=self._marks(session, problems))
             except bag_io.BagError as exc:
                 problems.append(str(exc))
         return recovered, problems
@@ -211,10 +211,23 @@ class Recorder:
             for kind in (st.RAW, st.PLACES):
                 os.replace(self.storage.bag_path(kind, session, active=True),
                            self.storage.bag_path(kind, session))
+        problems = []
         count = spatial_filter.filter_bag(self.storage.bag_path(st.RAW, session),
                                           self.storage.bag_path(st.SNAPSHOTS, session), self.distance,
-                                          turn=self.turn)
+                                          turn=self.turn, marks=self._marks(session, problems))
         return session, count
+
+    def _marks(self, session, problems):
+        """When each place of a session was marked [ns] (none where its places bag is missing or broken:
+        the snapshots are then chosen by travel and turning alone, and ``problems`` says why)."""
+        path = self.storage.bag_path(st.PLACES, session)
+        if not os.path.exists(path):
+            return []
+        try:
+            return [t for _, t in indexer.read_places(path)]
+        except bag_io.BagError as exc:
+            problems.append(f"{exc}: snapshots of {session} chosen without its place marks")
+            return []
 
 
 # -- the node's logic: topics, services, status --------------------------------------------------------

@@ -40,7 +40,7 @@ LAWS = {
 
 
 # Bumped when the recorder's snapshot rule changes, so that an older memory is taught again.
-SNAPSHOT_RULE = "distance+turn+end/2"
+SNAPSHOT_RULE = "distance+turn+end+marks/3"
 
 
 def memory_settings(law):

@@ -7,7 +7,10 @@ localizer to follow the chair round it.  And the last image is kept (if
 the chair moved at least ``distance / 5`` after the last kept one): a
 demonstration ends where the driver stopped and marked the last place,
 and a memory that ended up to 0.5 m earlier would end every repeat short
-of that place.
+of that place.  And the image nearest in time to each place mark is kept:
+the indexer puts a place at the snapshot nearest in time to its mark, and
+without a snapshot there a place marked while the chair stood (a driver
+stops, then marks) landed on the next snapshot, up to ``distance`` on.
 """
 import math
 import os
@@ -57,9 +60,10 @@ def turned(odom_yaw):
     return np.concatenate([[0.0], np.cumsum(steps)])
 
 
-def select_snapshots(odom_stamps, odom_xy, image_stamps, distance=0.5, odom_yaw=None, turn=math.inf):
+def select_snapshots(odom_stamps, odom_xy, image_stamps, distance=0.5, odom_yaw=None, turn=math.inf, marks=()):
     """Indexes of the images to keep: the first, then each one ``distance`` past the last kept
-    or ``turn`` radians of turning after it, and the last one if it is ``distance / 5`` past.
+    or ``turn`` radians of turning after it, the last one if it is ``distance / 5`` past, and
+    the one nearest in time to each of ``marks``.
 
     Parameters
     ----------
@@ -72,6 +76,8 @@ def select_snapshots(odom_stamps, odom_xy, image_stamps, distance=0.5, odom_yaw=
         Odometry headings; needed only for ``turn``.
     turn : float
         Turning between snapshots [rad], > 0; ``inf`` keeps by travel only.
+    marks : (P,) int array, nanoseconds
+        Place marks: the image nearest in time to each (ties to the earlier) is kept too.
 
     Returns
     -------
@@ -102,15 +108,17 @@ def select_snapshots(odom_stamps, odom_xy, image_stamps, distance=0.5, odom_yaw=
     last = len(at_image) - 1
     if kept[-1] != last and at_image[last] - at_image[kept[-1]] >= distance / 5:
         kept.append(last)   # where the demonstration ended
+    if len(marks):
+        kept = sorted(set(kept) | {int(i) for i in nearest_indexes(image_stamps, np.asarray(marks, np.int64))})
     return np.asarray(kept, dtype=int)
 
 
 def filter_bag(raw_path, snapshots_path, distance=0.5, image_topic=st.IMAGE_TOPIC,
-               odom_topic=st.ODOM_TOPIC, turn=math.inf):
+               odom_topic=st.ODOM_TOPIC, turn=math.inf, marks=()):
     """Write the snapshots bag of a raw bag.
 
     Keeps the images chosen by :func:`select_snapshots` (``distance`` [m],
-    ``turn`` [rad]) and, for every
+    ``turn`` [rad], the place ``marks`` [ns]) and, for every
     other topic, the one message nearest in time to each kept image (its
     OmniCameraInfo, which has the same stamp, odometry, GPS, ...).  Messages
     are copied serialized (raw), at the image's stamp as bag time.  The bag
@@ -147,7 +155,8 @@ def filter_bag(raw_path, snapshots_path, distance=0.5, image_topic=st.IMAGE_TOPI
     else:
         odom_sorted, xy_sorted, yaw_sorted = odom, np.zeros((0, 2)), np.zeros(0)
     image_order = order.get(image_topic, np.zeros(0, dtype=int))
-    chosen_sorted = select_snapshots(odom_sorted, xy_sorted, images[image_order], distance, yaw_sorted, turn)
+    chosen_sorted = select_snapshots(odom_sorted, xy_sorted, images[image_order], distance, yaw_sorted, turn,
+                                     marks)
     keep = {}  # topic -> {position in bag order: output stamp}
     targets = images[image_order][chosen_sorted] if len(images) else np.zeros(0, dtype=np.int64)
     keep[image_topic] = {int(image_order[i]): int(images[image_order[i]]) for i in chosen_sorted}
