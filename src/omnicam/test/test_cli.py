@@ -93,6 +93,22 @@ def test_bad_yaml_pipeline(tmp_path):
     assert r.returncode == 2 and "(LBP): parameter 'radius'" in r.stderr and "Traceback" not in r.stderr
 
 
+@pytest.mark.parametrize("command", ["compare", "localize"])
+def test_pld_after_a_float_pipeline_is_one_line(real, tmp_path, command):
+    """pld compares labels: after a float pipeline (ZeroMean) it is a user error, not a traceback."""
+    p = tmp_path / "zero_mean.yaml"
+    p.write_text((open(os.path.join(CONFIG, "raw_sad.yaml")).read()) + "- ZeroMean: None\n")
+    mem = tmp_path / "memory"
+    mem.mkdir()
+    cv2.imwrite(str(mem / "0000.png"), cv2.imread(real["image"]))
+    where = [real["image"], real["image"]] if command == "compare" else ["--memory", str(mem), real["image"]]
+    r = omnicam(command, "--pipeline", str(p), "--calib", real["calib"], "--idf", "pld", *where)
+    assert r.returncode == 2, r.stderr
+    lines = r.stderr.strip().splitlines()
+    assert len(lines) == 1 and "Traceback" not in r.stderr, r.stderr
+    assert "--idf pld" in lines[0] and "float" in lines[0]
+
+
 def test_wrong_size_image(tmp_path):
     img = str(tmp_path / "small.png")
     cv2.imwrite(img, np.zeros((10, 10), np.uint8))

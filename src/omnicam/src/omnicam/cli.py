@@ -97,7 +97,10 @@ def cmd_compare(args):
     if a.shape != b.shape:
         raise UserError(f"the processed images differ in size: {a.shape} and {b.shape}")
     idf = args.idf or _default_idf(pipeline)
-    shift, d = vca.compare(a, b, idf)
+    try:
+        shift, d = vca.compare(a, b, idf)
+    except ValueError as e:   # e.g. --idf pld on a float pipeline's output
+        raise UserError(f"--idf {idf}: {e}") from None
     print(json.dumps({"shift_px": shift, "heading_deg": round(math.degrees(vca.heading_from_shift(shift, a.shape[1])), 6),
                       "idf": d, "idf_name": idf}))
 
@@ -123,7 +126,10 @@ def cmd_localize(args):
     if query.shape != memory[0].shape:
         raise UserError(f"{args.query}: processed query is {query.shape}, the memory's images {memory[0].shape}")
     idf = args.idf or _default_idf(pipeline)
-    D, S = vca.localize(query, np.stack(memory), idf, threads=args.threads)
+    try:
+        D, S = vca.localize(query, np.stack(memory), idf, threads=args.threads)
+    except ValueError as e:   # e.g. --idf pld on a float pipeline's output
+        raise UserError(f"--idf {idf}: {e}") from None
     i = int(np.argmin(D))
     print(json.dumps({"index": i, "file": os.path.basename(files[i]), "idf": float(D[i]), "idf_name": idf,
                       "heading_deg": round(math.degrees(vca.heading_from_shift(int(S[i]), query.shape[1])), 6)}))
