@@ -1,4 +1,4 @@
-# Default representation for route following (docs/navigation.md, "Default pipeline").
+# Default representation for route following (docs/navigation.md, "Pipeline configurations").
 # Dissertation chapter 5: panoramas of textons (LBP) at 2.5 deg/px compared with the
 # PLD were the top performers on the urban Steglitz memories (5.7.1, Fig. 5.10:
 # LBP with P = 7, R = 2.5 reached r@p1 = 0.92 at 2.5 deg/px), where moving objects

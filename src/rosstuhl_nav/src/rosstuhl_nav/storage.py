@@ -9,7 +9,7 @@ folders::
 
 A bag that is still being written carries the suffix ``.bag.active`` (as
 ``rosbag record`` does); a crashed recorder leaves it behind and
-:func:`rosstuhl_nav.bag_repair.recover_active_bags` turns it into a
+:func:`rosstuhl_nav.bag_io.recover_active_bag` turns it into a
 readable ``.bag``.
 """
 import datetime
