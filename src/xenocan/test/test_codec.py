@@ -86,7 +86,7 @@ def test_extended_remote_and_error_frames_are_unknown():
     assert error.error and CODEC.decode(error).kind == Kind.unknown
 
 
-# (encoder call, expected candump frame): the layouts of the spec, byte for byte
+# (encoder call, expected candump frame): the layouts of docs/xenocan.md, byte for byte
 ENCODE_TABLE = [
     (lambda c: c.joystick(0x081, 0, 0), "081#0000006400030000"),
     (lambda c: c.joystick(0x081, -100, 100), "081#9C64006400030000"),

@@ -1,4 +1,4 @@
-"""Chair profile files: defaults = the spec, overrides, and clear errors for bad files."""
+"""Chair profile files: defaults = the Xeno's (docs/xenocan.md), overrides, and clear errors for bad files."""
 import pytest
 
 import xenocan

@@ -18,7 +18,7 @@ LOGS = sorted([DATA / "canlog1.txt"] + list((DATA / "derived_candump").glob("*.l
 KEEP_ALIVE_IDS = {0x671, 0x672}
 
 needs_data = pytest.mark.skipif(not DATA.is_dir(), reason=f"R-Net CAN logs not found at {DATA} "
-                                "(set ROSSTUHL_SHARED_DATA to the shared data folder)")
+                                "(set ROSSTUHL_SHARED_DATA to the test data folder, docs/testing.md)")
 
 
 @needs_data

@@ -1,6 +1,6 @@
 """SocketCAN for real: xenocan's C++ check on vcan0 in a stock Debian kernel under qemu (TCG).
 
-Our kernel has no AF_CAN; vcan_qemu.sh boots one that has (spec/vcan-qemu.md)
+Our kernel has no AF_CAN; vcan_qemu.sh boots one that has (docs/xenocan.md, Tests)
 with the static test binary socketcan_check as the guest's only program:
 redirection, user and autonomous mode, a stop, a stale command, bus down and
 recovery, and the hand-back on shutdown, all compared byte for byte.  The

@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Run a SocketCAN test binary on vcan0 inside qemu (TCG) with a stock Debian
-# kernel: our own kernel has no AF_CAN and no vcan (spec/vcan-qemu.md).
+# kernel: our own kernel has no AF_CAN and no vcan (docs/xenocan.md, Tests).
 #
 #   vcan_qemu.sh BINARY [CACHE_DIR]
 #

@@ -10,7 +10,7 @@ from dataclasses import dataclass
 
 @dataclass
 class WheelGeometry:
-    """The real chair's rear wheels (spec): radius, separation, encoder resolution."""
+    """The real chair's rear wheels (docs/base.md): radius, separation, encoder resolution."""
 
     wheel_radius: float = 0.175      # [m]
     wheel_separation: float = 0.564  # [m]

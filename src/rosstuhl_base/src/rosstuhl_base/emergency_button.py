@@ -1,4 +1,4 @@
-"""The emergency button: a serial adapter whose modem status line is the button (spec).
+"""The emergency button: a serial adapter whose modem status line is the button (docs/base.md).
 
 :class:`EmergencyButton` turns readings of that line into the stop source
 ``stop/emergency_button``: pressed is a stop, and so is any failure to read

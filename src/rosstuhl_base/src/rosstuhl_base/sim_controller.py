@@ -1,4 +1,4 @@
-"""The simulated chair's controller on the CAN side (the Curtis enAble50 as the spec describes it).
+"""The simulated chair's controller on the CAN side (the Curtis enAble50 as docs/xenocan.md describes it).
 
 It plays three parts of the real chair on one frame transport:
 

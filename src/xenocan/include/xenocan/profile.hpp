@@ -33,7 +33,7 @@ struct Profile {
   uint8_t horn_pressed_value = 0x01;
   uint32_t battery_id = 0x7A0;  // percent, voltage x100 (int16 big-endian), charger
   uint32_t indicators_id = 0x0A2;
-  // Layout unknown (spec): decoded by these masks on one byte, raw kept in the status (?).
+  // Layout unknown (docs/xenocan.md): decoded by these masks on one byte, raw kept in the status (?).
   int indicators_byte = 0;
   uint8_t left_blinker_mask = 0x01;
   uint8_t right_blinker_mask = 0x02;
@@ -47,7 +47,7 @@ struct Profile {
   // --- behaviour and timings [s] ---
   int autonomous_gear = 2;        // gear held while autonomous
   bool allow_reverse = false;     // the real chair was never reversed autonomously
-  bool start_stopped = true;      // spec: start stopped until set_stop(false)
+  bool start_stopped = true;      // the Xeno starts stopped until set_stop(false)
   double command_timeout = 0.2;   // older commands count as none: zero motion
   double horn_release = 0.51;     // a horn press ends after this long without pressed frames
   double gear_settle = 0.085;     // no motion this long after each gear report change

@@ -1,6 +1,6 @@
 """Chair profile files: YAML mappings whose keys are :class:`xenocan.Profile` fields.
 
-Every key is optional (missing ones keep the Xeno defaults of the spec);
+Every key is optional (missing ones keep the Xeno's defaults, docs/xenocan.md);
 unknown keys, wrong types and inconsistent values (two frames on one id, a
 byte index beyond 7) are errors that name the key and the file.
 """
