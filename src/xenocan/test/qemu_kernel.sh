@@ -30,7 +30,9 @@ qemu_kernel() {
   [ -n "$pkg" ] || skip "apt-cache knows no linux-image-amd64 (no Debian package lists?)"
   ver=${pkg#linux-image-}
   kdir="$cache/$ver"
-  if [ -f "$kdir/vmlinuz" ] && [ -f "$kdir/modules.order" ]; then return 0; fi
+  # A cache made for another module list is made again (from the kept .deb).
+  if [ -f "$kdir/vmlinuz" ] && [ -f "$kdir/modules.order" ] &&
+     [ "$(cat "$kdir/modules.requested" 2>/dev/null)" = "$*" ]; then return 0; fi
   tmp=$(mktemp -d)
   trap 'rm -rf "$tmp"' EXIT
   # The .deb is kept beside the caches: each test's module set is taken from one download.
@@ -64,6 +66,7 @@ qemu_kernel() {
         echo "$name" >> "$kdir.part.$$/modules.order"
       done
   done
+  echo "$*" > "$kdir.part.$$/modules.requested"
   rm -rf "$kdir"  # an incomplete cache
   # A run beside this one may have filled it meanwhile: then keep theirs.
   mv -T "$kdir.part.$$" "$kdir" 2>/dev/null || rm -rf "$kdir.part.$$"
