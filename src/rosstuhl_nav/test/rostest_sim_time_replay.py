@@ -8,7 +8,6 @@ stamp of one of the bag's images, arrive while the ROS clock is bag time,
 advance along the route and reach every place; the layout and places
 messages must be stamped in bag time too, not 0 and not wall time.
 """
-import os
 import subprocess
 import threading
 import time
