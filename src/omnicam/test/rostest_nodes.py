@@ -11,6 +11,7 @@ from sensor_msgs.msg import Image
 from omnicam.image_msg import from_image_msg
 from omnicam.models import from_msg
 from omnicam.msg import OmniCameraInfo
+from omnicam.pipeline import Pipeline
 
 
 class Collector:
@@ -38,11 +39,22 @@ class NodesTest(unittest.TestCase):
     def test_info_has_exactly_the_image_stamps(self):
         images = Collector("image_raw", Image)
         infos = Collector("omni_info", OmniCameraInfo)
-        got = infos.wait(8)
-        self.assertGreaterEqual(len(got), 8)
-        img_stamps = {m.header.stamp for m in images.wait(8)}
-        matched = [m for m in got if m.header.stamp in img_stamps]
-        self.assertGreaterEqual(len(matched), 5, "omni_info stamps must equal image stamps")
+        images.wait(12)
+        rospy.sleep(0.5)   # the infos of the last images collected
+        with images.lock, infos.lock:
+            img_stamps = [m.header.stamp for m in images.msgs]
+            info_stamps = [m.header.stamp for m in infos.msgs]
+            got = list(infos.msgs)
+        self.assertGreaterEqual(len(img_stamps), 12)
+        # One info per image, with exactly its stamp, in the same order; both subscriptions
+        # start at slightly different moments, so compare the stretch both saw.
+        common_start = max(img_stamps[0], info_stamps[0])
+        common_end = min(img_stamps[-1], info_stamps[-1])
+        both_i = [t for t in img_stamps if common_start <= t <= common_end]
+        both_n = [t for t in info_stamps if common_start <= t <= common_end]
+        self.assertGreaterEqual(len(both_i), 8)
+        self.assertEqual(both_n, both_i, "omni_info stamps must be exactly the image stamps, one each")
+        self.assertEqual(len(set(img_stamps)), len(img_stamps), "two images with one stamp")
         first = from_image_msg(images.msgs[0])
         self.assertEqual(first.shape, (96, 96, 3))
         info = got[-1]
@@ -53,13 +65,30 @@ class NodesTest(unittest.TestCase):
         self.assertEqual(from_msg(info).pole, (47.5, 47.5))
 
     def test_pipeline_node_publishes_labels(self):
-        out = Collector("/pipeline_node/image_out", Image).wait(3)
-        self.assertGreaterEqual(len(out), 3)
-        img = from_image_msg(out[-1])
-        self.assertEqual(out[-1].encoding, "mono8")
-        self.assertEqual(img.shape[1], 144)  # 360 / 2.5
-        # RIU2 with P=4 has 6 labels, spread over 0..255 in steps of 51.
-        self.assertTrue(set(np.unique(img).tolist()) <= {0, 51, 102, 153, 204, 255})
+        """Each output is Pipeline.apply of the image with its stamp, labels spread over 0..255."""
+        images = Collector("image_raw", Image)
+        infos = Collector("omni_info", OmniCameraInfo)
+        out = Collector("/pipeline_node/image_out", Image).wait(5)
+        self.assertGreaterEqual(len(out), 5)
+        pipeline = Pipeline.from_list(rospy.get_param("/visual_navigation/pipeline"))
+        with images.lock, infos.lock:
+            by_stamp = {m.header.stamp: m for m in images.msgs}
+            info_by_stamp = {m.header.stamp: m for m in infos.msgs}
+        compared = 0
+        for msg in out:
+            if msg.header.stamp not in by_stamp or msg.header.stamp not in info_by_stamp:
+                continue   # published before this test subscribed to the inputs
+            expected, _ = pipeline.apply(from_image_msg(by_stamp[msg.header.stamp]),
+                                         from_msg(info_by_stamp[msg.header.stamp]))
+            img = from_image_msg(msg)
+            self.assertEqual(msg.encoding, "mono8")
+            self.assertEqual(img.shape, expected.shape)
+            self.assertEqual(img.shape[1], 144)  # 360 / 2.5
+            # RIU2 with P = 4 has the 6 labels 0..5, published as label x 51.
+            np.testing.assert_array_equal(img, expected.astype(np.uint16) * 51)
+            self.assertGreater(len(np.unique(expected)), 2, "a flat label image proves little")
+            compared += 1
+        self.assertGreaterEqual(compared, 2, "too few outputs whose input was seen")
 
 
 if __name__ == "__main__":

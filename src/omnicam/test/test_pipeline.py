@@ -42,6 +42,13 @@ def test_figure_3_11_on_a_real_image():
     assert pm.min_fov_deg == pytest.approx(max(-40, lo)) and pm.max_fov_deg == 50
     assert out.shape == (round((50 - max(-40, lo)) / 2.5), 144) and out.dtype == np.uint8
     assert out.max() <= 15
+    # The labels are those of the numpy reference LBP on the pipeline's own low-resolution
+    # panorama (P = 4 at R = 20 samples whole pixels: no interpolation ties), ...
+    pano, _ = Pipeline.from_list([{"Grayscale": None}] + definition[:-1]).apply(img, model)
+    lbp = definition[-1]["LBP"]
+    np.testing.assert_array_equal(out, reference.lbp(pano, lbp["points"], lbp["radius"], lbp["type"].lower()))
+    # ... and a real scene uses most of the 16 labels, not a degenerate few.
+    assert len(np.unique(out)) >= 12, np.unique(out)
 
 
 @settings(max_examples=20, deadline=None)
