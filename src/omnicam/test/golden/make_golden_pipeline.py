@@ -20,6 +20,7 @@ import hashlib
 import json
 import math
 import os
+import re
 import sys
 
 import cv2
@@ -108,9 +109,11 @@ def main():
                current="numpy.rot90(image, 1): the image turned 90 deg counter-clockwise in the image plane",
                made_by="src/omnicam/test/golden/make_golden_pipeline.py",
                tolerances="see make_golden_pipeline.py", heading_tolerance_deg=HEADING_TOLERANCE_DEG, cases=cases)
+    text = json.dumps(out, indent=1)
+    # Lists of numbers on one line each: a curve is one line of the file, a change one line of a diff.
+    text = re.sub(r"\[\s+([-0-9.,\se]+?)\s+\]", lambda m: "[" + " ".join(m.group(1).split()) + "]", text)
     with open(OUT, "w") as f:
-        json.dump(out, f, indent=1)
-        f.write("\n")
+        f.write(text + "\n")
     print(f"wrote {OUT}")
     return 0
 
