@@ -3,7 +3,8 @@
 The folder (what ``omnicam localize --memory DIR`` and the offline
 evaluations read)::
 
-    DIR/000000.png ...   the snapshots in travel order (names sort in that order)
+    DIR/000000.png ...   the snapshots in travel order (names sort in that order); import
+                         also takes .jpg/.jpeg: the rule is omnicam.memory_folder's
     DIR/odometry.csv     file,stamp,x,y,z,qx,qy,qz,qw       one row per snapshot
     DIR/gps.csv          file,stamp,latitude,longitude,altitude   (only when the bag has NavSatFix)
     DIR/places.csv       file,stamp,place                   (only when places are known)
@@ -17,9 +18,12 @@ import csv
 import os
 
 
-from . import bag_io, indexer, spatial_filter
+from . import bag_io, indexer
 from . import storage as st
+from .stamps import nearest_index, ns_to_time, stamp_ns
+from .errors import NavError
 from omnicam.image_msg import from_image_msg, to_image_msg
+from omnicam.memory_folder import snapshot_names
 
 
 ODOMETRY_COLUMNS = ("file", "stamp", "x", "y", "z", "qx", "qy", "qz", "qw")
@@ -28,7 +32,7 @@ PLACES_COLUMNS = ("file", "stamp", "place")
 CAMERA_FILE = "camera.yaml"
 
 
-class FolderError(Exception):
+class FolderError(NavError):
     """A folder that cannot be imported (or exported into); the message says what is wrong."""
 
 
@@ -38,10 +42,10 @@ def snapshot_name(index):
 
 
 def check_empty(folder):
-    """Create ``folder`` if needed; refuse one that already holds PNGs (never mix two memories)."""
+    """Create ``folder`` if needed; refuse one that already holds snapshots (never mix two memories)."""
     os.makedirs(folder, exist_ok=True)
-    if any(f.endswith(".png") for f in os.listdir(folder)):
-        raise FolderError(f"{folder} already holds PNG files: write into an empty folder")
+    if snapshot_names(folder):
+        raise FolderError(f"{folder} already holds PNG (or JPEG) snapshots: write into an empty folder")
 
 
 def write_camera(folder, model):
@@ -77,7 +81,7 @@ def export_memory(storage, session, folder):
     check_empty(folder)
     images, odoms, fixes, info = [], {}, {}, None
     for topic, msg, t in bag_io.read_all(path):
-        stamp = spatial_filter.stamp_ns(msg, t)
+        stamp = stamp_ns(msg, t)
         if topic == st.IMAGE_TOPIC:
             images.append((stamp, msg))
         elif msg._type == "nav_msgs/Odometry":
@@ -100,7 +104,7 @@ def export_memory(storage, session, folder):
         if not table:
             return None
         keys = sorted(table)
-        return table[keys[indexer.nearest_index(keys, stamp)]]
+        return table[keys[nearest_index(keys, stamp)]]
 
     with open(os.path.join(folder, "odometry.csv"), "w", newline="") as f:
         w = csv.writer(f)
@@ -125,7 +129,7 @@ def export_memory(storage, session, folder):
             w = csv.writer(f)
             w.writerow(PLACES_COLUMNS)
             for place, t in indexer.read_places(places_path):
-                w.writerow([names[indexer.nearest_index(stamps, t)], format_stamp(t), place])
+                w.writerow([names[nearest_index(stamps, t)], format_stamp(t), place])
     if info is not None:
         from omnicam import models
         write_camera(folder, models.from_msg(info))
@@ -154,9 +158,9 @@ def import_memory(folder, storage, session, period=1.0):
     st.check_session_name(session)
     if not os.path.isdir(folder):
         raise FolderError(f"{folder} is not a folder")
-    names = sorted(f for f in os.listdir(folder) if f.lower().endswith(".png"))
+    names = snapshot_names(folder)
     if not names:
-        raise FolderError(f"{folder} holds no PNG snapshots")
+        raise FolderError(f"{folder} holds no PNG (or JPEG) snapshots")
     storage.ensure()
     for kind in (st.SNAPSHOTS, st.PLACES):
         if os.path.exists(storage.bag_path(kind, session)):
@@ -192,8 +196,8 @@ def import_memory(folder, storage, session, period=1.0):
             for name, stamp in zip(names, stamps):
                 arr = cv2.imread(os.path.join(folder, name), cv2.IMREAD_UNCHANGED)
                 if arr is None:
-                    raise FolderError(f"{os.path.join(folder, name)}: not a readable PNG")
-                t = spatial_filter.ns_to_time(stamp)
+                    raise FolderError(f"{os.path.join(folder, name)}: not a readable image")
+                t = ns_to_time(stamp)
                 img = to_image_msg(arr, msg_class=Image)
                 img.header.stamp = t
                 bag.write(st.IMAGE_TOPIC, img, t)
@@ -228,7 +232,7 @@ def import_memory(folder, storage, session, period=1.0):
                 marks.append((r["place"], parse_stamp(r["stamp"]) if r.get("stamp") else by_name[r["file"]]))
             with rosbag.Bag(storage.bag_path(st.PLACES, session), "w") as bag:
                 for place, stamp in sorted(marks, key=lambda m: m[1]):
-                    bag.write(st.PLACE_TOPIC, String(data=place), spatial_filter.ns_to_time(stamp))
+                    bag.write(st.PLACE_TOPIC, String(data=place), ns_to_time(stamp))
     except BaseException:
         # Nothing half-written stays behind under the session's name.
         for leftover in (target + ".active", storage.bag_path(st.PLACES, session)):
