@@ -72,6 +72,8 @@ def test_runner_loads_publishes_the_layout_and_aligns_each_view(storage):
     layout = f.layouts[-1]
     assert layout.travel == pytest.approx([0.5 * k for k in range(13)])    # the snapshots' odometry, 0.5 m apart
     layout.travel = []
+    assert layout.ranges == segs             # the localizer finds each memory's tau file by name
+    layout.ranges = []
     assert layout == AlignerLayout(101, 13, ["C", "B", "A"], [0, 6, 12], [0, 7], [True, True])
     assert f.logs == [("info", "loaded 13 snapshots from 2 segments")]
     assert runner.window(-3, 99) == (True, "", 0, 13)
@@ -162,7 +164,9 @@ def test_converters_to_and_from_messages(storage):
     from std_msgs.msg import Header
     msgs = [MemorySegment("m", ns_to_time(10**9 + 5), ns_to_time(3 * 10**9), True)]
     assert image_aligner.ranges_from_msgs(msgs) == [MemoryRange("m", 10**9 + 5, 3 * 10**9, True)]
-    layout = image_aligner.layout_msg(AlignerLayout(ns_to_time(7), 3, ["A", "B"], [0, 2], [0], [False], [0, 1, 2.5]))
+    layout = image_aligner.layout_msg(AlignerLayout(ns_to_time(7), 3, ["A", "B"], [0, 2], [0], [False], [0, 1, 2.5],
+                                                    image_aligner.ranges_from_msgs(msgs)))
+    assert image_aligner.ranges_from_msgs(layout.segments) == image_aligner.ranges_from_msgs(msgs)
     assert (layout.header.stamp.to_nsec(), layout.size, layout.places, layout.place_indexes,
             layout.segment_starts, layout.segment_reverse, layout.travel) == (7, 3, ["A", "B"], [0, 2], [0], [False],
                                                                               [0, 1, 2.5])

@@ -265,10 +265,14 @@ class RecorderRunner:
     log : callable (level, text) -> None
         level "info", "warn", "error", or "write_error" (per message while a disk is full: the node
         throttles it).
+    after_stop : callable (session) -> str, optional
+        Run after a session stopped complete (the node: calibrate its tau, memory_tau.py); what it
+        returns is the StopRecording message.
     """
 
-    def __init__(self, recorder, clock, publish_status, log=lambda level, text: None):
+    def __init__(self, recorder, clock, publish_status, log=lambda level, text: None, after_stop=None):
         self.recorder, self.clock, self._publish, self.log = recorder, clock, publish_status, log
+        self.after_stop = after_stop
         self.last_session = ""
 
     def recover(self):
@@ -311,7 +315,7 @@ class RecorderRunner:
             return False, f"{type(exc).__name__}: {exc}", "", 0
         self.publish_status()
         self.log("info", f"session {session} stopped, {count} snapshots")
-        return True, "", session, count
+        return True, self.after_stop(session) if self.after_stop else "", session, count
 
     def mark(self, place):
         """MarkPlace: (success, message)."""
