@@ -1,9 +1,10 @@
 """Stamps: ns <-> genpy.Time, a message's stamp, and the one "nearest stamp, ties to the earlier" rule."""
+import genpy
 import numpy as np
 import pytest
 import rosbag
 
-from rosstuhl_nav.stamps import nearest_index, nearest_indexes, ns_to_time, raw_stamp_ns, stamp_ns
+from rosstuhl_nav.stamps import nearest_index, nearest_indexes, ns_to_time, raw_stamp_ns, stamp_ns, strictly_increasing
 
 
 def test_nearest_index():
@@ -54,3 +55,11 @@ def test_raw_stamps_match_deserialized_ones(tmp_path):
         raw = [raw_stamp_ns(m, t) for _, m, t in bag.read_messages(raw=True)]
         full = [stamp_ns(m, t) for _, m, t in bag.read_messages()]
     assert raw == full == [3 * 10**9, 4 * 10**9, 5 * 10**9 + 7]
+
+
+def test_strictly_increasing_clock_never_repeats_a_stamp():
+    readings = iter([0, 0, 0, 50, 40, 60])
+    clock = strictly_increasing(lambda: next(readings), 1)
+    assert [clock() for _ in range(6)] == [0, 1, 2, 50, 51, 60]   # standing still, then going back
+    t = strictly_increasing(lambda: ns_to_time(5), genpy.Duration(0, 1))
+    assert (t(), t(), t()) == (ns_to_time(5), ns_to_time(6), ns_to_time(7))

@@ -5,6 +5,7 @@ the conversions to and from what rosbag and rospy hand over, and the one
 "nearest stamp" rule every lookup uses.
 """
 import struct
+import threading
 
 import genpy
 import numpy as np
@@ -65,3 +66,25 @@ def nearest_indexes(stamps, targets):
 def nearest_index(stamps, t):
     """:func:`nearest_indexes` of one target ``t``: an int."""
     return int(nearest_indexes(stamps, [t])[0])
+
+
+def strictly_increasing(clock, step):
+    """``clock`` made strictly increasing: each call returns at least the last value + ``step``.
+
+    For stamps that name something (a memory load): under ``/use_sim_time``
+    the ROS clock stands still while a bag is paused or not yet playing (it
+    reads 0 until the first ``/clock``), and two loads must not share a
+    stamp.  ``clock`` returns values that compare and add (ns, genpy.Time
+    with a genpy.Duration ``step``); thread-safe.
+    """
+    lock = threading.Lock()
+    last = [None]
+
+    def now():
+        with lock:
+            t = clock()
+            if last[0] is not None and not t > last[0]:
+                t = last[0] + step
+            last[0] = t
+            return t
+    return now
