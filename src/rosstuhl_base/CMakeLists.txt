@@ -18,7 +18,7 @@ catkin_package(CATKIN_DEPENDS
 
 catkin_install_python(PROGRAMS
   nodes/stop_multiplexer_node nodes/velocity_controller_node nodes/wheel_odometry_node
-  nodes/xeno_interface_node nodes/sim_chair_node nodes/teleop_key nodes/emergency_button_node
+  nodes/xeno_interface_node nodes/sim_chair_node nodes/teleop_key_node nodes/emergency_button_node
   nodes/gps_imu_node
   scripts/safety_table
   DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})

@@ -18,7 +18,7 @@ from omnicam.image_msg import from_image_msg  # noqa: E402
 
 
 def camera(url, ns, **params):
-    args = ["rosrun", "omnicam", "camera", f"__ns:={ns}", "_source:=video", f"_path:={url}"]
+    args = ["rosrun", "omnicam", "camera_node", f"__ns:={ns}", "_source:=video", f"_path:={url}"]
     args += [f"_{k}:={v}" for k, v in params.items()]
     return subprocess.Popen(args, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
 

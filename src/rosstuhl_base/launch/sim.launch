@@ -1,7 +1,7 @@
 <launch>
   <!-- The base system on the simulated chair (docs/base.md): sim_chair on UDP CAN and a pty,
        xeno_interface, wheel_odometry, gps_imu (on the sim's second pty), stop_multiplexer, velocity_controller.
-       Drive it with geometry_msgs/Twist on cmd_vel, e.g. `rosrun rosstuhl_base teleop_key`. -->
+       Drive it with geometry_msgs/Twist on cmd_vel, e.g. `rosrun rosstuhl_base teleop_key_node`. -->
   <arg name="autonomous" default="true" doc="press the horn once at start: the computer drives"/>
   <arg name="gear" default="1" doc="the sim's gear at power-on (autonomous mode holds gear 2)"/>
   <arg name="seed" default="0" doc="seed of the sim's noise and slip"/>

@@ -190,7 +190,7 @@ class TeleopTest(unittest.TestCase):
     def test_keys_drive_cmd_vel(self):
         cmd = Latest("cmd_vel", Twist)
         master, slave = os.openpty()
-        proc = subprocess.Popen(["rosrun", "rosstuhl_base", "teleop_key"], stdin=slave, stdout=slave,
+        proc = subprocess.Popen(["rosrun", "rosstuhl_base", "teleop_key_node"], stdin=slave, stdout=slave,
                                 stderr=slave, start_new_session=True)
         try:
             # Silent until a key drives (cmd_vel is shared): wait until it has registered as a publisher.

@@ -1,7 +1,7 @@
 <launch>
   <!-- The simulated system of scripts/run (rosstuhl_nav's sim_demo.launch: simulated chair and
        camera, base system, navigation) with the remotes of gui.launch, for teaching and repeating
-       by hand: drive the simulated chair with `rosrun rosstuhl_base teleop_key` while the GUI's
+       by hand: drive the simulated chair with `rosrun rosstuhl_base teleop_key_node` while the GUI's
        Teach section (or `rosrun rosstuhl_gui remote teach ...`) marks the places, then repeat
        them from the Repeat section.  See docs/gui.md. -->
   <arg name="storage_root" default="" doc="empty: $ROS_HOME/rosstuhl"/>

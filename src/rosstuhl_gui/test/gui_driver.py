@@ -27,7 +27,7 @@ from rosstuhl_gui.kivy_setup import configure  # noqa: E402
 
 configure(width=1024, height=600)
 
-from rosstuhl_gui import gui_app  # noqa: E402
+from rosstuhl_gui import gui  # noqa: E402
 
 from kivy.clock import Clock  # noqa: E402
 
@@ -182,7 +182,7 @@ def main():
         from fake_remote import FakeRemote
         remote = FakeRemote()
         steps_fn = fake_steps
-    app = gui_app.RosstuhlApp(remote, status_period=0.2, picture_period=0.1)
+    app = gui.RosstuhlApp(remote, status_period=0.2, picture_period=0.1)
     steps = None
     failure = []
 

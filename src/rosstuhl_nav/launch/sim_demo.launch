@@ -37,7 +37,7 @@
     <arg name="max_linear" value="$(arg max_linear)"/>
   </include>
   <param name="route_following_server/settle_count" value="$(arg settle_count)"/>
-  <node pkg="omnicam" type="sim_camera" name="sim_camera" required="true">
+  <node pkg="omnicam" type="sim_camera_node" name="sim_camera" required="true">
     <param name="calibration" value="$(arg calibration)"/>
     <rosparam command="load" file="$(arg camera_params)"/>
   </node>

@@ -5,7 +5,7 @@ __all__ = ["configure"]
 
 
 def configure(fullscreen=False, width=1024, height=600):
-    """Window size / fullscreen for the GUI; call before importing :mod:`rosstuhl_gui.gui_app`."""
+    """Window size / fullscreen for the GUI; call before importing :mod:`rosstuhl_gui.gui`."""
     os.environ.setdefault("KIVY_NO_ARGS", "1")       # ROS remaps (__name:=...) are not Kivy options
     from kivy.config import Config
     Config.set("graphics", "fullscreen", "auto" if fullscreen else "0")

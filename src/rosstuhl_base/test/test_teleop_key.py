@@ -1,5 +1,5 @@
-"""Unit tests of the keyboard teleop's key map (rosstuhl_base.teleop)."""
-from rosstuhl_base.teleop import LIMIT, TeleopState
+"""Unit tests of the keyboard teleop's key map (rosstuhl_base.teleop_key)."""
+from rosstuhl_base.teleop_key import LIMIT, TeleopState
 
 
 def test_keys_step_and_clamp():

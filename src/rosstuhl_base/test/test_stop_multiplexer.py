@@ -1,7 +1,7 @@
-"""Unit tests of the generic stop's combination rules (rosstuhl_base.stop_mux)."""
+"""Unit tests of the generic stop's combination rules (rosstuhl_base.stop_multiplexer)."""
 import pytest
 
-from rosstuhl_base.stop_mux import StopMultiplexer
+from rosstuhl_base.stop_multiplexer import StopMultiplexer
 
 
 def feed(mux, source, stop, start, end, period=0.05):

@@ -1,10 +1,10 @@
-"""Unit tests of the PID and the velocity controller (rosstuhl_base.pid, .velocity_control)."""
+"""Unit tests of the PID and the velocity controller (rosstuhl_base.pid, .velocity_controller)."""
 import math
 
 import pytest
 
 from rosstuhl_base.pid import Pid
-from rosstuhl_base.velocity_control import ControllerParams, VelocityController
+from rosstuhl_base.velocity_controller import ControllerParams, VelocityController
 
 DT = 0.05
 

@@ -1,9 +1,9 @@
-"""Unit tests of xeno_interface's input checks (rosstuhl_base.xeno_bridge)."""
+"""Unit tests of xeno_interface's input checks (rosstuhl_base.xeno_interface)."""
 import math
 
 import pytest
 
-from rosstuhl_base.xeno_bridge import PANEL_EVENTS, StopWatch, joy_command, panel_input
+from rosstuhl_base.xeno_interface import PANEL_EVENTS, StopWatch, joy_command, panel_input
 
 
 def test_joy_command_takes_angular_then_linear():
