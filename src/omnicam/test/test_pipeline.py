@@ -53,7 +53,7 @@ def test_lbp_and_pchl_match_reference(img, points, kind, n, s):
     labels, _ = p.elements[0].apply(img, PANO)
     np.testing.assert_array_equal(labels, reference.lbp(img, points, 1.5, kind.lower()))
     out, _ = p.apply(img, PANO)
-    c = p.elements[0].p["points"]
+    c = p.elements[0].params["points"]
     n_labels = {"DEFAULT": 2 ** c, "RI": 2 ** c, "U2": 2 ** c + 1, "RIU2": c + 2}[kind]
     np.testing.assert_array_equal(out, reference.pchl(labels, n_labels, n, s))
     assert out.shape == (n_labels * n, img.shape[1])
@@ -198,3 +198,36 @@ def test_images_of_2_or_5_channels_are_a_value_error(channels):
 def test_absurd_sizes_are_refused_at_construction(definition, param):
     with pytest.raises(PipelineError, match=param):
         Pipeline.from_list(definition)
+
+
+def test_elements_are_complete_at_construction():
+    """Derived attributes exist as soon as an element is built, alone or in a pipeline."""
+    from omnicam.pipeline import LBP, PCHL, _Stage
+    def panorama():
+        stage = _Stage()
+        stage.unwrapped = True
+        return stage
+
+    with pytest.raises(PipelineError, match=r"pipeline element 0 \(LBP\): needs a panorama"):
+        LBP(0, {"points": 4, "radius": 1.0})                     # a raw camera image by default
+    lbp = LBP(0, {"points": 4, "radius": 1.0, "type": "RIU2"}, panorama())
+    assert lbp.kind == "riu2" and lbp.labels == 6 and lbp.params == {"points": 4, "radius": 1.0, "type": "RIU2"}
+    with pytest.raises(PipelineError, match=r"pipeline element 3 \(PCHL\): needs labels: put LBP before it"):
+        PCHL(3, {"n": 1, "s": 1}, panorama())
+    with pytest.raises(PipelineError, match=r"pipeline element 0 \(LBP\): parameter 'type': unknown LBP kind 'xx'"):
+        LBP(0, {"points": 4, "radius": 1.0, "type": "XX"}, panorama())
+    p = Pipeline([{"Unwrap": None}, {"LBP": {"points": 8, "radius": 1.0, "type": "U2"}}, {"PCHL": {"n": 2, "s": 3}}])
+    assert p.elements[2].labels == p.elements[1].labels == 2 ** 8 + 1
+
+
+@pytest.mark.parametrize("definition, count, idf", [
+    ([], None, "sad"),
+    ([{"Unwrap": None}, {"Sobel": None}], None, "sad"),
+    ([{"Unwrap": None}, {"LBP": {"points": 4, "radius": 1.0}}], 16, "pld"),
+    ([{"Unwrap": None}, {"LBP": {"points": 4, "radius": 1.0, "type": "RIU2"}}], 6, "pld"),
+    ([{"Unwrap": None}, {"LBP": {"points": 4, "radius": 1.0}}, {"PCHL": {"n": 1, "s": 1}}], None, "sad"),
+])
+def test_label_count_and_default_idf(definition, count, idf):
+    p = Pipeline(definition)
+    assert p.label_count == count and p.default_idf == idf
+    assert repr(Pipeline.from_list(definition)) == repr(p)          # one constructor path

@@ -18,7 +18,7 @@ import numpy as np
 from omnicam import models, vca
 from omnicam.models import CalibrationError, PanoramaModel
 from omnicam.cli_args import OneLineParser, finite_float, int_in
-from omnicam.pipeline import LBP, Pipeline, PipelineError
+from omnicam.pipeline import Pipeline, PipelineError
 from omnicam.unwrap import MAX_PANORAMA_SIDE
 
 __all__ = ["main", "UserError"]
@@ -61,11 +61,6 @@ def _process(pipeline, model, path):
     return out
 
 
-def _default_idf(pipeline):
-    last = pipeline.elements[-1] if pipeline.elements else None
-    return "pld" if isinstance(last, LBP) else "sad"
-
-
 def cmd_unwrap(args):
     model = models.load_calibration(args.calib)
     if (args.min_fov is None) != (args.max_fov is None):
@@ -96,7 +91,7 @@ def cmd_compare(args):
     b = _process(pipeline, model, args.b)
     if a.shape != b.shape:
         raise UserError(f"the processed images differ in size: {a.shape} and {b.shape}")
-    idf = args.idf or _default_idf(pipeline)
+    idf = args.idf or pipeline.default_idf
     shift, d = vca.compare(a, b, idf)
     print(json.dumps({"shift_px": shift, "heading_deg": round(math.degrees(vca.heading_from_shift(shift, a.shape[1])), 6),
                       "idf": d, "idf_name": idf}))
@@ -122,7 +117,7 @@ def cmd_localize(args):
     query = _process(pipeline, model, args.query)
     if query.shape != memory[0].shape:
         raise UserError(f"{args.query}: processed query is {query.shape}, the memory's images {memory[0].shape}")
-    idf = args.idf or _default_idf(pipeline)
+    idf = args.idf or pipeline.default_idf
     D, S = vca.localize(query, np.stack(memory), idf, threads=args.threads)
     i = int(np.argmin(D))
     print(json.dumps({"index": i, "file": os.path.basename(files[i]), "idf": float(D[i]), "idf_name": idf,

@@ -53,26 +53,36 @@ class _Stage:
 
 
 class Element:
-    """One pipeline element: parameters checked in __init__, work in apply."""
+    """One pipeline element, built complete: parameters parsed, derived attributes worked out and
+    checked against what the earlier elements produce (``stage``) in __init__; work in apply.
+
+    ``params`` holds the parsed parameter values (every key of ``schema``, defaults filled in).
+    """
 
     name = ""
-    params = {}  # parameter -> (type, required, default)
+    schema = {}  # parameter -> (type, required, default)
 
-    def __init__(self, index, params):
+    def __init__(self, index, params, stage=None):
         self.index = index
-        self.p = {}
+        self.params = self._parse(params)
+        stage = _Stage() if stage is None else stage
+        self.derive(stage)
+        self.check(stage)
+
+    def _parse(self, params):
+        values = {}
         if params is None:
             params = {}
         if not isinstance(params, dict):
             self.fail(None, f"parameters must be a mapping or None, got {params!r}")
         for key in params:
-            if key not in self.params:
-                self.fail(key, f"unknown parameter (known: {', '.join(self.params) or 'none'})")
-        for key, (kind, required, default) in self.params.items():
+            if key not in self.schema:
+                self.fail(key, f"unknown parameter (known: {', '.join(self.schema) or 'none'})")
+        for key, (kind, required, default) in self.schema.items():
             if key not in params:
                 if required:
                     self.fail(key, "missing")
-                self.p[key] = default
+                values[key] = default
                 continue
             value = params[key]
             if kind is float and (isinstance(value, bool) or not isinstance(value, numbers.Real)
@@ -82,14 +92,18 @@ class Element:
                 self.fail(key, f"must be an integer, got {value!r}")
             if kind is str and not isinstance(value, str):
                 self.fail(key, f"must be a string, got {value!r}")
-            self.p[key] = kind(value)
+            values[key] = kind(value)
+        return values
 
     def fail(self, param, why):
         where = f"pipeline element {self.index} ({self.name})"
         raise PipelineError(f"{where}: parameter '{param}': {why}" if param else f"{where}: {why}")
 
+    def derive(self, stage):
+        """Work out the attributes that follow from the parameters and the input (`stage`); sets no stage field."""
+
     def check(self, stage):
-        """Validate against what earlier elements produce; update `stage`."""
+        """Validate against what earlier elements produce; update `stage` to what this one produces."""
 
     def needs_panorama(self, stage):
         if not stage.unwrapped:
@@ -99,7 +113,7 @@ class Element:
         raise NotImplementedError
 
     def __repr__(self):
-        return f"{self.name}({self.p})"
+        return f"{self.name}({self.params})"
 
 
 def _wrap_columns(image, pad):
@@ -125,69 +139,69 @@ def to_gray(image):
 
 class Grayscale(Element):
     name = "Grayscale"
-    params = {"order": (str, False, "bgr")}
+    schema = {"order": (str, False, "bgr")}
 
     def check(self, stage):
-        if self.p["order"] not in ("bgr", "rgb"):
-            self.fail("order", f"must be 'bgr' or 'rgb', got {self.p['order']!r}")
+        if self.params["order"] not in ("bgr", "rgb"):
+            self.fail("order", f"must be 'bgr' or 'rgb', got {self.params['order']!r}")
         stage.gray = True
 
     def apply(self, image, model):
-        if image.ndim == 3 and image.shape[2] == 3 and self.p["order"] == "rgb":
+        if image.ndim == 3 and image.shape[2] == 3 and self.params["order"] == "rgb":
             return cv2.cvtColor(image, cv2.COLOR_RGB2GRAY), model
         return to_gray(image), model
 
 
 class ReducedVerticalFOV(Element):
     name = "ReducedVerticalFOV"
-    params = {"min_fov": (float, True, None), "max_fov": (float, True, None)}
+    schema = {"min_fov": (float, True, None), "max_fov": (float, True, None)}
 
     def check(self, stage):
         if stage.unwrapped:
             self.fail(None, "changes the camera model: put it before Unwrap")
         for k in ("min_fov", "max_fov"):
-            if not -90 <= self.p[k] <= 90:
-                self.fail(k, f"must be an elevation in [-90, 90] deg, got {self.p[k]}")
-        if self.p["min_fov"] >= self.p["max_fov"]:
-            self.fail("min_fov", f"must be below max_fov ({self.p['min_fov']} >= {self.p['max_fov']})")
-        stage.vfov = (self.p["min_fov"], self.p["max_fov"])
+            if not -90 <= self.params[k] <= 90:
+                self.fail(k, f"must be an elevation in [-90, 90] deg, got {self.params[k]}")
+        if self.params["min_fov"] >= self.params["max_fov"]:
+            self.fail("min_fov", f"must be below max_fov ({self.params['min_fov']} >= {self.params['max_fov']})")
+        stage.vfov = (self.params["min_fov"], self.params["max_fov"])
 
     def apply(self, image, model):
-        return image, model.with_vfov(self.p["min_fov"], self.p["max_fov"])
+        return image, model.with_vfov(self.params["min_fov"], self.params["max_fov"])
 
 
 class Unwrap(Element):
     name = "Unwrap"
-    params = {"width": (int, False, None), "height": (int, False, None)}
+    schema = {"width": (int, False, None), "height": (int, False, None)}
 
     def check(self, stage):
         if stage.unwrapped:
             self.fail(None, "the image is already a panorama")
         for k in ("width", "height"):
-            if self.p[k] is not None and not 1 <= self.p[k] <= MAX_PANORAMA_SIDE:
-                self.fail(k, f"must be in 1..{MAX_PANORAMA_SIDE}, got {self.p[k]}")
-        if self.p["width"] and self.p["height"] and self.p["width"] * self.p["height"] > MAX_PANORAMA_PIXELS:
-            self.fail("width", f"{self.p['width']} x {self.p['height']} exceeds {MAX_PANORAMA_PIXELS} pixels")
+            if self.params[k] is not None and not 1 <= self.params[k] <= MAX_PANORAMA_SIDE:
+                self.fail(k, f"must be in 1..{MAX_PANORAMA_SIDE}, got {self.params[k]}")
+        if self.params["width"] and self.params["height"] and self.params["width"] * self.params["height"] > MAX_PANORAMA_PIXELS:
+            self.fail("width", f"{self.params['width']} x {self.params['height']} exceeds {MAX_PANORAMA_PIXELS} pixels")
         stage.unwrapped = True
         stage.size = None
 
     def apply(self, image, model):
         if not isinstance(model, CameraModel):
             self.fail(None, f"needs a camera model, got {type(model).__name__}")
-        return unwrap(image, model, self.p["width"], self.p["height"])
+        return unwrap(image, model, self.params["width"], self.params["height"])
 
 
 class LowResolution(Element):
     name = "LowResolution"
-    params = {"azimuth_resolution": (float, True, None), "elevation_resolution": (float, True, None)}
+    schema = {"azimuth_resolution": (float, True, None), "elevation_resolution": (float, True, None)}
 
     def check(self, stage):
         self.needs_panorama(stage)
         for k, span in (("azimuth_resolution", 360.0), ("elevation_resolution", 180.0)):
             # At most MAX_PANORAMA_SIDE pixels over the full circle / half circle.
             finest = span / MAX_PANORAMA_SIDE
-            if not finest <= self.p[k] <= 90:
-                self.fail(k, f"must be in [{finest:.4g}, 90] deg per pixel, got {self.p[k]}")
+            if not finest <= self.params[k] <= 90:
+                self.fail(k, f"must be in [{finest:.4g}, 90] deg per pixel, got {self.params[k]}")
         h, w = self.size(*(stage.vfov or (-90.0, 90.0)))
         if h * w > MAX_PANORAMA_PIXELS:
             self.fail("azimuth_resolution", f"gives {w} x {h} pixels, more than {MAX_PANORAMA_PIXELS}")
@@ -195,8 +209,8 @@ class LowResolution(Element):
             stage.size = (h, w)
 
     def size(self, lo, hi):
-        w = max(1, int(round(360.0 / self.p["azimuth_resolution"])))
-        h = max(1, int(round((hi - lo) / self.p["elevation_resolution"])))
+        w = max(1, int(round(360.0 / self.params["azimuth_resolution"])))
+        h = max(1, int(round((hi - lo) / self.params["elevation_resolution"])))
         return h, w
 
     def apply(self, image, model):
@@ -208,28 +222,28 @@ class LowResolution(Element):
 
 class Sobel(Element):
     name = "Sobel"
-    params = {"dx": (int, False, 1), "dy": (int, False, 0), "ksize": (int, False, 3)}
+    schema = {"dx": (int, False, 1), "dy": (int, False, 0), "ksize": (int, False, 3)}
 
     def check(self, stage):
         self.needs_panorama(stage)
-        k = self.p["ksize"]
+        k = self.params["ksize"]
         if k < 1 or k % 2 == 0 or k > 31:
             self.fail("ksize", f"must be an odd integer in [1, 31], got {k}")
         for d in ("dx", "dy"):
-            if not 0 <= self.p[d] < max(k, 2) + (1 if k == 1 else 0):
-                self.fail(d, f"must be in [0, ksize) (ksize {k}), got {self.p[d]}")
-        if self.p["dx"] + self.p["dy"] == 0:
+            if not 0 <= self.params[d] < max(k, 2) + (1 if k == 1 else 0):
+                self.fail(d, f"must be in [0, ksize) (ksize {k}), got {self.params[d]}")
+        if self.params["dx"] + self.params["dy"] == 0:
             self.fail("dx", "dx and dy are both 0")
 
     def apply(self, image, model):
-        pad = max(self.p["ksize"], 3) // 2
+        pad = max(self.params["ksize"], 3) // 2
         src = _wrap_columns(np.asarray(to_gray(image), dtype=np.float32), pad)
-        if self.p["ksize"] <= 7:
-            out = cv2.Sobel(src, cv2.CV_32F, self.p["dx"], self.p["dy"], ksize=self.p["ksize"],
+        if self.params["ksize"] <= 7:
+            out = cv2.Sobel(src, cv2.CV_32F, self.params["dx"], self.params["dy"], ksize=self.params["ksize"],
                             borderType=cv2.BORDER_REPLICATE)
         else:
             # cv2.Sobel stops at 7; the same separable derivative kernels go on (5.6 uses k = 9).
-            kx, ky = cv2.getDerivKernels(self.p["dx"], self.p["dy"], self.p["ksize"], normalize=False,
+            kx, ky = cv2.getDerivKernels(self.params["dx"], self.params["dy"], self.params["ksize"], normalize=False,
                                          ktype=cv2.CV_32F)
             out = cv2.sepFilter2D(src, cv2.CV_32F, kx, ky, borderType=cv2.BORDER_REPLICATE)
         return np.ascontiguousarray(out[:, pad:pad + image.shape[1]]), model
@@ -237,7 +251,7 @@ class Sobel(Element):
 
 class ZeroMean(Element):
     name = "ZeroMean"
-    params = {}
+    schema = {}
 
     def check(self, stage):
         self.needs_panorama(stage)
@@ -249,17 +263,17 @@ class ZeroMean(Element):
 
 class LocalZeroMean(Element):
     name = "LocalZeroMean"
-    params = {"k": (int, True, None)}
+    schema = {"k": (int, True, None)}
 
     def check(self, stage):
         self.needs_panorama(stage)
-        if self.p["k"] < 1:
-            self.fail("k", f"must be an integer >= 1, got {self.p['k']}")
+        if self.params["k"] < 1:
+            self.fail("k", f"must be an integer >= 1, got {self.params['k']}")
 
     def apply(self, image, model):
         # k x k mean around each pixel; an even k (5.6 uses k = 3 .. 9) has no centre pixel: its
         # window reaches k/2 pixels up / left and k/2 - 1 down / right (OpenCV's anchor).
-        k = self.p["k"]
+        k = self.params["k"]
         img = np.asarray(to_gray(image), dtype=np.float32)
         src = _wrap_columns(img, k // 2)
         mean = cv2.blur(src, (k, k), borderType=cv2.BORDER_REPLICATE)[:, k // 2:k // 2 + img.shape[1]]
@@ -268,18 +282,22 @@ class LocalZeroMean(Element):
 
 class LBP(Element):
     name = "LBP"
-    params = {"points": (int, True, None), "radius": (float, True, None), "type": (str, False, "DEFAULT")}
+    schema = {"points": (int, True, None), "radius": (float, True, None), "type": (str, False, "DEFAULT")}
+
+    def derive(self, stage):
+        self.kind = self.params["type"].lower()          # lbp's kind names: default, ri, u2, riu2
+        self.check_fits(None)                           # a bad type fails before the labels are counted
+        self.labels = lbp_mod.max_label(self.params["points"], self.kind) + 1   # labels 0 .. labels - 1
 
     def check(self, stage):
         self.needs_panorama(stage)
-        self.kind = self.p["type"].lower()
         self.check_fits(stage.size)
-        stage.labels = lbp_mod.max_label(self.p["points"], self.kind) + 1
+        stage.labels = self.labels
 
     def check_fits(self, shape):
         """Parameters valid, and the circle fits `shape` (H, W) when it is known."""
         try:
-            lbp_mod.check_params(self.p["points"], self.p["radius"], self.kind, shape)
+            lbp_mod.check_params(self.params["points"], self.params["radius"], self.kind, shape)
         except ValueError as e:
             param, _, why = str(e).partition(": ")
             self.fail(param, why)
@@ -287,7 +305,7 @@ class LBP(Element):
     def apply(self, image, model):
         img = to_gray(image)
         self.check_fits(img.shape)
-        return lbp_mod.lbp(img, self.p["points"], self.p["radius"], self.kind), model
+        return lbp_mod.lbp(img, self.params["points"], self.params["radius"], self.kind), model
 
 
 class PCHL(Element):
@@ -299,27 +317,29 @@ class PCHL(Element):
     """
 
     name = "PCHL"
-    params = {"n": (int, True, None), "s": (int, True, None)}
+    schema = {"n": (int, True, None), "s": (int, True, None)}
+
+    def derive(self, stage):
+        if stage.labels is None:
+            self.fail(None, "needs labels: put LBP before it")
+        self.labels = stage.labels          # c: the number of labels counted (the input's)
 
     def check(self, stage):
         self.needs_panorama(stage)
-        if stage.labels is None:
-            self.fail(None, "needs labels: put LBP before it")
-        if self.p["n"] < 1:
-            self.fail("n", f"must be >= 1, got {self.p['n']}")
-        if self.p["s"] < 1:
-            self.fail("s", f"must be >= 1, got {self.p['s']}")
+        if self.params["n"] < 1:
+            self.fail("n", f"must be >= 1, got {self.params['n']}")
+        if self.params["s"] < 1:
+            self.fail("s", f"must be >= 1, got {self.params['s']}")
         if stage.size is not None:
-            if self.p["n"] > stage.size[0]:
-                self.fail("n", f"{self.p['n']} regions do not fit {stage.size[0]} rows")
-            if self.p["s"] > stage.size[1]:
-                self.fail("s", f"{self.p['s']} columns exceed the width {stage.size[1]}")
-        self.labels = stage.labels
+            if self.params["n"] > stage.size[0]:
+                self.fail("n", f"{self.params['n']} regions do not fit {stage.size[0]} rows")
+            if self.params["s"] > stage.size[1]:
+                self.fail("s", f"{self.params['s']} columns exceed the width {stage.size[1]}")
 
     def apply(self, image, model):
         labels = np.asarray(image)
         h, w = labels.shape
-        n, s, c = self.p["n"], self.p["s"], self.labels
+        n, s, c = self.params["n"], self.params["s"], self.labels
         if n > h or s > w:
             self.fail("n" if n > h else "s", f"does not fit a {w} x {h} image")
         onehot = np.zeros((c, h, w), dtype=np.float32)
@@ -341,13 +361,13 @@ ELEMENTS = {cls.name: cls for cls in (Grayscale, ReducedVerticalFOV, Unwrap, Low
 
 
 class Pipeline:
-    """An ordered list of elements; build with :meth:`from_list` or :meth:`from_yaml`."""
+    """An ordered list of elements, built and validated from a definition.
 
-    def __init__(self, elements):
-        self.elements = list(elements)
+    ``Pipeline(definition)`` is the one way to build one; :meth:`from_list`
+    is the same call and :meth:`from_yaml` reads the definition from a file.
+    """
 
-    @classmethod
-    def from_list(cls, definition):
+    def __init__(self, definition):
         """Build and validate a pipeline from the rosparam list form.
 
         Parameters
@@ -360,6 +380,10 @@ class Pipeline:
         ------
         PipelineError
         """
+        self.elements = self._build(definition)
+
+    @staticmethod
+    def _build(definition):
         if not isinstance(definition, (list, tuple)):
             raise PipelineError(f"a pipeline is a list of one-key mappings, got {type(definition).__name__}")
         stage = _Stage()
@@ -376,10 +400,13 @@ class Pipeline:
                                     f"(known: {', '.join(ELEMENTS)})")
             if params == "None":
                 params = None
-            element = ELEMENTS[name](i, params)
-            element.check(stage)
-            elements.append(element)
-        return cls(elements)
+            elements.append(ELEMENTS[name](i, params, stage))
+        return elements
+
+    @classmethod
+    def from_list(cls, definition):
+        """``Pipeline(definition)``: build and validate from the rosparam list form."""
+        return cls(definition)
 
     @classmethod
     def from_yaml(cls, path):
@@ -408,6 +435,17 @@ class Pipeline:
     @property
     def unwraps(self):
         return any(isinstance(e, Unwrap) for e in self.elements)
+
+    @property
+    def label_count(self):
+        """How many labels the output holds (labels 0 .. label_count - 1) when it is LBP labels, else None."""
+        last = self.elements[-1] if self.elements else None
+        return last.labels if isinstance(last, LBP) else None
+
+    @property
+    def default_idf(self):
+        """The IDF that suits the output: ``pld`` for labels, ``sad`` for grey levels or features."""
+        return "pld" if self.label_count is not None else "sad"
 
     def apply(self, image, model):
         """Run every element: ``(image, model) -> (image, model)``."""

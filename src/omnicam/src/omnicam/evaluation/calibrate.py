@@ -47,7 +47,7 @@ from omnicam.cli import UserError
 from omnicam.evaluation import metrics
 from omnicam.evaluation.experiment import _now, panoramas
 from omnicam.evaluation.memories import Memory, ground_truth
-from omnicam.pipeline import LBP, Pipeline, PipelineError
+from omnicam.pipeline import Pipeline, PipelineError
 
 __all__ = ["calibrate_taught", "calibrate_repeat", "run_cli", "TAU_FORMAT"]
 
@@ -108,8 +108,7 @@ def run_cli(args):
             data = yaml.safe_load(f)
         idf = data.get("idf") if isinstance(data, dict) else None
     if idf is None:
-        last = Pipeline.from_list(spec).elements[-1] if spec else None
-        idf = "pld" if isinstance(last, LBP) else "sad"
+        idf = Pipeline.from_list(spec or []).default_idf
     calib = args.calib or mem.calibration
     m = panoramas(mem.files, spec, calib)
     if args.current:

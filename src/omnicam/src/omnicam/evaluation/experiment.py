@@ -60,7 +60,7 @@ from omnicam import models, vca
 from omnicam.cli import UserError
 from omnicam.evaluation.memories import Memory, ground_truth
 from omnicam.models import CalibrationError
-from omnicam.pipeline import LBP, Pipeline, PipelineError
+from omnicam.pipeline import Pipeline, PipelineError
 
 __all__ = ["FORMAT", "FORMAT_VERSION", "Experiment", "Configuration", "Pair", "run", "load_experiment",
            "panoramas", "project_version"]
@@ -133,8 +133,7 @@ class Configuration:
             self.current_pipeline = Pipeline.from_list(current_pipeline) if current_pipeline is not None else None
         except PipelineError as e:
             raise UserError(f"{where}: {e}") from None
-        last = self.pipeline.elements[-1] if self.pipeline.elements else None
-        default = "pld" if isinstance(last, LBP) else "sad"
+        default = self.pipeline.default_idf
         if idf is not None and idf not in vca.IDFS:
             raise UserError(f"{where}.idf: unknown IDF {idf!r} (expected one of {', '.join(vca.IDFS)})")
         self.idf = idf or default

@@ -21,7 +21,7 @@ from omnicam.cli import UserError
 from omnicam.evaluation.experiment import panoramas
 from omnicam.evaluation.memories import Memory
 from omnicam.off_route import off_route_direction
-from omnicam.pipeline import LBP, Pipeline, PipelineError
+from omnicam.pipeline import Pipeline, PipelineError
 
 __all__ = ["evaluate_offsets", "run_cli", "plot"]
 
@@ -96,8 +96,7 @@ def run_cli(args):
         raise UserError(str(e)) from None
     spec = _pipeline_list(args.pipeline)
     calib = args.calib or route.calibration
-    last = pipeline.elements[-1] if pipeline.elements else None
-    idf = args.idf or ("pld" if isinstance(last, LBP) else "sad")
+    idf = args.idf or pipeline.default_idf
     beside = {}
     for item in args.beside:
         off, sep, folder = item.partition("=")
