@@ -53,6 +53,13 @@ target_compile_options(xenocan_socketcan_check PRIVATE -Wall -Wextra)
 set_target_properties(xenocan_socketcan_check PROPERTIES
   RUNTIME_OUTPUT_DIRECTORY ${CATKIN_DEVEL_PREFIX}/lib/xenocan)
 
+# A copied / moved XenoProtocol must not refer to the original's profile (test_protocol.py runs it).
+add_executable(xenocan_protocol_copy_check test/protocol_copy_check.cpp)
+target_link_libraries(xenocan_protocol_copy_check PRIVATE xenocan)
+target_compile_options(xenocan_protocol_copy_check PRIVATE -Wall -Wextra)
+set_target_properties(xenocan_protocol_copy_check PROPERTIES
+  RUNTIME_OUTPUT_DIRECTORY ${CATKIN_DEVEL_PREFIX}/lib/xenocan)
+
 install(TARGETS xenocan_native LIBRARY DESTINATION ${CATKIN_PACKAGE_PYTHON_DESTINATION})
 install(TARGETS xenocan xenocan_socketcan_check
   ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}

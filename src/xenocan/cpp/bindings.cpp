@@ -115,7 +115,9 @@ PYBIND11_MODULE(_native, m) {
       .def("close", &Transport::close)
       .def_property_readonly("is_open", &Transport::is_open)
       .def_property_readonly("url", &Transport::url)
-      .def_property_readonly("last_error", &Transport::last_error);
+      .def_property_readonly("last_error", &Transport::last_error)
+      .def_property_readonly("frames_dropped", &Transport::frames_dropped,
+                             "frames lost before this reader read them (a full queue); 0 where unknown");
   m.def("open_transport", [](const std::string& url, bool require_open) {
     return std::shared_ptr<Transport>(open_transport(url, require_open));
   }, py::arg("url"), py::arg("require_open") = true,

@@ -1,6 +1,7 @@
 #include "xenocan/interface.hpp"
 
 #include <chrono>
+#include <optional>
 #include <stdexcept>
 
 namespace xenocan {
@@ -116,7 +117,7 @@ void XenoInterface::queue_events() {
       queue_.pop_front();
       ++callbacks_dropped_;
     }
-    queue_.push_back(Item{false, Status(), std::move(e)});
+    queue_.push_back(Item{std::move(e)});
   }
   queue_cv_.notify_all();
 }
@@ -178,7 +179,7 @@ void XenoInterface::loop() {
             queue_.pop_front();
             ++callbacks_dropped_;
           }
-          queue_.push_back(Item{true, protocol_.status(t), Event{EventKind::bus_lost, 0, 0.0, ""}});
+          queue_.push_back(Item{protocol_.status(t)});
           queue_cv_.notify_all();
         }
       }
@@ -188,7 +189,7 @@ void XenoInterface::loop() {
 
 void XenoInterface::dispatch_loop() {
   for (;;) {
-    Item item;
+    std::optional<Item> item;
     StatusCallback scb;
     EventCallback ecb;
     {
@@ -201,8 +202,11 @@ void XenoInterface::dispatch_loop() {
       ecb = event_cb_;
     }
     try {
-      if (item.is_status && scb) scb(item.status);
-      if (!item.is_status && ecb) ecb(item.event);
+      if (const auto* status = std::get_if<Status>(&*item)) {
+        if (scb) scb(*status);
+      } else if (ecb) {
+        ecb(std::get<Event>(*item));
+      }
     } catch (...) {
       ++callback_errors_;  // a broken callback must not stop the chair's I/O
     }

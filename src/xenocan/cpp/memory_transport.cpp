@@ -1,7 +1,9 @@
 // memory://NAME: an in-process bus.  Every transport opened on the same
 // name sees the frames the others send (like CAN, not its own), so tests
 // can put the protocol engine and a scripted controller on one bus.
-// set_memory_bus_down() simulates losing the bus.
+// set_memory_bus_down() simulates losing the bus.  A reader that falls
+// kQueueLimit frames behind loses the newest ones, as a full CAN receive
+// FIFO does, and counts them (frames_dropped()).
 #include <chrono>
 #include <condition_variable>
 #include <deque>
@@ -26,6 +28,7 @@ struct Endpoint {
   std::deque<Frame> queue;
   std::condition_variable cv;
   bool saw_down = false;  // reports the loss once per endpoint, as a socket error would
+  uint64_t dropped = 0;   // frames lost to a full queue
 };
 
 std::mutex& buses_mutex() {
@@ -98,7 +101,11 @@ class MemoryTransport : public Transport {
     }
     for (Endpoint* ep : bus_->endpoints) {
       if (ep == &self_) continue;
-      if (ep->queue.size() < kQueueLimit) ep->queue.push_back(frame);
+      if (ep->queue.size() < kQueueLimit) {
+        ep->queue.push_back(frame);
+      } else {
+        ++ep->dropped;
+      }
       ep->cv.notify_all();
     }
     return true;
@@ -125,6 +132,11 @@ class MemoryTransport : public Transport {
   }
 
   std::string url() const override { return "memory://" + name_; }
+
+  uint64_t frames_dropped() const override {
+    std::lock_guard<std::mutex> lock(bus_->mutex);
+    return self_.dropped;
+  }
 
 
  private:

@@ -33,7 +33,7 @@ constexpr std::size_t kEventLimit = 1024;  // nobody reading events must not gro
 }
 
 XenoProtocol::XenoProtocol(Profile profile)
-    : codec_(std::move(profile)), p_(codec_.profile()), stop_(p_.start_stopped) {
+    : codec_(std::move(profile)), stop_(codec_.profile().start_stopped) {
   counters_.frames_received = counters_.frames_malformed = counters_.frames_unknown = 0;
 }
 
@@ -83,9 +83,9 @@ void XenoProtocol::reset_chair_state() {
   cmd_time_ = -1e18;  // a command from before the reset never drives the restarted chair
 }
 
-bool XenoProtocol::command_fresh(double now) const { return now - cmd_time_ <= p_.command_timeout; }
+bool XenoProtocol::command_fresh(double now) const { return now - cmd_time_ <= p().command_timeout; }
 
-bool XenoProtocol::connected(double now) const { return open_ && now - last_rx_ <= p_.bus_silence_timeout; }
+bool XenoProtocol::connected(double now) const { return open_ && now - last_rx_ <= p().bus_silence_timeout; }
 
 void XenoProtocol::set_command(double angular, double linear, double now) {
   if (!std::isfinite(angular) || !std::isfinite(linear)) {
@@ -101,11 +101,11 @@ void XenoProtocol::set_stop(bool stop) { stop_ = stop; }
 
 Frame XenoProtocol::motion_frame(double now) {
   const bool settling = now < gear_settle_until_;
-  if (stop_ || settling) return codec_.joystick(p_.joystick_active_id, 0, 0);
-  if (!autonomous_) return Frame(p_.joystick_active_id, user_frame_.data.data(), user_frame_.dlc);
-  if (gear_ != p_.autonomous_gear || !command_fresh(now)) return codec_.joystick(p_.joystick_active_id, 0, 0);
-  int linear = p_.allow_reverse ? cmd_linear_ : std::max(cmd_linear_, 0);
-  return codec_.joystick(p_.joystick_active_id, cmd_angular_, linear);
+  if (stop_ || settling) return codec_.joystick(p().joystick_active_id, 0, 0);
+  if (!autonomous_) return Frame(p().joystick_active_id, user_frame_.data.data(), user_frame_.dlc);
+  if (gear_ != p().autonomous_gear || !command_fresh(now)) return codec_.joystick(p().joystick_active_id, 0, 0);
+  int linear = p().allow_reverse ? cmd_linear_ : std::max(cmd_linear_, 0);
+  return codec_.joystick(p().joystick_active_id, cmd_angular_, linear);
 }
 
 std::vector<Frame> XenoProtocol::on_frame(const Frame& frame, double now) {
@@ -133,10 +133,10 @@ std::vector<Frame> XenoProtocol::on_frame(const Frame& frame, double now) {
       // the joystick still on the id the power module obeys.  Move it.
       redirected_ = false;
       report_user_joystick(d.angular, d.linear, now);  // not redirected yet: the driver drives directly
-      if (now - redirect_sent_at_ >= p_.redirect_retry) {
-        out.push_back(codec_.sdo_redirect(p_.joystick_redirected_id));
+      if (now - redirect_sent_at_ >= p().redirect_retry) {
+        out.push_back(codec_.sdo_redirect(p().joystick_redirected_id));
         redirect_sent_at_ = now;
-        emit(EventKind::joystick_redirect_sent, static_cast<int>(p_.joystick_redirected_id), now);
+        emit(EventKind::joystick_redirect_sent, static_cast<int>(p().joystick_redirected_id), now);
       }
       break;
     case Kind::joystick_redirected:
@@ -153,7 +153,7 @@ std::vector<Frame> XenoProtocol::on_frame(const Frame& frame, double now) {
       gear_press_pending_ = false;
       if (d.gear != gear_) {
         gear_ = d.gear;
-        gear_settle_until_ = now + p_.gear_settle;
+        gear_settle_until_ = now + p().gear_settle;
         emit(EventKind::gear_changed, gear_, now);
       }
       break;
@@ -213,23 +213,23 @@ void XenoProtocol::on_garbage(double) { ++counters_.frames_malformed; }
 
 std::vector<Frame> XenoProtocol::on_tick(double now) {
   std::vector<Frame> out;
-  if (horn_down_ && now - horn_last_ > p_.horn_release) horn_down_ = false;
-  if (light_down_ && now - light_last_ > p_.horn_release) light_down_ = false;
+  if (horn_down_ && now - horn_last_ > p().horn_release) horn_down_ = false;
+  if (light_down_ && now - light_last_ > p().horn_release) light_down_ = false;
   const bool up = connected(now);
   if (up != was_connected_) {
     emit(up ? EventKind::bus_restored : EventKind::bus_lost, 0, now,
-         up ? "" : (open_ ? "no frame for " + std::to_string(p_.bus_silence_timeout) + " s" : "transport closed"));
+         up ? "" : (open_ ? "no frame for " + std::to_string(p().bus_silence_timeout) + " s" : "transport closed"));
     was_connected_ = up;
   }
   if (!open_) return out;
-  if (!p_.keep_alive_frames.empty() && now >= next_keep_alive_) {
-    out.insert(out.end(), p_.keep_alive_frames.begin(), p_.keep_alive_frames.end());
+  if (!p().keep_alive_frames.empty() && now >= next_keep_alive_) {
+    out.insert(out.end(), p().keep_alive_frames.begin(), p().keep_alive_frames.end());
     // On a fixed grid (no drift); a late tick sends once, not a burst per missed period.
-    next_keep_alive_ = std::max(next_keep_alive_ + p_.keep_alive_period, now);
+    next_keep_alive_ = std::max(next_keep_alive_ + p().keep_alive_period, now);
   }
   // Gear hold: one press at a time, each answered by a report (or retried).
-  if (autonomous_ && gear_ != p_.autonomous_gear && now >= gear_settle_until_ &&
-      (!gear_press_pending_ || now - gear_pressed_at_ >= p_.gear_press_retry)) {
+  if (autonomous_ && gear_ != p().autonomous_gear && now >= gear_settle_until_ &&
+      (!gear_press_pending_ || now - gear_pressed_at_ >= p().gear_press_retry)) {
     out.push_back(codec_.gear_button());
     gear_press_pending_ = true;
     gear_pressed_at_ = now;
@@ -263,7 +263,7 @@ void XenoProtocol::on_transport_open(bool open, double now) {
 }
 
 std::vector<Frame> XenoProtocol::shutdown_frames() const {
-  return {codec_.sdo_redirect(p_.joystick_active_id)};
+  return {codec_.sdo_redirect(p().joystick_active_id)};
 }
 
 Status XenoProtocol::status(double now) const {
@@ -274,15 +274,15 @@ Status XenoProtocol::status(double now) const {
   s.command_fresh = command_fresh(now);
   s.gear_settling = now < gear_settle_until_;
   s.stop_input = stop_;
-  s.stopped = stop_ || (autonomous_ && (!s.command_fresh || gear_ != p_.autonomous_gear || s.gear_settling));
+  s.stopped = stop_ || (autonomous_ && (!s.command_fresh || gear_ != p().autonomous_gear || s.gear_settling));
   s.battery_percentage = battery_percent_;
   s.battery_voltage = battery_voltage_;
   s.charger_attached = charger_;
   s.light_on = light_on_;
   s.indicators_raw = indicators_;
-  s.left_blinker_on = (indicators_ & p_.left_blinker_mask) != 0;
-  s.right_blinker_on = (indicators_ & p_.right_blinker_mask) != 0;
-  s.hazard_light_on = (indicators_ & p_.hazard_mask) != 0;
+  s.left_blinker_on = (indicators_ & p().left_blinker_mask) != 0;
+  s.right_blinker_on = (indicators_ & p().right_blinker_mask) != 0;
+  s.hazard_light_on = (indicators_ & p().hazard_mask) != 0;
   s.can_connected = connected(now);
   s.can_transfer_error = transfer_error_;
   s.joystick_redirected = redirected_;

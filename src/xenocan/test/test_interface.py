@@ -187,3 +187,18 @@ def test_stop_ends_with_zero_motion_before_the_hand_back(chair_on_memory):
     motion = [f for f in got if f.startswith("081#")]
     assert got[-1] == "702#2B00300281000000"
     assert motion and motion[-1] == ZERO, got
+
+
+def test_a_reader_that_falls_behind_loses_the_newest_frames_and_counts_them(memory_bus):
+    """memory://: a full receive queue (4096 frames) drops what comes after, like a CAN FIFO, and counts it."""
+    sender, slow, fast = (xenocan.open_transport(f"memory://{memory_bus}") for _ in range(3))
+    assert sender.frames_dropped == slow.frames_dropped == fast.frames_dropped == 0
+    received = []
+    for k in range(4096 + 10):
+        assert sender.send(xenocan.Frame(0x100 + k % 0x600, k.to_bytes(2, "big")))
+        received.append(fast.receive(0.0))                     # this one keeps up
+    assert fast.frames_dropped == 0 and all(r.status.name == "frame" for r in received)
+    assert slow.frames_dropped == 10 and sender.frames_dropped == 0
+    kept = [int.from_bytes(bytes(slow.receive(0.0).frame.data[:2]), "big") for _ in range(4096)]
+    assert kept == list(range(4096)) and slow.receive(0.0).status.name == "timeout"
+    assert xenocan.open_transport("udp://127.0.0.1:0").frames_dropped == 0   # the kernel's drops are not seen

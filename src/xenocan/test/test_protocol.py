@@ -351,3 +351,17 @@ def test_panel_input_events_in_user_mode():
     chair.joystick(50, 50)
     events = chair.p.take_events()
     assert [(e.angular, e.linear) for e in events if e.kind == EventKind.user_joystick] == [(50, 50)]
+
+
+def test_a_copied_or_moved_protocol_keeps_its_own_profile():
+    """The C++ check (test/protocol_copy_check.cpp): copies, assignments and moves of XenoProtocol
+    answer with their own profile after the original's storage holds another protocol."""
+    import os
+    import subprocess
+    from pathlib import Path
+    devel = Path(os.environ.get("ROSSTUHL_DEVEL_DIR", Path(__file__).resolve().parents[3] / "devel"))
+    binary = devel / "lib" / "xenocan" / "xenocan_protocol_copy_check"
+    if not binary.exists():
+        pytest.fail(f"{binary} is missing: build the workspace (scripts/setup)")
+    run = subprocess.run([str(binary)], capture_output=True, text=True, timeout=30)
+    assert run.returncode == 0 and run.stdout == "ok\n", run.stdout + run.stderr

@@ -11,6 +11,7 @@
 #include <memory>
 #include <mutex>
 #include <thread>
+#include <variant>
 
 #include "xenocan/protocol.hpp"
 #include "xenocan/transport.hpp"
@@ -60,11 +61,8 @@ class XenoInterface {
   std::thread io_thread_;
   std::thread dispatch_thread_;
 
-  struct Item {
-    bool is_status;
-    Status status;
-    Event event;
-  };
+  // One queued callback: a status snapshot or an event.
+  using Item = std::variant<Status, Event>;
   std::mutex queue_mutex_;
   std::condition_variable queue_cv_;
   std::deque<Item> queue_;

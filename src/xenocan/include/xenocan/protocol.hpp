@@ -112,8 +112,11 @@ class XenoProtocol {
   bool command_fresh(double now) const;
   bool connected(double now) const;
 
+  // The profile lives in codec_ only, reached through p(): a reference member
+  // to it would dangle in a copy or a moved-to protocol (the copy test checks).
+  const Profile& p() const { return codec_.profile(); }
+
   Codec codec_;
-  const Profile& p_;
   // chair state
   bool autonomous_ = false;
   int gear_ = 0;

@@ -51,6 +51,10 @@ class Transport {
   // The URL with what opening resolved (e.g. the port a udp://...:0 got).
   virtual std::string url() const = 0;
   std::string last_error() const { return last_error_; }
+  // Frames meant for this reader that were lost before it read them (its
+  // receive queue was full) since it was created; 0 where the transport
+  // cannot tell (udp://, socketcan://: the kernel drops unseen).
+  virtual uint64_t frames_dropped() const { return 0; }
 
  protected:
   std::string last_error_;
