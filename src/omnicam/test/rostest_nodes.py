@@ -34,7 +34,7 @@ class Collector:
             return list(self.msgs)
 
 
-class NodesTest(unittest.TestCase):
+class OmnicamNodesTest(unittest.TestCase):
     def test_info_has_exactly_the_image_stamps(self):
         images = Collector("image_raw", Image)
         infos = Collector("omni_info", OmniCameraInfo)
@@ -64,4 +64,4 @@ class NodesTest(unittest.TestCase):
 
 if __name__ == "__main__":
     rospy.init_node("omnicam_nodes_test")
-    rostest.rosrun("omnicam", "omnicam_nodes", NodesTest)
+    rostest.rosrun("omnicam", "omnicam_nodes", OmnicamNodesTest)

@@ -216,11 +216,11 @@ class TeleopTest(unittest.TestCase):
             os.close(slave)
 
 
-class NodesTest(StopMultiplexerTest, VelocityControllerTest, WheelOdometryTest, TeleopTest,
+class BaseNodesTest(StopMultiplexerTest, VelocityControllerTest, WheelOdometryTest, TeleopTest,
                 EmergencyButtonTest):
     """All three in one run: rostest.rosrun shuts the node down after one suite."""
 
 
 if __name__ == "__main__":
     rospy.init_node("nodes_test")
-    rostest.rosrun("rosstuhl_base", "nodes", NodesTest)
+    rostest.rosrun("rosstuhl_base", "nodes", BaseNodesTest)

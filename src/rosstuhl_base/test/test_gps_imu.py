@@ -4,7 +4,7 @@ from pathlib import Path
 
 import pytest
 
-from rosstuhl_base.gps_imu import (GpsFix, ImuProfile, ImuSample, LineParser, ProfileError, STANDARD_GRAVITY,
+from rosstuhl_base.gps_imu import (GpsFix, ImuProfile, ImuSample, LineParser, ImuProfileError, STANDARD_GRAVITY,
                                    default_profile_path, imu_line, nmea_degrees, nmea_sentence)
 
 DATA = Path(__file__).resolve().parent / "data" / "nmea"
@@ -129,13 +129,13 @@ def test_profiles(tmp_path):
     assert ImuProfile.load(default_profile_path()) == ImuProfile()
     bad = tmp_path / "bad.yaml"
     bad.write_text("angle_unit: gradians\n")
-    with pytest.raises(ProfileError, match=r"bad.yaml: angle_unit must be one of deg, rad"):
+    with pytest.raises(ImuProfileError, match=r"bad.yaml: angle_unit must be one of deg, rad"):
         ImuProfile.load(bad)
     bad.write_text("angel_unit: deg\n")
-    with pytest.raises(ProfileError, match="unknown key 'angel_unit'"):
+    with pytest.raises(ImuProfileError, match="unknown key 'angel_unit'"):
         ImuProfile.load(bad)
     bad.write_text("gps_accuracy: -1\n")
-    with pytest.raises(ProfileError, match="gps_accuracy must be a positive number"):
+    with pytest.raises(ImuProfileError, match="gps_accuracy must be a positive number"):
         ImuProfile.load(bad)
-    with pytest.raises(ProfileError, match="cannot read"):
+    with pytest.raises(ImuProfileError, match="cannot read"):
         ImuProfile.load(tmp_path / "missing.yaml")

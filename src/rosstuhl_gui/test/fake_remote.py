@@ -10,14 +10,14 @@ import time
 
 import numpy as np
 
-from rosstuhl_gui.remote import (ChairStatus, FollowResult, Leg, Memory, Progress, Remote, RemoteError,
+from rosstuhl_gui.remote import (ChairStatus, FollowResult, Leg, MemorySummary, Progress, Remote, RemoteError,
                                  ResultBox, Views, plan_preview)
 
 
 class FakeRemote(Remote):
     def __init__(self, memories=None, auto_step=None, per_place=3, timeout=1.0):
         super().__init__(timeout)
-        self.memories_ = memories if memories is not None else [Memory("garden", 21, ("door", "bench", "pond"))]
+        self.memories_ = memories if memories is not None else [MemorySummary("garden", 21, ("door", "bench", "pond"))]
         self.calls = []
         self.fail = {}
         self.per_place = per_place
@@ -160,7 +160,7 @@ class FakeRemote(Remote):
         if not self.recording:
             raise RemoteError("stop teaching", "not recording")
         name, self.recording = self.recording, None
-        self.memories_.append(Memory(name, self.snapshots_per_mark * len(self.marks), tuple(self.marks)))
+        self.memories_.append(MemorySummary(name, self.snapshots_per_mark * len(self.marks), tuple(self.marks)))
         return name, self.snapshots_per_mark * len(self.marks)
 
     def status(self, timeout=None):

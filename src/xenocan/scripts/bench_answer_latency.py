@@ -17,6 +17,7 @@ import threading
 import time
 
 import xenocan
+from xenocan.dump import OneLineUsageParser
 
 
 def measure(peer, port, frames):
@@ -57,7 +58,7 @@ def run_controller(port, nav_port, frames):
 
 
 def main():
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser = OneLineUsageParser(prog="bench_answer_latency.py", description=__doc__.splitlines()[0])
     parser.add_argument("--frames", type=int, default=1000)
     parser.add_argument("--controller", type=int, help=argparse.SUPPRESS)
     args = parser.parse_args()

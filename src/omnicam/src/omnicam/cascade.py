@@ -25,11 +25,12 @@ import numpy as np
 import yaml
 
 from omnicam import vca
+from omnicam.errors import OmnicamError
 
 __all__ = ["Stage", "CascadeResult", "Cascade", "load_tau_file", "TauFileError"]
 
 
-class TauFileError(ValueError):
+class TauFileError(OmnicamError, ValueError):
     """A tau file that is missing, malformed or made for another pipeline; names file and field."""
 
 

@@ -18,13 +18,14 @@ import numpy as np
 from omnicam import models, vca
 from omnicam.models import CalibrationError, PanoramaModel
 from omnicam.cli_args import OneLineParser, finite_float, int_in
-from omnicam.pipeline import Pipeline, PipelineError
+from omnicam.errors import OmnicamError
+from omnicam.pipeline import Pipeline
 from omnicam.unwrap import MAX_PANORAMA_SIDE
 
 __all__ = ["main", "UserError"]
 
 
-class UserError(Exception):
+class UserError(OmnicamError):
     """A mistake of the user's: reported in one line, exit status 2."""
 
 
@@ -173,7 +174,7 @@ def main(argv=None):
     args = build_parser().parse_args(argv)
     try:
         args.func(args)
-    except (UserError, CalibrationError, PipelineError) as e:
+    except OmnicamError as e:     # UserError, CalibrationError, PipelineError, SourceError, TauFileError, ...
         print(f"omnicam {args.command}: error: {e}", file=sys.stderr)
         return 2
     return 0

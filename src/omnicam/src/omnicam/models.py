@@ -48,11 +48,13 @@ from abc import ABC, abstractmethod
 import numpy as np
 import yaml
 
+from omnicam.errors import OmnicamError
+
 __all__ = ["CalibrationError", "CameraModel", "NaiveModel", "ScaramuzzaModel", "PanoramaModel",
            "load_calibration", "load_ocamcalib", "from_dict", "from_msg", "common_view", "CommonView"]
 
 
-class CalibrationError(ValueError):
+class CalibrationError(OmnicamError, ValueError):
     """A calibration file or message that cannot describe a camera."""
 
 

@@ -30,6 +30,7 @@ import yaml
 from omnicam import lbp as lbp_mod
 from omnicam.models import CameraModel
 from omnicam.unwrap import MAX_PANORAMA_PIXELS, MAX_PANORAMA_SIDE, unwrap
+from omnicam.errors import OmnicamError
 
 __all__ = ["PipelineError", "Pipeline", "ELEMENTS", "to_gray"]
 
@@ -37,7 +38,7 @@ __all__ = ["PipelineError", "Pipeline", "ELEMENTS", "to_gray"]
 MAX_PIPELINE_BYTES = 1 << 20   # a pipeline file is a few lines; more is a mistake
 
 
-class PipelineError(ValueError):
+class PipelineError(OmnicamError, ValueError):
     """A pipeline definition that cannot work; the message names element and parameter."""
 
 

@@ -21,8 +21,10 @@ from typing import Callable, Optional, Tuple
 
 import numpy as np
 
+from omnicam.errors import OmnicamError
 
-class SimCameraError(ValueError):
+
+class SimCameraError(OmnicamError, ValueError):
     """A bad simulated-camera setting (rate, appearance); the message names it."""
 
 

@@ -34,6 +34,7 @@ import os
 import numpy as np
 
 from omnicam.models import CameraModel
+from omnicam.errors import OmnicamError
 
 __all__ = ["Appearance", "OmniRenderer", "RendererUnavailable", "CONFIG_DIR", "SKY_DIR", "OUTDOOR_SKIES",
            "sky_names", "load_sky"]
@@ -68,7 +69,7 @@ os.environ.setdefault("OPENCV_IO_ENABLE_OPENEXR", "1")
 OUTDOOR_SKIES = ("city", "forest", "night", "sunrise", "sunset")
 
 
-class RendererUnavailable(RuntimeError):
+class RendererUnavailable(OmnicamError, RuntimeError):
     """Headless OpenGL (moderngl + glcontext + EGL) or the sky data are not available here."""
 
 

@@ -35,6 +35,8 @@ from typing import List, Optional, Union
 import pynmea2
 import yaml
 
+from rosstuhl_base.errors import RosstuhlBaseError
+
 #: NMEA 0183 allows 82 characters; the IMU lines are shorter.  Room for receivers that bend the rule.
 MAX_LINE = 256
 
@@ -45,7 +47,7 @@ STANDARD_GRAVITY = 9.80665
 ACCEL_UNITS = {"g": STANDARD_GRAVITY, "m/s2": 1.0, "lsb_2g": STANDARD_GRAVITY / 16384.0}
 
 
-class ProfileError(ValueError):
+class ImuProfileError(RosstuhlBaseError, ValueError):
     """A gps_imu profile that cannot be used (names the file and the key)."""
 
 
@@ -69,14 +71,14 @@ class ImuProfile:
 
     def __post_init__(self):
         if self.angle_unit not in ANGLE_UNITS:
-            raise ProfileError(f"angle_unit must be one of {', '.join(ANGLE_UNITS)}, got {self.angle_unit!r}")
+            raise ImuProfileError(f"angle_unit must be one of {', '.join(ANGLE_UNITS)}, got {self.angle_unit!r}")
         if self.accel_unit not in ACCEL_UNITS:
-            raise ProfileError(f"accel_unit must be one of {', '.join(ACCEL_UNITS)}, got {self.accel_unit!r}")
+            raise ImuProfileError(f"accel_unit must be one of {', '.join(ACCEL_UNITS)}, got {self.accel_unit!r}")
         for name in ("gps_accuracy", "vertical_factor", "orientation_variance", "accel_variance"):
             value = getattr(self, name)
             if isinstance(value, bool) or not isinstance(value, (int, float)) or not value > 0 \
                     or not math.isfinite(value):
-                raise ProfileError(f"{name} must be a positive number, got {value!r}")
+                raise ImuProfileError(f"{name} must be a positive number, got {value!r}")
 
     @property
     def angle_scale(self):
@@ -89,26 +91,26 @@ class ImuProfile:
     @classmethod
     def from_dict(cls, values, source="profile"):
         if not isinstance(values, dict):
-            raise ProfileError(f"{source}: a gps_imu profile is a mapping, got {type(values).__name__}")
+            raise ImuProfileError(f"{source}: a gps_imu profile is a mapping, got {type(values).__name__}")
         known = set(cls.__dataclass_fields__)
         unknown = sorted(set(values) - known)
         if unknown:
-            raise ProfileError(f"{source}: unknown key {unknown[0]!r} (known: {', '.join(sorted(known))})")
+            raise ImuProfileError(f"{source}: unknown key {unknown[0]!r} (known: {', '.join(sorted(known))})")
         try:
             return cls(**values)
-        except ProfileError as exc:
-            raise ProfileError(f"{source}: {exc}") from None
+        except ImuProfileError as exc:
+            raise ImuProfileError(f"{source}: {exc}") from None
 
     @classmethod
     def load(cls, path):
-        """The profile in YAML file ``path``; ProfileError naming the file and key when it is wrong."""
+        """The profile in YAML file ``path``; ImuProfileError naming the file and key when it is wrong."""
         try:
             with open(path) as f:
                 values = yaml.safe_load(f)
         except OSError as exc:
-            raise ProfileError(f"{path}: cannot read: {exc.strerror}") from None
+            raise ImuProfileError(f"{path}: cannot read: {exc.strerror}") from None
         except yaml.YAMLError as exc:
-            raise ProfileError(f"{path}: not YAML: {exc}") from None
+            raise ImuProfileError(f"{path}: not YAML: {exc}") from None
         return cls.from_dict(values or {}, source=path)
 
 

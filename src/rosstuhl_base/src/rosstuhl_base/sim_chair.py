@@ -14,7 +14,7 @@ from typing import NamedTuple
 HORN_DELAY = 0.5
 
 
-class Truth(NamedTuple):
+class GroundTruth(NamedTuple):
     """The true pose and velocity: x, y [m] and theta [rad, CCW] in the sim world; linear [m/s], angular [rad/s]."""
     x: float
     y: float
@@ -82,9 +82,9 @@ class SimChair:
         return truth_due, stats_due
 
     def truth(self):
-        """The model's true state now (:class:`Truth`)."""
+        """The model's true state now (:class:`GroundTruth`)."""
         m = self.sim.model
-        return Truth(m.x, m.y, m.theta, m.linear, m.angular)
+        return GroundTruth(m.x, m.y, m.theta, m.linear, m.angular)
 
     def stats(self, encoder_bytes_dropped=0):
         """The SimStats fields (frame counters, encoder noise), with the pty's dropped bytes passed in."""

@@ -23,11 +23,12 @@ import sys
 import threading
 
 from .remote import RemoteError
+from .errors import RosstuhlGuiError
 
 __all__ = ["main", "Shell", "build_parser"]
 
 
-class UsageError(Exception):
+class UsageError(RosstuhlGuiError):
     pass
 
 

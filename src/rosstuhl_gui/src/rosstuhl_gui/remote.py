@@ -16,7 +16,9 @@ import threading
 from dataclasses import dataclass
 from typing import Callable, List, Optional, Tuple
 
-__all__ = ["RemoteError", "Memory", "Leg", "PlanPreview", "Progress", "FollowResult",
+from .errors import RosstuhlGuiError
+
+__all__ = ["RemoteError", "MemorySummary", "Leg", "PlanPreview", "Progress", "FollowResult",
            "ChairStatus", "TeachResult", "Views", "Remote", "SNAPSHOT_DISTANCE_M"]
 
 #: The recorder keeps one snapshot per 0.5 m of travel (docs/navigation.md):
@@ -24,7 +26,7 @@ __all__ = ["RemoteError", "Memory", "Leg", "PlanPreview", "Progress", "FollowRes
 SNAPSHOT_DISTANCE_M = 0.5
 
 
-class RemoteError(Exception):
+class RemoteError(RosstuhlGuiError):
     """An operation of a Remote that failed; ``str()`` is one line naming what failed."""
 
     def __init__(self, operation, reason):
@@ -34,7 +36,7 @@ class RemoteError(Exception):
 
 
 @dataclass(frozen=True)
-class Memory:
+class MemorySummary:
     """One visual memory (a demonstration session) as the indexer lists it."""
     name: str
     snapshot_count: int
@@ -139,7 +141,7 @@ class Remote(abc.ABC):
 
     # --- memories and plans -------------------------------------------------
     @abc.abstractmethod
-    def memories(self, rescan=False, timeout=None) -> List[Memory]:
+    def memories(self, rescan=False, timeout=None) -> List[MemorySummary]:
         """The visual memories in the storage."""
 
     def places(self, rescan=False, timeout=None) -> List[str]:

@@ -19,7 +19,7 @@ from rosstuhl_base.msg import PanelEvent, XenoStatus
 from rosstuhl_nav.msg import FollowRouteAction, FollowRouteActionFeedback, FollowRouteActionGoal, FollowRouteGoal
 from rosstuhl_nav.srv import Index, MarkPlace, Plan, StartRecording, StopRecording
 
-from .remote import (ChairStatus, FollowResult, Leg, Memory, Progress, Remote, RemoteError,
+from .remote import (ChairStatus, FollowResult, Leg, MemorySummary, Progress, Remote, RemoteError,
                      ResultBox, Views, leg_snapshot_count, plan_preview)
 
 ACTION = "visual_navigation/follow_route"
@@ -163,7 +163,7 @@ class RosRemote(Remote):
 
     def memories(self, rescan=False, timeout=None):
         answer = self._index(rescan, timeout)
-        return [Memory(m.name, m.snapshot_count, tuple(m.places)) for m in answer.memories]
+        return [MemorySummary(m.name, m.snapshot_count, tuple(m.places)) for m in answer.memories]
 
     def plan(self, itinerary, timeout=None):
         return self._plan(itinerary, timeout)[0]

@@ -21,7 +21,7 @@ import socket
 import threading
 import time
 
-from .remote import ChairStatus, FollowResult, Leg, Memory, PlanPreview, Progress, Remote, RemoteError
+from .remote import ChairStatus, FollowResult, Leg, MemorySummary, PlanPreview, Progress, Remote, RemoteError
 from .udp_protocol import VERSION, Dropped, Verifier, encode
 
 __all__ = ["UdpClient", "UdpRemote"]
@@ -151,7 +151,7 @@ class UdpRemote(Remote):
 
     def memories(self, rescan=False, timeout=None):
         # The proxy lists place names only: one pseudo-memory holds them.
-        return [Memory("(via proxy)", 0, tuple(self.client.call("places", timeout=self._timeout(timeout))))]
+        return [MemorySummary("(via proxy)", 0, tuple(self.client.call("places", timeout=self._timeout(timeout))))]
 
     def places(self, rescan=False, timeout=None):
         return sorted(self.client.call("places", timeout=self._timeout(timeout), rescan=bool(rescan)))

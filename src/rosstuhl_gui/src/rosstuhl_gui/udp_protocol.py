@@ -29,6 +29,8 @@ import secrets
 import stat
 from collections import OrderedDict
 
+from .errors import RosstuhlGuiError
+
 __all__ = ["VERSION", "MAC_LEN", "MAX_DATAGRAM", "Dropped", "Verifier", "encode", "load_key",
            "create_key", "KeyFileError", "DROP_KINDS"]
 
@@ -40,7 +42,7 @@ _SEQ_LIMIT = 2 ** 53
 DROP_KINDS = ("oversized", "malformed", "unauthenticated", "stale", "replayed")
 
 
-class Dropped(Exception):
+class Dropped(RosstuhlGuiError):
     """A datagram refused; ``kind`` is one of DROP_KINDS."""
 
     def __init__(self, kind, detail=""):
@@ -48,7 +50,7 @@ class Dropped(Exception):
         self.kind = kind
 
 
-class KeyFileError(Exception):
+class KeyFileError(RosstuhlGuiError):
     """A key file that is missing, unreadable, too short or readable by others."""
 
 

@@ -19,13 +19,14 @@ holds the parts that need no ROS: the command line, where files go, the
 record of a teaching (``teach.json``) and the progress lines; the node
 ``nodes/sim_demo`` does the driving.
 """
-import argparse
 import json
 import math
 import os
 import time
 from dataclasses import asdict, dataclass, field
 from typing import Dict, List
+
+from omnicam.cli_args import OneLineParser
 
 from .sim_scenario import Scenario
 
@@ -57,7 +58,7 @@ def default_out_dir():
 
 
 def build_parser():
-    p = argparse.ArgumentParser(
+    p = OneLineParser(
         prog="scripts/run",
         description="Teach a route to the simulated chair and repeat it with visual route following; "
                     "prints the followed route's numbers and writes result.json and result.png.")

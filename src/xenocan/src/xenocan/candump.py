@@ -14,6 +14,7 @@ import re
 import can
 
 from xenocan._native import Frame
+from xenocan.errors import XenocanError
 
 _CLASSIC = re.compile(r"^\s*\((?P<t>[0-9.]+)\)\s+(?P<chan>\S+)\s+(?P<id>[0-9A-Fa-f]{1,8})\s+"
                       r"\[(?P<dlc>[0-8])\]\s*(?P<data>(?:[0-9A-Fa-f]{2}\s*)*)$")
@@ -23,7 +24,7 @@ _LOG_LINE = re.compile(r"^\s*\([0-9]+(\.[0-9]+)?\)\s+\S+\s+[0-9A-Fa-f]{1,8}#"
                        r"(R[0-8]?|(?:[0-9A-Fa-f]{2}){0,8})(\s+[RT])?\s*$")
 
 
-class LogFormatError(ValueError):
+class LogFormatError(XenocanError, ValueError):
     """A log line in no candump format (the message names file and line)."""
 
 

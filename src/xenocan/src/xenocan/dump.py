@@ -15,6 +15,7 @@ import can
 
 import xenocan
 from xenocan.candump import message_from_frame, read_log
+from xenocan.errors import XenocanError
 
 
 def dump(url, log=None, count=None, duration=None, out=sys.stdout, err=sys.stderr, channel=None):
@@ -55,7 +56,7 @@ def dump(url, log=None, count=None, duration=None, out=sys.stdout, err=sys.stder
     return frames, garbage
 
 
-class ReplayError(RuntimeError):
+class ReplayError(XenocanError, RuntimeError):
     """Frames that could not be sent (the message says how many and the first reason)."""
 
 
@@ -113,15 +114,19 @@ def _number_type(kind, lower, name):
     return parse
 
 
-class _OneLineParser(argparse.ArgumentParser):
-    """argparse, but a usage mistake is one line (``prog: error: ...``) and status 2."""
+class OneLineUsageParser(argparse.ArgumentParser):
+    """argparse, but a usage mistake is one line (``prog: error: ...``) and status 2.
+
+    For the CLIs of xenocan and the packages on it that do not use omnicam
+    (rosstuhl_base's safety_table); the others use omnicam.cli_args.OneLineParser.
+    """
 
     def error(self, message):
         self.exit(2, f"{self.prog}: error: {message}\n")
 
 
 def main(argv=None):
-    parser = _OneLineParser(prog="xenocan", description="Tools for the Xeno chair's CAN bus.")
+    parser = OneLineUsageParser(prog="xenocan", description="Tools for the Xeno chair's CAN bus.")
     sub = parser.add_subparsers(dest="command", required=True)
     d = sub.add_parser("dump", help="print (and log) the frames on a transport")
     d.add_argument("url", help="socketcan://can0, udp://127.0.0.1:47001, ...")

@@ -10,6 +10,7 @@ import os
 import yaml
 
 from xenocan._native import Frame, Profile
+from xenocan.errors import XenocanError
 
 _BYTES_FIELDS = ("joystick_tail", "sdo_redirect_prefix", "gear_button_payload", "nmt_start_prefix")
 _FLOAT_FIELDS = ("keep_alive_period", "command_timeout", "horn_release", "gear_settle",
@@ -33,7 +34,7 @@ def default_profile_path():
     return os.path.join(rospkg.RosPack().get_path("xenocan"), "config", "xeno.yaml")
 
 
-class ProfileError(ValueError):
+class ProfileError(XenocanError, ValueError):
     """A chair profile file that cannot be used (the message names the key)."""
 
 

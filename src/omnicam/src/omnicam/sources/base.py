@@ -2,12 +2,14 @@
 
 from abc import ABC, abstractmethod
 
+from omnicam.errors import OmnicamError
+
 __all__ = ["FrameSource", "SourceError", "open_source", "register"]
 
 _REGISTRY = {}
 
 
-class SourceError(RuntimeError):
+class SourceError(OmnicamError, RuntimeError):
     """A source that cannot be opened or has failed."""
 
 
