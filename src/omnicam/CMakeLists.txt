@@ -22,6 +22,7 @@ if(NOT Python_EXECUTABLE)
 endif()
 find_package(Python 3 REQUIRED COMPONENTS Interpreter Development.Module)
 find_package(pybind11 REQUIRED)
+find_package(Threads REQUIRED)
 set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
 if(NOT CMAKE_BUILD_TYPE)
@@ -33,14 +34,12 @@ if(CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64|i.86")
   list(APPEND omnicam_sources cpp/kernels_avx2.cpp cpp/kernels_avx512.cpp)
   set_source_files_properties(cpp/kernels_avx2.cpp PROPERTIES COMPILE_OPTIONS "-mavx2;-mpopcnt")
   set_source_files_properties(cpp/kernels_avx512.cpp PROPERTIES COMPILE_OPTIONS "-mavx512f;-mavx512bw;-mpopcnt;-Wno-maybe-uninitialized")  # GCC 12 false positive inside _mm512_reduce_add_epi64
-else()
-  add_definitions(-DOMNICAM_NO_X86)
-endif()
+endif()  # elsewhere cpp/vca.cpp sees no __x86_64__ and keeps to the scalar kernels
 
 pybind11_add_module(omnicam_native MODULE NO_EXTRAS cpp/bindings.cpp ${omnicam_sources})
 # No FMA contraction: every SIMD path must round exactly like the portable one.
 target_compile_options(omnicam_native PRIVATE -O3 -Wall -Wextra -ffp-contract=off)
-target_link_libraries(omnicam_native PRIVATE pthread)
+target_link_libraries(omnicam_native PRIVATE Threads::Threads)
 set_target_properties(omnicam_native PROPERTIES
   OUTPUT_NAME _native
   LIBRARY_OUTPUT_DIRECTORY ${CATKIN_DEVEL_PREFIX}/${CATKIN_PACKAGE_PYTHON_DESTINATION})

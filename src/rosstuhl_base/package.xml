@@ -21,7 +21,6 @@
   <exec_depend>python3-serial</exec_depend>
   <exec_depend>python3-nmea2</exec_depend>
   <exec_depend>python3-can</exec_depend>
-  <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
   <exec_depend>python3-tf2-ros</exec_depend>
   <test_depend>rostest</test_depend>

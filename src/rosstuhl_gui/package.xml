@@ -3,7 +3,7 @@
 <package format="3">
   <name>rosstuhl_gui</name>
   <version>0.1.0</version>
-  <description>User-facing remotes of the ROSStuhl route-following server: the Remote interface and its ROS implementation, the command-line remote, the authenticated UDP proxy, the Kivy touch GUI and rviz views.</description>
+  <description>User-facing remotes of the ROSStuhl route-following server: the Remote interface and its ROS implementation, the command-line remote, the authenticated UDP proxy and its client, the Kivy touch GUI and the rviz route views.</description>
   <maintainer email="rosstuhl@example.org">ROSStuhl developers</maintainer>
   <license>BSD-3-Clause</license>
 
@@ -20,6 +20,8 @@
   <exec_depend>message_runtime</exec_depend>
   <exec_depend>python3-kivy</exec_depend>
   <exec_depend>python3-tqdm</exec_depend>
+  <exec_depend>python3-numpy</exec_depend>
+  <exec_depend>omnicam</exec_depend>
   <exec_depend>visualization_msgs</exec_depend>
   <exec_depend>rviz</exec_depend>
   <test_depend>rostest</test_depend>

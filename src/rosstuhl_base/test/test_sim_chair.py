@@ -4,7 +4,7 @@ from types import SimpleNamespace
 
 import pytest
 
-from rosstuhl_base.sim_chair import HORN_DELAY, SimChair, GroundTruth
+from rosstuhl_base.sim_chair import HORN_DELAY, SimChair
 from rosstuhl_base.sim_kinematics import ChairModel
 
 
@@ -72,10 +72,11 @@ def test_pose_jumps_apply_at_the_next_step_and_bad_ones_are_reported():
     c.set_pose(2.0, -1.0, 0.5)
     assert (sim.model.x, sim.model.y) == (0.0, 0.0)        # not from the callback thread
     c.step(1.0)
-    assert c.truth() == GroundTruth(2.0, -1.0, 0.5, 0.0, 0.0)
+    m = sim.model
+    assert (m.x, m.y, m.theta, m.linear, m.angular) == (2.0, -1.0, 0.5, 0.0, 0.0)
     c.set_pose(math.nan, 0.0, 0.0)
     c.step(1.1)
-    assert c.truth()[:2] == (2.0, -1.0) and len(warnings) == 1 and warnings[0].startswith("sim_chair: ignored sim/set_pose")
+    assert (m.x, m.y) == (2.0, -1.0) and len(warnings) == 1 and warnings[0].startswith("sim_chair: ignored sim/set_pose")
 
 
 def test_truth_and_stats_are_due_at_their_periods():

@@ -3,24 +3,14 @@
 :class:`SimChair` steps the CAN-side controller (:class:`SimController`)
 and the GPS/IMU lines (:class:`SimGpsImu`) together, applies the pose jumps
 that scenarios ask for between two steps, presses the horn once at start
-when asked to start autonomous, and says when the ground truth and the
-statistics are due.  ``sim_chair_node`` builds it from its params and turns
-:meth:`SimChair.truth` and :meth:`SimChair.stats` into messages.
+when asked to start autonomous, and says when the ground truth (the model's
+pose, ``sim.model``) and the statistics (:meth:`SimChair.stats`) are due.
+``sim_chair_node`` builds it from its params and turns those into messages.
 """
 import math
-from typing import NamedTuple
 
 # How long after a xeno interface took the joystick the start-up horn press comes [s].
 HORN_DELAY = 0.5
-
-
-class GroundTruth(NamedTuple):
-    """The true pose and velocity: x, y [m] and theta [rad, CCW] in the sim world; linear [m/s], angular [rad/s]."""
-    x: float
-    y: float
-    theta: float
-    linear: float
-    angular: float
 
 
 class SimChair:
@@ -80,11 +70,6 @@ class SimChair:
         if stats_due:
             self.next_stats = now + self.stats_period
         return truth_due, stats_due
-
-    def truth(self):
-        """The model's true state now (:class:`GroundTruth`)."""
-        m = self.sim.model
-        return GroundTruth(m.x, m.y, m.theta, m.linear, m.angular)
 
     def stats(self, encoder_bytes_dropped=0):
         """The SimStats fields (frame counters, encoder noise), with the pty's dropped bytes passed in."""
