@@ -22,6 +22,7 @@ import rospy
 import rostest
 from geometry_msgs.msg import Twist
 from nav_msgs.msg import Odometry
+from sensor_msgs.msg import Joy
 from std_msgs.msg import Bool
 from std_srvs.srv import Trigger
 
@@ -51,6 +52,7 @@ class ChainTest(unittest.TestCase):
         self.odom = Latest("odom", Odometry)
         self.truth = Latest("sim/ground_truth", Odometry)
         self.stats = Latest("wheel_odometry/stats", SerialStats)
+        self.joy = Latest("xeno/joy", Joy)
         self.cmd = rospy.Publisher("cmd_vel", Twist, queue_size=1)
         self.user_stop = rospy.Publisher("stop/user_stop", Bool, queue_size=1)
         self.controller = start_node("rosrun", "rosstuhl_base", "velocity_controller_node")
@@ -91,6 +93,8 @@ class ChainTest(unittest.TestCase):
         self.status.wait(lambda m: m.can_connected and m.battery_percentage == 87, 20.0, "CAN up")
         self.assertFalse(self.status.msg.autonomous_mode_enabled)
         self.odom.wait(lambda m: True, 10.0, "odometry")
+        # The controller this test started may take seconds to come up on a loaded machine.
+        self.joy.wait(lambda m: True, 30.0, "velocity_controller publishing xeno/joy")
 
         # A horn press switches to autonomous mode (and the gear is brought to 2).
         rospy.wait_for_service("sim_chair/press_horn", 10.0)
