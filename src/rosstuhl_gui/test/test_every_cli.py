@@ -93,7 +93,8 @@ def test_a_user_mistake_is_one_line_on_stderr_and_status_2():
 
 
 @pytest.mark.parametrize("package, base", [("omnicam", "OmnicamError"), ("xenocan", "XenocanError"),
-                                           ("rosstuhl_base", "RosstuhlBaseError"), ("rosstuhl_gui", "RosstuhlGuiError")])
+                                           ("rosstuhl_base", "RosstuhlBaseError"), ("rosstuhl_gui", "RosstuhlGuiError"),
+                                           ("rosstuhl_nav", "NavError")])
 def test_one_error_base_per_package(package, base):
     """Every exception class in a package's modules derives from the package's base (PACKAGE.errors).
 

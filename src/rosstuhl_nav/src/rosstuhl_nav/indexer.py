@@ -4,14 +4,15 @@ Times are integer nanoseconds throughout (exact, ROS-free); the node
 converts them to rospy.Time.
 """
 import os
+import threading
 from dataclasses import dataclass, field
 from typing import List, Optional, Tuple
 
 import numpy as np
 
 from . import bag_io
-from . import spatial_filter
 from . import storage as st
+from .stamps import nearest_index, ns_to_time, raw_stamp_ns
 
 
 @dataclass
@@ -31,7 +32,7 @@ class Segment:
 
 
 @dataclass
-class Memory:
+class IndexedMemory:
     """One visual memory: its snapshot stamps and the places visited in it."""
     name: str
     stamps: np.ndarray                     # (N,) int64 ns, increasing
@@ -66,20 +67,10 @@ class Memory:
         return out
 
 
-def nearest_index(stamps, t):
-    """Index of the stamp nearest to ``t`` (ties to the earlier one); stamps sorted, non-empty."""
-    stamps = np.asarray(stamps, dtype=np.int64)
-    i = int(np.searchsorted(stamps, t))
-    if i == 0:
-        return 0
-    if i >= len(stamps):
-        return len(stamps) - 1
-    return i - 1 if t - stamps[i - 1] <= stamps[i] - t else i
-
 
 def read_snapshot_stamps(path, image_topic=st.IMAGE_TOPIC):
     """Sorted image stamps (ns) of a snapshots bag; raises BagError on damage."""
-    stamps = [spatial_filter.raw_stamp_ns(raw, t) for _, raw, t in bag_io.read_all(path, topics=[image_topic], raw=True)]
+    stamps = [raw_stamp_ns(raw, t) for _, raw, t in bag_io.read_all(path, topics=[image_topic], raw=True)]
     return np.sort(np.asarray(stamps, dtype=np.int64))
 
 
@@ -159,7 +150,7 @@ class Indexer:
                 if err:
                     problems.append(f"memory {name}: places bag skipped: {err}")
                     places = []
-            memories.append(Memory(name, stamps, places))
+            memories.append(IndexedMemory(name, stamps, places))
         self._cache = {k: v for k, v in self._cache.items() if k[0] in live}
         self.memories, self.problems = memories, problems
         return memories, problems
@@ -169,3 +160,44 @@ class Indexer:
             if m.name == name:
                 return m
         return None
+
+
+# -- the node's logic: rescans and the Index service's answer ----------------------------------------
+def memory_msg(memory):
+    """:class:`IndexedMemory` -> rosstuhl_nav/MemoryIndex (stamps as genpy.Time)."""
+    from rosstuhl_nav.msg import MemoryIndex
+    return MemoryIndex(name=memory.name, snapshot_count=len(memory.stamps),
+                       first_stamp=ns_to_time(memory.stamps[0]), last_stamp=ns_to_time(memory.stamps[-1]),
+                       places=[p for p, _ in memory.places], place_stamps=[ns_to_time(t) for _, t in memory.places],
+                       place_indexes=memory.place_indexes)
+
+
+class IndexerRunner:
+    """The indexer node without ROS: rescans when the storage changed, answers Index requests.
+
+    ``log(level, text)`` gets one "warn" line per problem of a new scan and
+    an "info" line with its count.  :meth:`rescan` may be called from a
+    timer and a service thread at once.
+    """
+
+    def __init__(self, indexer, log=lambda level, text: None):
+        self.indexer, self.log = indexer, log
+        self.lock = threading.Lock()
+        self._signature = None    # of the storage at the last scan
+
+    def rescan(self, force=False):
+        """Scan if the storage's listing changed since the last scan (always with ``force``)."""
+        with self.lock:
+            signature = self.indexer.signature()
+            if force or signature != self._signature:
+                memories, problems = self.indexer.scan()
+                self._signature = signature
+                for line in problems:
+                    self.log("warn", line)
+                self.log("info", f"{len(memories)} visual memories in {self.indexer.storage.root}")
+
+    def answer(self, rescan=False):
+        """Index.srv: (MemoryIndex messages, problem lines); ``rescan`` forces a scan first."""
+        self.rescan(force=rescan)
+        with self.lock:
+            return [memory_msg(m) for m in self.indexer.memories], list(self.indexer.problems)

@@ -21,7 +21,19 @@ With ``monotone`` (off by default) it never moves back at all.  Tried
 against a failure seen in closed loop (in a turn a chair that drifted
 outwards matched a snapshot from before the turn, the hypothesis fell back
 to it and the chair drove straight on), it made things worse on the short
-scenario: the hypothesis then ran ahead to the end of the route.  Segments (the plan's legs) are known from the aligner's layout.  The
+scenario: the hypothesis then ran ahead to the end of the route.
+
+The odometry gate (``gate``, on by default) is what cures that failure:
+where the memory's travel distances are known (the snapshots' odometry,
+:meth:`SyntheticMemory.travel`), a new hypothesis must lie within
+``gate + gate_per_m * travel`` metres of where odometry puts the chair
+along the memory (the hypothesis' own distance plus the travel since it
+last changed).  A view that matches a snapshot 1.5 m behind, as in the
+turn above, is then no candidate, and a hypothesis that lags is pushed on
+by the distance driven.  The gate applies on top of the bounds above; when
+it would leave no snapshot of the window, they apply alone.
+
+Segments (the plan's legs) are known from the aligner's layout.  The
 hypothesis never goes back into an earlier segment, and where the next
 segment is travelled the other way round (a reversed leg) it moves on to
 that segment's first snapshot as soon as it reaches the junction: the
@@ -30,10 +42,13 @@ chair would drive on past the end of the leg instead of turning round.
 """
 import bisect
 import math
+import threading
 from dataclasses import dataclass, field
 from typing import List, Optional, Tuple
 
 import numpy as np
+
+from .errors import ServiceUnavailable
 
 
 @dataclass
@@ -45,6 +60,8 @@ class LocalizerParams:
     relocalize: bool = False     # widen to the whole memory while above tau
     max_advance_per_m: float = 4.0   # snapshots per metre of travel the hypothesis may advance (inf: no bound)
     monotone: bool = False       # True: the hypothesis never moves back within a segment
+    gate: float = 1.0            # [m] odometry gate half-width (inf: off)
+    gate_per_m: float = 0.1      # [m/m] gate growth per metre of travel since the last change (odometry drift)
 
     def check(self):
         if int(self.half_window) < 0:
@@ -57,6 +74,10 @@ class LocalizerParams:
             raise ValueError("tau must be a number (inf disables failure detection)")
         if not self.max_advance_per_m > 0:
             raise ValueError(f"max_advance_per_m must be > 0 (inf: no bound), got {self.max_advance_per_m}")
+        if not self.gate > 0:
+            raise ValueError(f"gate must be > 0 m (inf: off), got {self.gate}")
+        if not self.gate_per_m >= 0:
+            raise ValueError(f"gate_per_m must be >= 0, got {self.gate_per_m}")
         return self
 
 
@@ -89,16 +110,26 @@ class Localizer:
         self.params = (params or LocalizerParams()).check()
         self.set_memory(0, [], [])
 
-    def set_memory(self, size, places, place_indexes, segment_starts=(), segment_reverse=()):
+    def set_memory(self, size, places, place_indexes, segment_starts=(), segment_reverse=(), travel=()):
         """A new synthetic memory: forget everything.
 
         ``segment_starts`` (first index of each segment) and ``segment_reverse``
-        may be empty (one segment).
+        may be empty (one segment).  ``travel`` ((size,) [m], non-decreasing:
+        the odometry distance along the memory to each snapshot) may be empty:
+        the odometry gate is off then.
         """
         if len(places) != len(place_indexes):
             raise ValueError("places and place_indexes differ in length")
         if len(segment_starts) != len(segment_reverse):
             raise ValueError("segment_starts and segment_reverse differ in length")
+        travel = np.asarray(travel, dtype=float)
+        if len(travel) and len(travel) != int(size):
+            raise ValueError(f"travel holds {len(travel)} distances for {int(size)} snapshots")
+        if not np.isfinite(travel).all():
+            raise ValueError(f"travel holds distances that are not finite: {travel.tolist()}")
+        if (np.diff(travel) < 0).any():
+            raise ValueError(f"travel decreases: {travel.tolist()} [m]")
+        self.travel = travel
         self.segment_starts = [int(i) for i in segment_starts] or [0]
         self.segment_reverse = [bool(r) for r in segment_reverse] or [False]
         self.size = int(size)
@@ -123,6 +154,13 @@ class Localizer:
             if index == nxt - 1 and self.segment_reverse[k + 1] != self.segment_reverse[k] and nxt < self.size:
                 return nxt
         return None
+
+    def _in_gate(self, indexes, anchor):
+        """Which ``indexes`` lie within the odometry gate (all of them where it is off)."""
+        if not len(self.travel) or not math.isfinite(self.params.gate):
+            return np.ones(len(indexes), bool)
+        predicted = self.travel[anchor] + self._travel
+        return np.abs(self.travel[indexes] - predicted) <= self.params.gate + self.params.gate_per_m * self._travel
 
     def initial_window(self):
         return self._window_around(0)
@@ -169,7 +207,8 @@ class Localizer:
                 allowed &= idx_arr >= previous.index
             if math.isfinite(self.params.max_advance_per_m):
                 allowed &= idx_arr <= previous.index + 1 + int(self.params.max_advance_per_m * self._travel)
-            candidates = np.where(allowed, idfs, np.inf)
+            gated = allowed & self._in_gate(idx_arr, previous.index)
+            candidates = np.where(gated if gated.any() else allowed, idfs, np.inf)
             if not np.isfinite(candidates).any():
                 candidates = idfs
         best = int(np.argmin(candidates))
@@ -229,3 +268,116 @@ class Localizer:
             self.reached += 1
         update.places_reached = self.places[: self.reached]
         return update
+
+
+# -- the node's logic: tau, layouts, odometry, results, the aligner window ---------------------------
+def resolve_tau(tau, tau_file="", pipeline=None, idf=None):
+    """The failure threshold to run with [IDF units]; ``math.inf`` switches failure detection off.
+
+    ``tau_file`` (calibrated by ``omnicam evaluate calibrate``, docs/evaluation.md)
+    overrides ``tau`` and must match ``pipeline`` and ``idf``
+    (:func:`omnicam.cascade.load_tau_file`, which raises
+    :class:`omnicam.cascade.TauFileError`); a negative ``tau`` means off.
+    """
+    if tau_file:
+        from omnicam.cascade import load_tau_file
+        tau = load_tau_file(tau_file, pipeline, idf)
+    return math.inf if tau < 0 else tau
+
+
+def hypothesis_msg(header, h):
+    """:class:`Hypothesis` -> rosstuhl_nav/Hypothesis with the aligned view's ``header``."""
+    from rosstuhl_nav.msg import Hypothesis as HypothesisMsg
+    return HypothesisMsg(header=header, index=h.index, heading=h.heading, idf=h.idf, reverse=h.reverse,
+                         localized=h.localized, offset=h.offset)
+
+
+def places_msg(stamp, places):
+    """rosstuhl_nav/PlacesReached of the load ``stamp`` (its places reached so far, in travel order)."""
+    from rosstuhl_nav.msg import PlacesReached
+    msg = PlacesReached(places=list(places))
+    if stamp is not None:
+        msg.header.stamp = stamp
+    return msg
+
+
+def failure_msg(stamp, update):
+    """rosstuhl_nav/LocalizationFailure of an :class:`Update` whose ``failure`` is set."""
+    from rosstuhl_nav.msg import LocalizationFailure
+    msg = LocalizationFailure(reason=update.failure, idf=update.failure_idf, duration=update.failure_duration)
+    if stamp is not None:
+        msg.header.stamp = stamp
+    return msg
+
+
+class LocalizerRunner:
+    """The localizer node without ROS: feeds the core and asks the aligner for each new window.
+
+    Parameters
+    ----------
+    core : Localizer
+    publish_hypothesis : callable (header of the aligned view, Hypothesis) -> None
+    publish_places : callable (load stamp, list of places reached) -> None
+    publish_failure : callable (load stamp, Update) -> None
+    set_window : callable (start, end) -> bool
+        The aligner's window service; True when it was set.  May raise
+        :class:`rosstuhl_nav.errors.ServiceUnavailable`.
+    log : callable (text) -> None
+        Warnings; they may come per view (the node throttles them).
+
+    A window is asked for only when it differs from the last one the
+    aligner accepted, so a hypothesis that stays costs no service call; a
+    refused or failed call is tried again with the next result.  The load
+    stamp comes with each layout and identifies the load in what is
+    published (None before the first layout).
+    """
+
+    def __init__(self, core, publish_hypothesis, publish_places, publish_failure, set_window, log=lambda text: None):
+        self.core = core
+        self.publish_hypothesis, self.publish_places, self.publish_failure = (publish_hypothesis, publish_places,
+                                                                             publish_failure)
+        self.set_window, self.log = set_window, log
+        self.lock = threading.Lock()
+        self.stamp = None     # the layout's (load's) stamp
+        self.window = None    # the last window the aligner accepted
+
+    def _request_window(self, window):
+        if window is None or window == self.window:
+            return
+        try:
+            if self.set_window(window[0], window[1]):
+                self.window = window
+        except ServiceUnavailable as exc:
+            self.log(f"cannot set the aligner window: {exc}")
+
+    def on_layout(self, stamp, size, places, place_indexes, segment_starts=(), segment_reverse=(), travel=()):
+        """A MemoryLayout: a new memory (size 0: none); no place reached yet."""
+        with self.lock:
+            self.core.set_memory(size, list(places), list(place_indexes), list(segment_starts),
+                                 list(segment_reverse), list(travel))
+            self.stamp = stamp
+            self.window = None
+            window = self.core.initial_window() if size else None
+        self.publish_places(stamp, [])
+        self._request_window(window)
+
+    def on_odometry(self, x, y):
+        with self.lock:
+            self.core.on_odometry(x, y)
+
+    def on_result(self, header, stamp, indexes, idfs, headings, reverse, offsets=()):
+        """An AlignerResult; ``stamp`` [s] its header's, ``header`` passed on with the hypothesis."""
+        with self.lock:
+            try:
+                update = self.core.on_result(stamp, indexes, idfs, headings, reverse, offsets)
+            except ValueError as exc:   # e.g. a result for a memory no longer loaded
+                self.log(f"ignored an aligner result: {exc}")
+                return
+            load_stamp = self.stamp
+        if update.hypothesis is not None:
+            self.publish_hypothesis(header, update.hypothesis)
+        if update.new_places:
+            self.publish_places(load_stamp, update.places_reached)
+        if update.failure:
+            self.publish_failure(load_stamp, update)
+        self._request_window(update.window)

@@ -4,7 +4,7 @@ import math
 import numpy as np
 import pytest
 
-from rosstuhl_nav import aligner, indexer, planner, synthetic
+from rosstuhl_nav import image_aligner, indexer, planner, synthetic
 from rosstuhl_nav.storage import Storage
 
 WORLD = synthetic.World(7, avoid=synthetic.route([(0, 0), (6, 0)])[:, :2])
@@ -29,7 +29,7 @@ def storage(tmp_path_factory):
 
 def planned(storage, itinerary):
     p = planner.plan(planner.build_graph(indexer.Indexer(storage).scan()[0]), itinerary)
-    return aligner.load_synthetic_memory(storage, p.segments, p.places, identity), p
+    return image_aligner.load_synthetic_memory(storage, p.segments, p.places, identity), p
 
 
 def test_segments_concatenate_with_the_junction_once(storage):
@@ -48,9 +48,18 @@ def test_reversed_segments_are_loaded_in_reverse_order(storage):
     assert np.array_equal(rev.images, fwd.images[::-1])
 
 
+def test_travel_is_the_odometry_distance_along_the_memory_in_either_direction(storage):
+    for itinerary in (["A", "C"], ["C", "A"]):
+        mem, _ = planned(storage, itinerary)
+        np.testing.assert_allclose(mem.travel(), 0.5 * np.arange(13), atol=0.051)   # a snapshot per 0.5 m
+    assert mem.positions[0] == pytest.approx((6.0, 0.0), abs=0.051)
+    mem.positions[3] = np.nan                          # a snapshot without odometry: distances unknown
+    assert len(mem.travel()) == 0
+
+
 def test_align_finds_the_snapshot_and_the_heading(storage):
     mem, _ = planned(storage, ["A", "C"])
-    al = aligner.ImageAligner(identity, idf="sad")
+    al = image_aligner.ImageAligner(identity, idf="sad")
     assert al.load(mem) == (0, 11)
     assert al.set_window(0, -1) == (0, 13)
     # 2.1 m along the route, turned 20 deg to the left of the snapshots.
@@ -64,21 +73,21 @@ def test_align_finds_the_snapshot_and_the_heading(storage):
 
 def test_window_is_clamped_and_bad_plans_are_refused(storage):
     mem, p = planned(storage, ["A", "C"])
-    al = aligner.ImageAligner(identity)
+    al = image_aligner.ImageAligner(identity)
     assert al.align(np.zeros((24, 72), np.uint8), None) is None      # nothing loaded
     al.load(mem)
     assert al.set_window(-5, 99) == (0, 13)
     assert al.set_window(10, 3) == (10, 13)
     idx, *_ = al.align(pano(5.0, 0, 0), None)
     assert idx.tolist() == [10, 11, 12]
-    with pytest.raises(aligner.PlanLoadError, match="not found"):
+    with pytest.raises(image_aligner.PlanLoadError, match="not found"):
         seg = p.segments[0]
         seg.memory = "gone"
-        aligner.load_synthetic_memory(storage, [seg], ["A", "B"], identity)
-    with pytest.raises(aligner.PlanLoadError, match="places"):
-        aligner.load_synthetic_memory(storage, p.segments, ["A"], identity)
+        image_aligner.load_synthetic_memory(storage, [seg], ["A", "B"], identity)
+    with pytest.raises(image_aligner.PlanLoadError, match="places"):
+        image_aligner.load_synthetic_memory(storage, p.segments, ["A"], identity)
     with pytest.raises(ValueError, match="unknown IDF"):
-        aligner.ImageAligner(identity, idf="xyz")
+        image_aligner.ImageAligner(identity, idf="xyz")
 
 
 def test_a_time_range_outside_every_snapshot_is_refused(storage):
@@ -87,16 +96,16 @@ def test_a_time_range_outside_every_snapshot_is_refused(storage):
     seg = p.segments[0]
     for start, end in ((seg.end + 10 ** 12, seg.end + 2 * 10 ** 12), (0, 10 ** 9)):
         seg.start, seg.end = start, end
-        with pytest.raises(aligner.PlanLoadError, match="outside its snapshots"):
-            aligner.load_synthetic_memory(storage, [seg], ["A", "B"], identity)
+        with pytest.raises(image_aligner.PlanLoadError, match="outside its snapshots"):
+            image_aligner.load_synthetic_memory(storage, [seg], ["A", "B"], identity)
 
 
 def test_plans_beyond_the_snapshot_limit_are_refused_before_preprocessing(storage):
     _, p = planned(storage, ["A", "C"])
     calls = []
-    with pytest.raises(aligner.PlanLoadError, match="more than 10 snapshots"):
-        aligner.load_synthetic_memory(storage, p.segments, p.places,
-                                      lambda im, info: calls.append(1) or im, max_snapshots=10)
+    with pytest.raises(image_aligner.PlanLoadError, match="more than 10 snapshots"):
+        image_aligner.load_synthetic_memory(storage, p.segments, p.places,
+                                            lambda im, info: calls.append(1) or im, max_snapshots=10)
     assert calls == []
 
 
@@ -104,7 +113,7 @@ def test_an_unload_aborts_a_load_in_flight_within_a_second(storage):
     import threading
     import time
     _, p = planned(storage, ["A", "C"])
-    gate = aligner.LoadGate()
+    gate = image_aligner.LoadGate()
     outcome = {}
 
     def slow(image, info):
@@ -114,8 +123,8 @@ def test_an_unload_aborts_a_load_in_flight_within_a_second(storage):
     def load():
         token = gate.begin()
         try:
-            aligner.load_synthetic_memory(storage, p.segments, p.places, slow, cancelled=gate.cancelled(token))
-        except aligner.LoadAborted as exc:
+            image_aligner.load_synthetic_memory(storage, p.segments, p.places, slow, cancelled=gate.cancelled(token))
+        except image_aligner.LoadAborted as exc:
             outcome["message"] = str(exc)
         outcome["current"] = gate.current(token)
         outcome["end"] = time.monotonic()
@@ -130,5 +139,6 @@ def test_an_unload_aborts_a_load_in_flight_within_a_second(storage):
     assert outcome["end"] - aborted_at < 1.0
     # The next load goes through.
     token = gate.begin()
-    mem = aligner.load_synthetic_memory(storage, p.segments, p.places, identity, cancelled=gate.cancelled(token))
+    mem = image_aligner.load_synthetic_memory(storage, p.segments, p.places, identity, cancelled=gate.cancelled(token))
     assert mem.size == 13 and gate.current(token)
+

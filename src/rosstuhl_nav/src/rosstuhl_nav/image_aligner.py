@@ -1,0 +1,508 @@
+"""Image aligner core: synthetic visual memory and windowed VCA (dissertation 3.2.3).
+
+:func:`load_synthetic_memory` concatenates the snapshots of a plan's
+segments (reversed segments in reverse order) and preprocesses every
+snapshot once; :class:`ImageAligner` then aligns each current view with
+the snapshots inside its window using :func:`omnicam.vca.localize`.
+
+:class:`ImageAlignerRunner` is the ``image_aligner`` node without ROS: the
+load/unload and window services, the camera infos by stamp
+(:class:`InfoCache`) and one result per view, with its publishers and
+clock passed in; ``nodes/image_aligner_node`` only builds it.
+"""
+import os
+import threading
+from dataclasses import dataclass, field
+from typing import List
+
+import numpy as np
+
+from . import bag_io
+from . import storage as st
+from .stamps import nearest_index, ns_to_time, stamp_ns
+from .planner import MAX_SNAPSHOTS
+from .errors import NavError
+from omnicam.image_msg import from_image_msg
+
+
+@dataclass
+class SyntheticMemory:
+    images: np.ndarray            # (N, H, W) preprocessed snapshots
+    stamps: np.ndarray            # (N,) int64 ns, capture time of each snapshot
+    reverse: np.ndarray           # (N,) bool, snapshot of a reversed segment
+    segment_starts: List[int] = field(default_factory=list)
+    places: List[str] = field(default_factory=list)
+    place_indexes: List[int] = field(default_factory=list)
+    positions: np.ndarray = None  # (N, 2) [m] odometry x, y where each snapshot was taken (NaN: unknown)
+    memories: List[str] = field(default_factory=list)   # (N,) the memory each snapshot comes from
+
+    @property
+    def size(self):
+        return len(self.stamps)
+
+    def travel(self):
+        """(N,) [m] odometry distance along the memory, in travel order, to each snapshot.
+
+        ``travel()[0] == 0``; each step is the straight-line distance between
+        consecutive snapshots' odometry positions.  Where the memory changes
+        (a junction between two demonstrations) the step is 0: their odometry
+        frames are unrelated and the junction is one place.  Empty when any
+        snapshot's position is unknown (a bag without odometry).
+        """
+        if self.positions is None or len(self.positions) != self.size or not np.isfinite(self.positions).all():
+            return np.zeros(0)
+        if self.size == 0:
+            return np.zeros(0)
+        steps = np.hypot(*np.diff(self.positions, axis=0).T)
+        if len(self.memories) == self.size:
+            names = np.asarray(self.memories, dtype=object)
+            steps[names[1:] != names[:-1]] = 0.0
+        return np.concatenate([[0.0], np.cumsum(steps)])
+
+
+# Bounds of one load (docs/navigation.md, image_aligner): a plan beyond them is refused
+# before any snapshot is preprocessed.
+MAX_SEGMENTS = 1000
+STAMP_TOLERANCE_NS = 10 * 10 ** 9   # a segment's range may reach this far past its snapshots
+
+
+class PlanLoadError(NavError):
+    """A plan that cannot be loaded (missing or broken bag, no snapshots in a segment)."""
+
+
+class LoadAborted(PlanLoadError):
+    """The load was given up because ``cancelled()`` said so (the message says by what)."""
+
+
+class LoadGate:
+    """Which load is current: a newer load or an unload makes the one in flight give up.
+
+    ``token = gate.begin()`` at the start of a load, ``gate.cancelled(token)``
+    as the load's ``cancelled`` callable, ``gate.abort("aborted by unload")``
+    from another thread; ``gate.current(token)`` before installing a result.
+    """
+
+    def __init__(self):
+        self._lock = threading.Lock()
+        self._generation = 0
+        self._reason = ""
+
+    def begin(self):
+        with self._lock:
+            self._generation += 1
+            self._reason = "aborted by a newer load"
+            return self._generation
+
+    def abort(self, reason):
+        with self._lock:
+            self._generation += 1
+            self._reason = reason
+
+    def current(self, token):
+        with self._lock:
+            return token == self._generation
+
+    def cancelled(self, token):
+        """A ``cancelled`` callable for :func:`load_synthetic_memory`."""
+        def check():
+            with self._lock:
+                return None if token == self._generation else self._reason
+        return check
+
+
+def read_snapshots(path, image_topic=st.IMAGE_TOPIC, info_topic=st.INFO_TOPIC, odom_topic=None):
+    """Images of a snapshots bag with their OmniCameraInfo, in stamp order.
+
+    Returns
+    -------
+    list of (stamp ns, image msg, info msg or None), or with ``odom_topic``
+    given, of (stamp ns, image msg, info msg or None, (x, y) [m] of the
+    odometry message nearest in stamp (ties to the earlier), or (nan, nan)
+    when the bag holds no odometry)
+    """
+    images, infos, odometry = [], {}, []
+    topics = [image_topic, info_topic] + ([odom_topic] if odom_topic else [])
+    for topic, msg, t in bag_io.read_all(path, topics=topics):
+        stamp = stamp_ns(msg, t)
+        if topic == image_topic:
+            images.append((stamp, msg))
+        elif topic == info_topic:
+            infos[stamp] = msg
+        else:
+            p = msg.pose.pose.position
+            odometry.append((stamp, p.x, p.y))
+    images.sort(key=lambda p: p[0])
+    fallback = next(iter(infos.values()), None)
+    if not odom_topic:
+        return [(s, img, infos.get(s, fallback)) for s, img in images]
+    odometry.sort(key=lambda r: r[0])
+    odom_stamps = [r[0] for r in odometry]
+    out = []
+    for s, img in images:
+        xy = (odometry[nearest_index(odom_stamps, s)][1:] if odometry else (float("nan"), float("nan")))
+        out.append((s, img, infos.get(s, fallback), xy))
+    return out
+
+
+def load_synthetic_memory(storage, segments, places, preprocess, cancelled=None,
+                          max_segments=MAX_SEGMENTS, max_snapshots=MAX_SNAPSHOTS):
+    """Build the synthetic visual memory of a plan.
+
+    Parameters
+    ----------
+    storage : Storage
+    segments : list of objects with ``memory``, ``start``, ``end`` (ns) and ``reverse``
+    places : list of str, ``len(segments) + 1`` names (may be empty)
+    preprocess : callable (image (H0, W0[, 3]) array, info msg) -> (H, W) array
+        The representation pipeline; run once per snapshot here.
+
+    cancelled : callable () -> str or None
+        Asked between segments and between snapshots; a non-empty answer
+        aborts the load with :class:`LoadAborted` carrying that answer.
+    max_segments, max_snapshots : int
+        A plan with more is refused (:class:`PlanLoadError`).
+
+    Where two consecutive segments share their junction snapshot (same
+    memory, same stamp) it is kept once.  A segment whose time range lies
+    more than ``STAMP_TOLERANCE_NS`` outside all of its memory's snapshots
+    is refused.
+    """
+    def check_cancelled():
+        why = cancelled() if cancelled is not None else None
+        if why:
+            raise LoadAborted(why)
+
+    if places and len(places) != len(segments) + 1:
+        raise PlanLoadError(f"{len(places)} places for {len(segments)} segments: expected {len(segments) + 1}")
+    if len(segments) > max_segments:
+        raise PlanLoadError(f"{len(segments)} segments: more than the limit of {max_segments}")
+    cache = {}
+    chosen = []          # (memory, stamp, image msg, info msg, reverse, (x, y))
+    starts, ends = [], []
+    for number, seg in enumerate(segments):
+        check_cancelled()
+        if seg.memory not in cache:
+            path = storage.bag_path(st.SNAPSHOTS, seg.memory)
+            if not os.path.exists(path):
+                raise PlanLoadError(f"memory {seg.memory!r} not found in {storage.folder(st.SNAPSHOTS)}")
+            try:
+                cache[seg.memory] = read_snapshots(path, odom_topic=st.ODOM_TOPIC)
+            except bag_io.BagError as exc:
+                raise PlanLoadError(f"cannot load memory {seg.memory!r}: {exc}") from None
+        snaps = cache[seg.memory]
+        if not snaps:
+            raise PlanLoadError(f"memory {seg.memory!r} has no snapshots")
+        stamps = [s[0] for s in snaps]
+        if seg.end < stamps[0] - STAMP_TOLERANCE_NS or seg.start > stamps[-1] + STAMP_TOLERANCE_NS:
+            raise PlanLoadError(f"segment {number} ({seg.memory!r}): time range {seg.start * 1e-9:.3f} .. "
+                                f"{seg.end * 1e-9:.3f} s lies outside its snapshots "
+                                f"({stamps[0] * 1e-9:.3f} .. {stamps[-1] * 1e-9:.3f} s)")
+        a, b = nearest_index(stamps, seg.start), nearest_index(stamps, seg.end)
+        part = [(seg.memory, s, img, info, bool(seg.reverse), xy) for s, img, info, xy in snaps[a:b + 1]]
+        if seg.reverse:
+            part.reverse()
+        if chosen and part and chosen[-1][:2] == part[0][:2]:
+            part = part[1:]
+        starts.append(len(chosen))
+        chosen.extend(part)
+        ends.append(len(chosen) - 1)
+        if len(chosen) > max_snapshots:
+            raise PlanLoadError(f"the plan holds more than {max_snapshots} snapshots (the limit): "
+                                f"{len(chosen)} after {number + 1} of {len(segments)} segments")
+    if segments and not chosen:
+        raise PlanLoadError("the plan's segments hold no snapshots")
+    images = []
+    for _, _, img, info, _, _ in chosen:
+        check_cancelled()
+        images.append(np.asarray(preprocess(from_image_msg(img), info)))
+    if images and any(im.shape != images[0].shape for im in images):
+        raise PlanLoadError("the pipeline made snapshots of different sizes: "
+                           f"{sorted({im.shape for im in images})}")
+    stack = np.stack(images) if images else np.zeros((0, 1, 1), np.uint8)
+    place_indexes = ([0] + ends) if places else []
+    memory = SyntheticMemory(stack, np.asarray([c[1] for c in chosen], dtype=np.int64),
+                             np.asarray([c[4] for c in chosen], dtype=bool), starts, list(places), place_indexes,
+                             np.asarray([c[5] for c in chosen], dtype=float).reshape(-1, 2), [c[0] for c in chosen])
+    return memory
+
+
+class ImageAligner:
+    """Windowed VCA of current views against a loaded synthetic memory.
+
+    Parameters
+    ----------
+    preprocess : callable (image array, info msg) -> (H, W) array
+    idf : str
+        One of omnicam.vca.IDFS.
+    threads : int
+        Threads for the VCA (0 = all cores).
+    default_half_window : int
+        After a load the window is [0, 2 * default_half_window + 1).
+    subcolumn : bool
+        Headings to a fraction of a column (:func:`omnicam.vca.refine_shifts`);
+        False gives the dissertation's whole-column headings.
+    off_route : bool
+        Also the off-route direction Tx to each window snapshot
+        (:func:`omnicam.off_route.off_route_direction`, about 1 ms each at 144 x 36).
+    off_route_half_width_deg : float
+        Half width of its front and back sub-images.  45 deg, not the offline
+        default of 90: the closed-loop figures of docs/performance.md were
+        measured with 45.
+    """
+
+    def __init__(self, preprocess, idf="sad", threads=1, default_half_window=5, subcolumn=True, off_route=True,
+                 off_route_half_width_deg=45.0):
+        from omnicam import vca
+        if idf not in vca.IDFS:
+            raise ValueError(f"unknown IDF {idf!r}; one of {', '.join(vca.IDFS)}")
+        self._vca = vca
+        self.preprocess = preprocess
+        self.idf = idf
+        self.threads = int(threads)
+        self.default_half_window = int(default_half_window)
+        self.subcolumn = bool(subcolumn)
+        self.off_route = bool(off_route)
+        self.off_route_half_width_deg = float(off_route_half_width_deg)
+        self.memory = None
+        self.window = (0, 0)
+
+    def load(self, memory):
+        self.memory = memory
+        self.window = (0, min(memory.size, 2 * self.default_half_window + 1))
+        return self.window
+
+    def unload(self):
+        self.memory = None
+        self.window = (0, 0)
+
+    def set_window(self, start, end):
+        """Set [start, end) clamped to the memory; end <= start or -1 means to the end."""
+        size = self.memory.size if self.memory is not None else 0
+        start = min(max(int(start), 0), size)
+        end = size if (end < 0 or end <= start) else min(int(end), size)
+        self.window = (start, end)
+        return self.window
+
+    def align(self, image, info):
+        """VCA of one current view against the window.
+
+        Returns
+        -------
+        indexes : (K,) int, headings : (K,) float [rad, + = left], idfs : (K,) float,
+        stamps : (K,) int ns, reverse : (K,) bool, offsets : (K,) float (Tx, > 0 = right
+        of the route; empty when ``off_route`` is off) -- or None when nothing is loaded.
+        """
+        if self.memory is None or self.memory.size == 0:
+            return None
+        start, end = self.window
+        if end <= start:
+            return None
+        query = np.asarray(self.preprocess(image, info))
+        snapshots = self.memory.images[start:end]
+        if self.subcolumn:
+            curves = self._vca.rotational_idfs(query, snapshots, idf=self.idf, threads=self.threads)
+            S, D = self._vca.refine_shifts(curves)
+        else:
+            D, S = self._vca.localize(query, snapshots, idf=self.idf, threads=self.threads)
+        width = query.shape[1]
+        headings = np.asarray(self._vca.heading_from_shift(np.asarray(S), width), dtype=float)
+        idx = np.arange(start, end)
+        offsets = np.zeros(0)
+        if self.off_route:
+            from omnicam.off_route import off_route_direction
+            whole = np.rint(np.asarray(S)).astype(int) % width
+            offsets = np.array([off_route_direction(query, snap, int(k), idf=self.idf,
+                                                    half_width_deg=self.off_route_half_width_deg).tx
+                                for snap, k in zip(snapshots, whole)])
+        return (idx, headings, np.asarray(D, dtype=float), self.memory.stamps[idx], self.memory.reverse[idx],
+                offsets)
+
+
+# -- the node's logic: services, camera info cache, one alignment per view ---------------------------
+def release_memory():
+    """Give an unloaded memory back to the system now: collect, then trim glibc's heap."""
+    import ctypes
+    import gc
+    gc.collect()
+    try:
+        ctypes.CDLL("libc.so.6").malloc_trim(0)
+    except (OSError, AttributeError):   # not glibc: the allocator keeps what it keeps
+        pass
+
+
+@dataclass
+class MemoryRange:
+    """What a load takes of one memory: snapshots ``start`` .. ``end`` (ns), ``reverse`` = travelled backwards."""
+    memory: str
+    start: int
+    end: int
+    reverse: bool
+
+
+def ranges_from_msgs(segments):
+    """rosstuhl_nav/MemorySegment messages (LoadMemory request) -> :class:`MemoryRange` list."""
+    return [MemoryRange(s.memory, s.start.to_nsec(), s.end.to_nsec(), bool(s.reverse)) for s in segments]
+
+
+@dataclass
+class AlignerLayout:
+    """The loaded synthetic memory as the localizer needs it (MemoryLayout; size 0: nothing loaded)."""
+    stamp: object = None                 # the load's stamp (the runner's clock), None: none yet
+    size: int = 0
+    places: List[str] = field(default_factory=list)
+    place_indexes: List[int] = field(default_factory=list)
+    segment_starts: List[int] = field(default_factory=list)
+    segment_reverse: List[bool] = field(default_factory=list)
+    travel: List[float] = field(default_factory=list)   # [m] along the memory to each snapshot (empty: unknown)
+
+
+@dataclass
+class LoadReply:
+    """The LoadMemory answer."""
+    success: bool
+    message: str
+    size: int
+    place_indexes: List[int]
+    stamp: object
+
+
+def layout_msg(layout):
+    """:class:`AlignerLayout` -> rosstuhl_nav/MemoryLayout (a None stamp stays zero)."""
+    from rosstuhl_nav.msg import MemoryLayout
+    msg = MemoryLayout(size=layout.size, places=list(layout.places), place_indexes=list(layout.place_indexes),
+                       segment_starts=list(layout.segment_starts), segment_reverse=list(layout.segment_reverse),
+                       travel=list(layout.travel))
+    if layout.stamp is not None:
+        msg.header.stamp = layout.stamp
+    return msg
+
+
+def result_msg(header, out):
+    """The tuple of :meth:`ImageAligner.align` -> rosstuhl_nav/AlignerResult with the view's ``header``."""
+    from rosstuhl_nav.msg import AlignerResult
+    idx, headings, idfs, stamps, reverse, offsets = out
+    return AlignerResult(header=header, headings=headings.tolist(), idfs=idfs.tolist(),
+                         stamps=[ns_to_time(s) for s in stamps], indexes=idx.tolist(),
+                         reverse=reverse.tolist(), offsets=offsets.tolist())
+
+
+class InfoCache:
+    """The latest OmniCameraInfo messages by stamp (they share the images' stamps).
+
+    :meth:`get` answers the info of an image's stamp, else the newest one
+    heard, else None; at most ``size`` are kept (the oldest heard goes first).
+    """
+
+    def __init__(self, size=50):
+        self.size = int(size)
+        self._lock = threading.Lock()
+        self._infos = {}   # stamp ns -> info, in the order heard
+
+    def put(self, stamp, info):
+        with self._lock:
+            self._infos[stamp] = info
+            while len(self._infos) > self.size:
+                self._infos.pop(next(iter(self._infos)))
+
+    def get(self, stamp):
+        with self._lock:
+            infos = self._infos
+            return infos.get(stamp) or (infos[next(reversed(infos))] if infos else None)
+
+
+class ImageAlignerRunner:
+    """The image_aligner node without ROS: load/unload and window services, camera infos, views.
+
+    Parameters
+    ----------
+    core : ImageAligner
+    storage : rosstuhl_nav.storage.Storage
+    preprocess : callable, the pipeline (as for :func:`load_synthetic_memory`)
+    publish_result : callable (header, tuple of :meth:`ImageAligner.align`) -> None
+    publish_layout : callable (AlignerLayout) -> None
+    clock : callable () -> stamp
+        The stamp of a load (ROS time in the node); passed through, never compared.
+    log : callable (level, text) -> None, level "info" or "warn"
+        "warn" lines come per view; the node throttles them.
+    max_snapshots : int
+    release : callable () -> None
+        Called after an unload (:func:`release_memory`).
+
+    Each service call may come in its own thread: an unload (or a newer
+    load) arriving while a load is in progress makes that load give up at
+    its next snapshot (:class:`LoadGate`).  Call :meth:`start` once before
+    anything else: it publishes the empty layout.
+    """
+
+    def __init__(self, core, storage, preprocess, publish_result, publish_layout, clock,
+                 log=lambda level, text: None, max_snapshots=MAX_SNAPSHOTS, release=release_memory, info_cache=50):
+        self.core, self.storage, self.preprocess = core, storage, preprocess
+        self.publish_result, self.publish_layout = publish_result, publish_layout
+        self.clock, self.log, self.release = clock, log, release
+        self.max_snapshots = max_snapshots
+        self.lock = threading.Lock()    # the core: one alignment or load install at a time
+        self.gate = LoadGate()
+        self.infos = InfoCache(info_cache)
+
+    def start(self):
+        self.publish_layout(AlignerLayout())
+
+    def load(self, ranges, places):
+        """LoadMemory: ``ranges`` (:class:`MemoryRange`), ``places``; empty ranges unload. Returns LoadReply."""
+        stamp = self.clock()
+        if not ranges:
+            self.gate.abort("aborted by unload")
+            with self.lock:
+                self.core.unload()
+            self.release()
+            self.publish_layout(AlignerLayout(stamp))
+            return LoadReply(True, "unloaded", 0, [], stamp)
+        token = self.gate.begin()
+        try:
+            memory = load_synthetic_memory(self.storage, ranges, list(places), self.preprocess,
+                                           cancelled=self.gate.cancelled(token), max_snapshots=self.max_snapshots)
+        except LoadAborted as exc:
+            self.log("info", f"load {exc}")
+            return LoadReply(False, str(exc), 0, [], stamp)
+        except PlanLoadError as exc:
+            return LoadReply(False, str(exc), 0, [], stamp)
+        except Exception as exc:  # a pipeline failing on a snapshot: say so, keep running
+            return LoadReply(False, f"preprocessing the snapshots failed: {type(exc).__name__}: {exc}", 0, [], stamp)
+        with self.lock:
+            if not self.gate.current(token):   # an unload came between the last snapshot and here
+                return LoadReply(False, self.gate.cancelled(token)() or "aborted", 0, [], stamp)
+            self.core.load(memory)
+        self.publish_layout(AlignerLayout(stamp, memory.size, memory.places, memory.place_indexes,
+                                          memory.segment_starts, [bool(r.reverse) for r in ranges],
+                                          list(memory.travel())))
+        self.log("info", f"loaded {memory.size} snapshots from {len(ranges)} segments")
+        return LoadReply(True, "", memory.size, memory.place_indexes, stamp)
+
+    def window(self, start, end):
+        """AlignerWindow: (success, message, start, end) of the window set."""
+        with self.lock:
+            if self.core.memory is None:
+                return False, "no memory loaded", 0, 0
+            start, end = self.core.set_window(start, end)
+        return True, "", start, end
+
+    def on_info(self, stamp, info):
+        """An OmniCameraInfo heard with header stamp ``stamp`` [ns]."""
+        self.infos.put(stamp, info)
+
+    def on_image(self, msg):
+        """A sensor_msgs/Image: align it (with the camera info of its stamp) and publish the result."""
+        info = self.infos.get(msg.header.stamp.to_nsec())
+        try:
+            image = from_image_msg(msg)
+        except ValueError as exc:
+            self.log("warn", f"dropped an image: {exc}")
+            return
+        with self.lock:
+            try:
+                out = self.core.align(image, info)
+            except Exception as exc:
+                self.log("warn", f"alignment failed: {type(exc).__name__}: {exc}")
+                return
+        if out is not None:
+            self.publish_result(msg.header, out)
