@@ -21,6 +21,7 @@ import time
 import rospy
 from geometry_msgs.msg import Twist
 from nav_msgs.msg import Odometry
+from sensor_msgs.msg import Joy
 from std_msgs.msg import Bool, UInt32
 from std_srvs.srv import Trigger
 
@@ -117,6 +118,8 @@ class Trials:
         self.truth = Truth()
         self.status = None
         rospy.Subscriber("xeno/status", XenoStatus, self.on_status, queue_size=1)
+        self.joy_count = 0       # xeno/joy messages: the velocity controller is up
+        rospy.Subscriber("xeno/joy", Joy, self.on_joy, queue_size=1)
         self.driver = Driver()
         self.noise_pub = rospy.Publisher("sim/encoder_noise", UInt32, queue_size=1)
         self.controller = self.interface = None
@@ -126,6 +129,9 @@ class Trials:
 
     def on_status(self, msg):
         self.status = msg
+
+    def on_joy(self, _msg):
+        self.joy_count += 1
 
     def wait(self, predicate, timeout, what):
         end = time.monotonic() + timeout
@@ -137,7 +143,10 @@ class Trials:
 
     def start_controller(self):
         kill(self.controller)
+        self.joy_count = 0
         self.controller = start_node("velocity_controller_node")
+        # Starting it takes seconds on a loaded machine; the trials time the stop, not the start.
+        self.wait(lambda: self.joy_count >= 3, 30.0, "velocity_controller publishing xeno/joy")
 
     def start_interface(self):
         kill(self.interface)
