@@ -6,3 +6,5 @@ int32[] place_indexes       # index of each place's snapshot in the synthetic me
 int32[] segment_starts      # first index of each segment
 bool[] segment_reverse      # whether each segment is travelled reversed
 float64[] travel            # [m] odometry distance along the memory to each snapshot (empty: unknown)
+MemorySegment[] segments    # the plan's segments as loaded (the localizer finds each memory's tau file by
+                            # name and loads a runtime cascade's snapshots from the same ranges)

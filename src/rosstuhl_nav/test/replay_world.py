@@ -94,6 +94,7 @@ class LocalizerCase(unittest.TestCase):
         from rosstuhl_nav.msg import Hypothesis, LocalizationFailure, PlacesReached
         from rosstuhl_nav.srv import LoadMemory
         cls.storage, cls.world = build_storage(rospy.get_param("~storage_root"))
+        cls.prepare()
         cls.cam = Camera()
         cls.lock = threading.Condition()
         cls.hyps, cls.places, cls.failures = {}, [], []
@@ -103,6 +104,10 @@ class LocalizerCase(unittest.TestCase):
         rospy.wait_for_service("visual_navigation/aligner/load", 30)
         cls.load = rospy.ServiceProxy("visual_navigation/aligner/load", LoadMemory)
         cls.cam.wait_for_subscribers()
+
+    @classmethod
+    def prepare(cls):
+        """After the storage is written, before waiting for the nodes (e.g. start a node that needs it)."""
 
     @classmethod
     def on_hyp(cls, msg):
@@ -126,6 +131,19 @@ class LocalizerCase(unittest.TestCase):
         self.assertTrue(reply.success, reply.message)
         rospy.sleep(0.5)   # the localizer resets on the latched layout
         return reply
+
+    def drive_until_failure(self, world, poses, rate_hz=10.0):
+        """Publish views of ``poses`` until the localizer reports a failure; returns (time, failure msg)."""
+        rate = rospy.Rate(rate_hz)
+        for pose in poses:
+            self.cam.publish(world, pose)
+            with self.lock:
+                if self.failures:
+                    break
+            rate.sleep()
+        with self.lock:
+            self.assertEqual(len(self.failures), 1, "the failure detector did not fire")
+            return self.failures[0]
 
     def drive(self, world, poses):
         """Publish one view per pose and wait for its hypothesis; returns them in order."""
