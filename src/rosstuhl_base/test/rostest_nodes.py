@@ -190,7 +190,7 @@ class TeleopTest(unittest.TestCase):
     def test_keys_drive_cmd_vel(self):
         cmd = Latest("cmd_vel", Twist)
         master, slave = os.openpty()
-        proc = subprocess.Popen(["rosrun", "rosstuhl_base", "teleop_key"], stdin=slave, stdout=slave,
+        proc = subprocess.Popen(["rosrun", "rosstuhl_base", "teleop_key_node"], stdin=slave, stdout=slave,
                                 stderr=slave, start_new_session=True)
         try:
             # Silent until a key drives (cmd_vel is shared): wait until it has registered as a publisher.
@@ -216,11 +216,11 @@ class TeleopTest(unittest.TestCase):
             os.close(slave)
 
 
-class NodesTest(StopMultiplexerTest, VelocityControllerTest, WheelOdometryTest, TeleopTest,
+class BaseNodesTest(StopMultiplexerTest, VelocityControllerTest, WheelOdometryTest, TeleopTest,
                 EmergencyButtonTest):
     """All three in one run: rostest.rosrun shuts the node down after one suite."""
 
 
 if __name__ == "__main__":
     rospy.init_node("nodes_test")
-    rostest.rosrun("rosstuhl_base", "nodes", NodesTest)
+    rostest.rosrun("rosstuhl_base", "nodes", BaseNodesTest)

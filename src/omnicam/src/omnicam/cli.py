@@ -17,13 +17,14 @@ import numpy as np
 from omnicam import models, vca
 from omnicam.models import CalibrationError, PanoramaModel
 from omnicam.cli_args import OneLineParser, finite_float, int_in
-from omnicam.pipeline import LBP, Pipeline, PipelineError
+from omnicam.errors import OmnicamError
+from omnicam.pipeline import Pipeline
 from omnicam.unwrap import MAX_PANORAMA_SIDE
 
 __all__ = ["main", "UserError"]
 
 
-class UserError(Exception):
+class UserError(OmnicamError):
     """A mistake of the user's: reported in one line, exit status 2."""
 
 
@@ -60,11 +61,6 @@ def _process(pipeline, model, path):
     return out
 
 
-def _default_idf(pipeline):
-    last = pipeline.elements[-1] if pipeline.elements else None
-    return "pld" if isinstance(last, LBP) else "sad"
-
-
 def cmd_unwrap(args):
     model = models.load_calibration(args.calib)
     if (args.min_fov is None) != (args.max_fov is None):
@@ -95,7 +91,7 @@ def cmd_compare(args):
     b = _process(pipeline, model, args.b)
     if a.shape != b.shape:
         raise UserError(f"the processed images differ in size: {a.shape} and {b.shape}")
-    idf = args.idf or _default_idf(pipeline)
+    idf = args.idf or pipeline.default_idf
     try:
         shift, d = vca.compare(a, b, idf)
     except ValueError as e:   # e.g. --idf pld on a float pipeline's output
@@ -125,7 +121,7 @@ def cmd_localize(args):
     query = _process(pipeline, model, args.query)
     if query.shape != memory[0].shape:
         raise UserError(f"{args.query}: processed query is {query.shape}, the memory's images {memory[0].shape}")
-    idf = args.idf or _default_idf(pipeline)
+    idf = args.idf or pipeline.default_idf
     try:
         D, S = vca.localize(query, np.stack(memory), idf, threads=args.threads)
     except ValueError as e:   # e.g. --idf pld on a float pipeline's output
@@ -184,7 +180,7 @@ def main(argv=None):
     args = build_parser().parse_args(argv)
     try:
         args.func(args)
-    except (UserError, CalibrationError, PipelineError) as e:
+    except OmnicamError as e:     # UserError, CalibrationError, PipelineError, SourceError, TauFileError, ...
         print(f"omnicam {args.command}: error: {e}", file=sys.stderr)
         return 2
     return 0

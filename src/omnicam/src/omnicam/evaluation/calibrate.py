@@ -47,7 +47,7 @@ from omnicam.cli import UserError
 from omnicam.evaluation import metrics
 from omnicam.evaluation.experiment import _now, panoramas
 from omnicam.evaluation.memories import Memory, ground_truth
-from omnicam.pipeline import LBP, Pipeline, PipelineError
+from omnicam.pipeline import Pipeline, PipelineError
 
 __all__ = ["calibrate_taught", "calibrate_repeat", "calibrate_memory", "write_tau_file", "run_cli",
            "run_cascade_cli", "TAU_FORMAT"]
@@ -107,8 +107,7 @@ def _pipeline_file(path, idf=None):
             data = yaml.safe_load(f)
         idf = data.get("idf") if isinstance(data, dict) else None
     if idf is None:
-        last = Pipeline.from_list(spec).elements[-1] if spec else None
-        idf = "pld" if isinstance(last, LBP) else "sad"
+        idf = Pipeline.from_list(spec or []).default_idf
     if idf not in vca.IDFS:
         raise UserError(f"{path}: idf: unknown IDF {idf!r} (one of {', '.join(vca.IDFS)})")
     return spec, idf
