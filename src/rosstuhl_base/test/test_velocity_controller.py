@@ -4,7 +4,7 @@ import math
 import pytest
 
 from rosstuhl_base.pid import Pid
-from rosstuhl_base.velocity_controller import ControllerParams, VelocityController
+from rosstuhl_base.velocity_controller import ControllerParams, StatusGate, VelocityController
 
 DT = 0.05
 
@@ -246,3 +246,26 @@ def test_acceleration_from_rest_is_no_disagreement():
 def test_params_refuse_nonsense(mapping):
     with pytest.raises(ValueError):
         ControllerParams.from_mapping(mapping)
+
+
+@pytest.mark.parametrize("events, now, blocked", [
+    ([], 0.0, True),                                   # no status yet: blocked
+    ([(True, False, 0.0)], 0.5, False),                # autonomous, not stopped, 0.5 s ago: open
+    ([(True, False, 0.0)], 1.0, False),                # exactly the timeout: still open
+    ([(True, False, 0.0)], 1.01, True),                # silent for longer than 1 s: blocked
+    ([(True, False, 0.0), (False, False, 0.2)], 0.3, True),   # user mode: blocked at once
+    ([(True, False, 0.0), (True, True, 0.2)], 0.3, True),     # stopped: blocked at once
+    ([(True, True, 0.0), (True, False, 0.4)], 1.3, False),    # open again from the next good status
+])
+def test_status_gate(events, now, blocked):
+    gate = StatusGate(timeout=1.0)
+    for autonomous, stopped, t in events:
+        gate.on_status(autonomous, stopped, t)
+    assert gate.blocked(now) is blocked
+    assert StatusGate(enabled=False).blocked(now) is False
+
+
+@pytest.mark.parametrize("timeout", [0.0, -1.0, math.nan, math.inf])
+def test_status_gate_refuses_a_bad_timeout(timeout):
+    with pytest.raises(ValueError, match="status_timeout"):
+        StatusGate(timeout)

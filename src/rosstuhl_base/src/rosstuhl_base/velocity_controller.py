@@ -24,6 +24,10 @@ Safety rules, all in :meth:`VelocityController.step`:
   ``disagreement_time``, the controller stops (zero output) with a
   :attr:`fault` naming the numbers, until the command goes to zero.
 
+:class:`StatusGate` is the node's other gate: the chair obeys commands only
+while ``xeno/status`` says autonomous mode and not stopped, heard within
+``timeout``; otherwise the controller steps ``blocked``.
+
 No ROS in here: times are floats in seconds.
 """
 import math
@@ -87,6 +91,29 @@ class ControllerParams:
             value = getattr(self, name)
             if not (math.isfinite(value) and value >= 0.0):
                 raise ValueError(f"{name} must be finite and >= 0, got {value}")
+
+
+class StatusGate:
+    """Whether the chair obeys velocity commands, from its ``xeno/status`` (monotonic times in s).
+
+    Open while the last status said autonomous mode enabled and not stopped
+    and came at most ``timeout`` seconds ago: a silent interface (killed,
+    bus down) or a chair in user mode blocks the controller, so its
+    integrators do not wind up against a chair that is not listening.
+    ``enabled=False`` (``~gate_on_status`` false) never blocks.
+    """
+
+    def __init__(self, timeout=1.0, enabled=True):
+        if not (math.isfinite(timeout) and timeout > 0):
+            raise ValueError(f"status_timeout must be > 0 s, got {timeout}")
+        self.timeout, self.enabled = float(timeout), bool(enabled)
+        self._open_until = -math.inf
+
+    def on_status(self, autonomous, stopped, now):
+        self._open_until = now + self.timeout if (autonomous and not stopped) else -math.inf
+
+    def blocked(self, now):
+        return self.enabled and now > self._open_until
 
 
 def clamp(value, lower, upper):
