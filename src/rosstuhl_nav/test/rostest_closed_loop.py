@@ -45,9 +45,10 @@ class ClosedLoopTest(unittest.TestCase):
     def test_1_teaching_recorded_snapshots_and_every_place(self):
         t = self.teaching
         self.assertEqual(sorted(t.places_xy), ["A", "B", "C"])
-        # 11.7 m at one snapshot per 0.5 m, plus every 15 deg of the quarter turn.
-        self.assertGreaterEqual(t.snapshots, 24, t)
-        self.assertGreater(Polyline(np.asarray(t.taught_xy)).length, 10.0)
+        # 14.3 m at one snapshot per 0.5 m (the 45 deg curve adds turn snapshots only where they come
+        # first); fewer when the camera's frames come late on a loaded machine.
+        self.assertGreaterEqual(t.snapshots, 26, t)
+        self.assertGreater(Polyline(np.asarray(t.taught_xy)).length, 13.0)
 
     def test_2_repeat_completes_close_to_the_taught_path(self):
         state, result, track, hyps, ended = repeat(self.chair, self.scenario, self.teaching, self.progress, alive)

@@ -213,7 +213,8 @@ def gated(size=30, spacing=0.5, **kw):
     (0.3, 13, 13),   # 0.5 m behind, inside: taken (the gate is no ban on going back)
     (0.3, 16, 16),   # 1 m ahead, inside: taken
     (1.0, 19, 18),   # 9.5 m: outside [6.9, 9.1]; the best inside is 18 (9.0 m)
-    (2.0, 14, 16),   # the view still matches 14 best, but 2 m were driven: pushed on to 16 (7.8 m)
+    (2.0, 14, 14),   # the view still matches 14 best after 2 m: it stays (no push by odometry alone)
+    (2.0, 11, 14),   # ... and a match 1.5 m behind it is still refused
 ])
 def test_the_odometry_gate_keeps_the_hypothesis_where_the_chair_has_driven(travel, view_best, expected):
     loc = gated(half_window=6, max_advance_per_m=math.inf)
@@ -237,8 +238,9 @@ def test_when_the_gate_leaves_nothing_in_the_window_the_other_bounds_apply_alone
     loc = gated(half_window=2, max_advance_per_m=math.inf)
     loc.on_odometry(0.0, 0.0)
     result(loc, 0.0, 4, (2, 7))
-    loc.on_odometry(5.0, 0.0)                     # far beyond the window (gate 8.5 .. 9.5 .. 10.5 m)
-    assert result(loc, 0.1, 3, (2, 7)).hypothesis.index == 3
+    loc.on_odometry(5.0, 0.0)                     # the gate: 7.0 +- 1.5 m = snapshots 11..17
+    assert result(loc, 0.1, 3, (2, 7)).hypothesis.index == 4     # the current one stays a candidate
+    assert result(loc, 0.2, 8, (6, 11)).hypothesis.index == 8    # not in this window: the bounds alone
 
 
 @pytest.mark.parametrize("travel, message", [
