@@ -239,8 +239,7 @@ def test_when_the_gate_leaves_nothing_in_the_window_the_other_bounds_apply_alone
     loc.on_odometry(0.0, 0.0)
     result(loc, 0.0, 4, (2, 7))
     loc.on_odometry(5.0, 0.0)                     # the gate: 7.0 +- 1.5 m = snapshots 11..17
-    assert result(loc, 0.1, 3, (2, 7)).hypothesis.index == 4     # the current one stays a candidate
-    assert result(loc, 0.2, 8, (6, 11)).hypothesis.index == 8    # not in this window: the bounds alone
+    assert result(loc, 0.1, 3, (2, 7)).hypothesis.index == 3     # none in the window: the bounds alone
 
 
 @pytest.mark.parametrize("travel, message", [

@@ -29,13 +29,13 @@ where the memory's travel distances are known (the snapshots' odometry,
 ``gate + gate_per_m * travel`` metres of where odometry puts the chair
 along the memory (the hypothesis' own distance plus the travel since it
 last changed).  A view that matches a snapshot 1.5 m behind, as in the
-turn above, is then no candidate.  The current hypothesis always stays a
-candidate: pushing a lagging hypothesis on by the distance driven (the
+turn above, is then no candidate.  The current hypothesis stays a
+candidate too: pushing a lagging hypothesis on by the distance driven (the
 first version did) let a chair that had lost the route in a turn march
-its hypothesis to the last place and report success 3 m from it; kept,
-the hypothesis stands and the server's no-progress watchdog ends the goal.
-The gate applies on top of the bounds above; when it would leave no
-snapshot of the window, they apply alone.
+its hypothesis to the last place and report success 3 m from it.  The
+gate applies on top of the bounds above; when it would leave no snapshot
+of the window (the chair has driven past the window, e.g. while views came
+late), they apply alone.
 
 Segments (the plan's legs) are known from the aligner's layout.  The
 hypothesis never goes back into an earlier segment, and where the next
@@ -233,7 +233,9 @@ class Localizer:
                 allowed &= idx_arr >= previous.index
             if math.isfinite(self.params.max_advance_per_m):
                 allowed &= idx_arr <= previous.index + 1 + int(self.params.max_advance_per_m * self._travel)
-            gated = allowed & (self._in_gate(idx_arr, previous.index) | (idx_arr == previous.index))
+            gated = allowed & self._in_gate(idx_arr, previous.index)
+            if gated.any():   # the current hypothesis stays a candidate: the gate never pushes it on
+                gated |= allowed & (idx_arr == previous.index)
             candidates = np.where(gated if gated.any() else allowed, idfs, np.inf)
             if not np.isfinite(candidates).any():
                 candidates = idfs
