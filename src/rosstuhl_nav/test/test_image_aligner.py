@@ -52,8 +52,8 @@ def test_travel_is_the_odometry_distance_along_the_memory_in_either_direction(st
     for itinerary in (["A", "C"], ["C", "A"]):
         mem, _ = planned(storage, itinerary)
         np.testing.assert_allclose(mem.travel(), 0.5 * np.arange(13), atol=0.051)   # a snapshot per 0.5 m
-    assert mem.positions[0] == pytest.approx((6.0, 0.0), abs=0.051)
-    mem.positions[3] = np.nan                          # a snapshot without odometry: distances unknown
+    assert mem.poses[0, :2] == pytest.approx((6.0, 0.0), abs=0.051)
+    mem.poses[3] = np.nan                              # a snapshot without odometry: distances unknown
     assert len(mem.travel()) == 0
 
 

@@ -11,26 +11,13 @@ import math
 
 import numpy as np
 
-from rosstuhl_nav import bag_io
-from rosstuhl_nav import storage as st
 from rosstuhl_nav.image_aligner import load_synthetic_memory
-from rosstuhl_nav.stamps import nearest_indexes, stamp_ns
 
 __all__ = ["snapshot_poses", "DrivenPath", "place_positions"]
 
 
 def _no_pipeline(image, info):
-    return np.zeros((1, 1), np.uint8)       # only the order and stamps are needed, not the pictures
-
-
-def _odometry(path):
-    """(stamps ns sorted, (N, 7) poses x y z qx qy qz qw) of a snapshots bag's odometry."""
-    rows = []
-    for _, msg, t in bag_io.read_all(path, topics=[st.ODOM_TOPIC]):
-        p, q = msg.pose.pose.position, msg.pose.pose.orientation
-        rows.append((stamp_ns(msg, t), (p.x, p.y, p.z, q.x, q.y, q.z, q.w)))
-    rows.sort(key=lambda r: r[0])
-    return np.array([r[0] for r in rows], np.int64), np.array([r[1] for r in rows], float).reshape(-1, 7)
+    return np.zeros((1, 1), np.uint8)       # only the order and the poses are needed, not the pictures
 
 
 def snapshot_poses(storage, segments, places=()):
@@ -47,21 +34,7 @@ def snapshot_poses(storage, segments, places=()):
     rosstuhl_nav.image_aligner.PlanLoadError like the aligner does.
     """
     memory = load_synthetic_memory(storage, segments, list(places), _no_pipeline)
-    out = np.full((memory.size, 7), np.nan)
-    names = []
-    for seg in segments:
-        if seg.memory not in names:
-            names.append(seg.memory)
-    odometry = {name: _odometry(storage.bag_path(st.SNAPSHOTS, name)) for name in names}
-    # Which memory each synthetic snapshot came from: walk the segments' spans.
-    bounds = list(memory.segment_starts) + [memory.size]
-    for k, seg in enumerate(segments):
-        stamps, poses = odometry[seg.memory]
-        if not len(stamps):
-            continue
-        span = slice(bounds[k], bounds[k + 1])
-        out[span] = poses[nearest_indexes(stamps, memory.stamps[span])]
-    return out, list(memory.place_indexes)
+    return memory.poses, list(memory.place_indexes)
 
 
 def place_positions(poses, place_indexes):

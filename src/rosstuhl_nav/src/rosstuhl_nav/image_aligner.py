@@ -33,7 +33,7 @@ class SyntheticMemory:
     segment_starts: List[int] = field(default_factory=list)
     places: List[str] = field(default_factory=list)
     place_indexes: List[int] = field(default_factory=list)
-    positions: np.ndarray = None  # (N, 2) [m] odometry x, y where each snapshot was taken (NaN: unknown)
+    poses: np.ndarray = None      # (N, 7) odometry x y z [m], qx qy qz qw of each snapshot (NaN rows: unknown)
     memories: List[str] = field(default_factory=list)   # (N,) the memory each snapshot comes from
 
     @property
@@ -49,11 +49,12 @@ class SyntheticMemory:
         frames are unrelated and the junction is one place.  Empty when any
         snapshot's position is unknown (a bag without odometry).
         """
-        if self.positions is None or len(self.positions) != self.size or not np.isfinite(self.positions).all():
+        xy = None if self.poses is None else self.poses[:, :2]
+        if xy is None or len(xy) != self.size or not np.isfinite(xy).all():
             return np.zeros(0)
         if self.size == 0:
             return np.zeros(0)
-        steps = np.hypot(*np.diff(self.positions, axis=0).T)
+        steps = np.hypot(*np.diff(xy, axis=0).T)
         if len(self.memories) == self.size:
             names = np.asarray(self.memories, dtype=object)
             steps[names[1:] != names[:-1]] = 0.0
@@ -116,9 +117,9 @@ def read_snapshots(path, image_topic=st.IMAGE_TOPIC, info_topic=st.INFO_TOPIC, o
     Returns
     -------
     list of (stamp ns, image msg, info msg or None), or with ``odom_topic``
-    given, of (stamp ns, image msg, info msg or None, (x, y) [m] of the
-    odometry message nearest in stamp (ties to the earlier), or (nan, nan)
-    when the bag holds no odometry)
+    given, of (stamp ns, image msg, info msg or None, pose (x, y, z [m],
+    qx, qy, qz, qw) of the odometry message nearest in stamp (ties to the
+    earlier), all NaN when the bag holds no odometry)
     """
     images, infos, odometry = [], {}, []
     topics = [image_topic, info_topic] + ([odom_topic] if odom_topic else [])
@@ -129,8 +130,8 @@ def read_snapshots(path, image_topic=st.IMAGE_TOPIC, info_topic=st.INFO_TOPIC, o
         elif topic == info_topic:
             infos[stamp] = msg
         else:
-            p = msg.pose.pose.position
-            odometry.append((stamp, p.x, p.y))
+            p, q = msg.pose.pose.position, msg.pose.pose.orientation
+            odometry.append((stamp, p.x, p.y, p.z, q.x, q.y, q.z, q.w))
     images.sort(key=lambda p: p[0])
     fallback = next(iter(infos.values()), None)
     if not odom_topic:
@@ -139,8 +140,8 @@ def read_snapshots(path, image_topic=st.IMAGE_TOPIC, info_topic=st.INFO_TOPIC, o
     odom_stamps = [r[0] for r in odometry]
     out = []
     for s, img in images:
-        xy = (odometry[nearest_index(odom_stamps, s)][1:] if odometry else (float("nan"), float("nan")))
-        out.append((s, img, infos.get(s, fallback), xy))
+        pose = odometry[nearest_index(odom_stamps, s)][1:] if odometry else (float("nan"),) * 7
+        out.append((s, img, infos.get(s, fallback), pose))
     return out
 
 
@@ -177,7 +178,7 @@ def load_synthetic_memory(storage, segments, places, preprocess, cancelled=None,
     if len(segments) > max_segments:
         raise PlanLoadError(f"{len(segments)} segments: more than the limit of {max_segments}")
     cache = {}
-    chosen = []          # (memory, stamp, image msg, info msg, reverse, (x, y))
+    chosen = []          # (memory, stamp, image msg, info msg, reverse, odometry pose)
     starts, ends = [], []
     for number, seg in enumerate(segments):
         check_cancelled()
@@ -198,7 +199,7 @@ def load_synthetic_memory(storage, segments, places, preprocess, cancelled=None,
                                 f"{seg.end * 1e-9:.3f} s lies outside its snapshots "
                                 f"({stamps[0] * 1e-9:.3f} .. {stamps[-1] * 1e-9:.3f} s)")
         a, b = nearest_index(stamps, seg.start), nearest_index(stamps, seg.end)
-        part = [(seg.memory, s, img, info, bool(seg.reverse), xy) for s, img, info, xy in snaps[a:b + 1]]
+        part = [(seg.memory, s, img, info, bool(seg.reverse), pose) for s, img, info, pose in snaps[a:b + 1]]
         if seg.reverse:
             part.reverse()
         if chosen and part and chosen[-1][:2] == part[0][:2]:
@@ -222,7 +223,7 @@ def load_synthetic_memory(storage, segments, places, preprocess, cancelled=None,
     place_indexes = ([0] + ends) if places else []
     memory = SyntheticMemory(stack, np.asarray([c[1] for c in chosen], dtype=np.int64),
                              np.asarray([c[4] for c in chosen], dtype=bool), starts, list(places), place_indexes,
-                             np.asarray([c[5] for c in chosen], dtype=float).reshape(-1, 2), [c[0] for c in chosen])
+                             np.asarray([c[5] for c in chosen], dtype=float).reshape(-1, 7), [c[0] for c in chosen])
     return memory
 
 
