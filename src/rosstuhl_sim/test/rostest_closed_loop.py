@@ -21,8 +21,14 @@ from rosstuhl_nav.msg import FollowRouteGoal
 from rosstuhl_sim.route_geometry import Polyline
 from rosstuhl_sim.sim_chair_client import SimChairClient, repeat, teach
 from rosstuhl_sim.sim_demo import DemoProgress
-from rosstuhl_sim.sim_report import Track, measure
+from rosstuhl_sim.sim_report import Targets, Track, measure
 from rosstuhl_sim.sim_scenario import load_scenario
+
+
+# This test's own bounds (the asserts below): completed = every place reached in order within 0.5 m (ground
+# truth), the server's success and these; the demo's stricter targets are sim_report.TARGETS.
+CI_TARGETS = Targets(reach_m=0.5, cross_track_mean_m=0.25, cross_track_p95_m=0.6, cross_track_max_m=0.6,
+                     final_distance_m=0.5)
 
 
 def alive():
@@ -55,7 +61,7 @@ class ClosedLoopTest(unittest.TestCase):
         self.assertEqual(state, GoalStatus.SUCCEEDED, result.reason if result else state)
         r = measure(self.taught, {k: tuple(v) for k, v in self.teaching.places_xy.items()}, Track.from_rows(track),
                     self.scenario.itinerary, result.success, result.reason, list(result.places_reached),
-                    end_time=ended)
+                    end_time=ended, targets=CI_TARGETS)
         rospy.loginfo("closed loop: %s", r.summary())
         self.assertTrue(r.completed, r.summary())
         self.assertEqual(r.places_reached, ["A", "B", "C"])

@@ -9,7 +9,7 @@ import yaml
 
 from rosstuhl_sim import sim_demo
 from rosstuhl_sim.route_geometry import Polyline
-from rosstuhl_sim.sim_report import Track, measure, write_report
+from rosstuhl_sim.sim_report import Targets, Track, measure, write_report
 from rosstuhl_sim.sim_scenario import ScenarioError, load_scenario, parse_scenario
 
 CONFIG = os.path.join(os.path.dirname(__file__), "..", "config", "scenarios")
@@ -137,18 +137,86 @@ def straight_track(offset=0.0, length=10.0, n=201, t0=100.0):
 def test_measure_on_a_known_track(tmp_path):
     taught = Polyline(np.array([[0.0, 0.0], [10.0, 0.0]]))
     places = {"A": (0.0, 0.0), "B": (10.0, 0.0)}
-    r = measure(taught, places, straight_track(offset=0.2), ["A", "B"], True, "reached B", ["A", "B"])
-    assert r.completed and r.cross_track_mean_m == pytest.approx(0.2) and r.cross_track_max_m == pytest.approx(0.2)
-    assert r.final_distance_m == pytest.approx(0.2) and r.distance_m == pytest.approx(10.0)
+    r = measure(taught, places, straight_track(offset=0.05), ["A", "B"], True, "reached B", ["A", "B"])
+    assert r.completed and r.cross_track_mean_m == pytest.approx(0.05) and r.cross_track_max_m == pytest.approx(0.05)
+    assert r.final_distance_m == pytest.approx(0.05) and r.distance_m == pytest.approx(10.0)
     assert r.heading_error_max_deg == pytest.approx(0.0) and all(r.targets.values())
+    assert r.places_reached == ["A", "B"] and r.places[1]["t_s"] == pytest.approx(20.0, abs=0.2)
+    wide = measure(taught, places, straight_track(offset=0.2), ["A", "B"], True, "reached B", ["A", "B"])
+    assert not wide.completed                                   # every place, but the mean misses its target
+    assert [n for n, ok in wide.targets.items() if not ok] == ["cross-track mean <= 0.1 m"]
     late = measure(taught, places, straight_track(), ["A", "B"], True, "reached B", ["A", "B"], end_time=105.0)
     assert late.final_distance_m == pytest.approx(7.5)             # where the chair was at the end: x = 2.5 m
+    assert not late.completed and not late.targets["final distance <= 0.3 m"]
     short = measure(taught, places, straight_track(offset=1.5), ["A", "B"], False, "no progress", ["A"])
-    assert not short.completed and not short.targets["every place reached"]
-    json_path, png_path = write_report(str(tmp_path), r, taught, places, straight_track(offset=0.2),
-                                       [(100.0, 1, 0.1, 5.0, 0.0), (101.0, 2, -0.1, 6.0, 1.0)])
-    assert json.load(open(json_path))["cross_track_mean_m"] == pytest.approx(0.2)
+    assert not short.completed and not short.targets["every place reached in order, within 0.5 m"]
+    assert short.places[1]["reached"] is False and short.places[1]["distance_m"] == pytest.approx(1.5)
+    assert "NOT COMPLETED: 1/2 places" in short.summary()
+    json_path, png_path = write_report(str(tmp_path), r, taught, places, straight_track(offset=0.05),
+                                       [(100.0, 1, 0.1, 5.0, 0.0), (101.0, 2, -0.1, 6.0, 1.0)], tau=8.0)
+    assert json.load(open(json_path))["cross_track_mean_m"] == pytest.approx(0.05)
     assert os.path.getsize(png_path) > 10_000
+
+
+def test_the_start_offset_is_the_cross_track_max_allowed_where_it_is_larger():
+    taught = Polyline(np.array([[0.0, 0.0], [10.0, 0.0]]))
+    places = {"A": (0.0, 0.0), "B": (10.0, 0.0)}
+    n = 201
+    x = np.linspace(0, 10, n)
+    y = np.where(x < 0.5, 0.6 * (1 - x / 0.5), 0.0)            # put down 0.6 m aside, on the path after 0.5 m
+    r = measure(taught, places, Track(np.arange(n) * 0.1, x, y, np.zeros(n), np.full(n, 0.5)), ["A", "B"], True,
+                "reached B", ["A", "B"])
+    assert r.start_offset_m == pytest.approx(0.6) and r.targets["cross-track max <= 0.60 m (the start offset)"]
+
+
+def test_result_json_is_strict_json_without_nan_or_infinity(tmp_path):
+    taught = Polyline(np.array([[0.0, 0.0], [10.0, 0.0]]))
+    places = {"A": (0.0, 0.0), "B": (10.0, 0.0)}
+    empty = Track(*(np.zeros(0) for _ in range(5)))
+    r = measure(taught, places, empty, ["A", "B"], False, "goal state 4", [],
+                extra={"tau": float("nan"), "ratio": np.float64("inf"), "deep": [float("-inf"), 1.5]})
+    assert r.cross_track_mean_m is None and r.final_distance_m is None and not r.completed
+    json_path, png_path = write_report(str(tmp_path), r, taught, places, empty, [])
+    text = open(json_path).read()
+    assert "NaN" not in text and "Infinity" not in text
+    data = json.loads(text, parse_constant=lambda name: pytest.fail(f"{name} in result.json"))
+    assert data["extra"] == {"tau": None, "ratio": None, "deep": [None, 1.5]} and data["final_distance_m"] is None
+    assert os.path.getsize(png_path) > 10_000
+    with pytest.raises(ValueError, match="Targets.reach_m"):
+        Targets(reach_m=float("nan")).check()
+
+
+def test_the_png_title_fits_and_says_not_completed(tmp_path):
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    from rosstuhl_sim.sim_report import _title
+    taught = Polyline(np.array([[0.0, 0.0], [10.0, 0.0]]))
+    places = {"A": (0.0, 0.0), "B": (10.0, 0.0)}
+    r = measure(taught, places, straight_track(offset=1.5), ["A", "B"], False,
+                "localization failure: best IDF 57.35 above tau 54.38 for 3.1 s " * 3, ["A"])
+    fig = plt.figure(figsize=(11, 12), dpi=100)
+    _title(fig, r, "ROSStuhl teach and repeat in simulation: a title of some length " * 2)
+    fig.canvas.draw()
+    box = fig.bbox
+    texts = [t for t in fig.texts if t.get_text()]
+    assert texts[0].get_text() == "NOT COMPLETED"
+    for t in texts:
+        e = t.get_window_extent()
+        assert box.x0 <= e.x0 and e.x1 <= box.x1 and box.y0 <= e.y0 and e.y1 <= box.y1, t.get_text()[:60]
+    plt.close(fig)
+
+
+def test_report_lines_print_every_place_and_target():
+    taught = Polyline(np.array([[0.0, 0.0], [10.0, 0.0]]))
+    places = {"A": (0.0, 0.0), "B": (10.0, 0.0)}
+    r = measure(taught, places, straight_track(offset=1.5), ["A", "B"], True, "reached B", ["A", "B"])
+    lines = sim_demo.report_lines(r)
+    assert lines[0] == "the route server said success (reached B); it passed 2/2 of the itinerary's places"
+    assert lines[1] == "  reached A (1/2) at 0 s, 1.50 m from the place"
+    assert lines[2] == "  MISSED  B (2/2) at 20 s, 1.50 m from the place"
+    assert "  MISSED every place reached in order, within 0.5 m" in lines
+    assert "  ok     the route server reported success" in lines
 
 
 def test_gui_and_rviz_need_a_display(monkeypatch):
@@ -183,8 +251,68 @@ def test_the_place_counter_counts_the_itinerary_only():
     itinerary = ["A", "C", "E"]
     assert sim_demo.itinerary_reached(["A", "B", "C", "D", "C"], itinerary) == ["A", "C"]
     assert sim_demo.itinerary_reached(["B", "C", "A"], itinerary) == ["A"]     # C before A does not count
-    line = sim_demo.repeat_line(3.0, 1.0, ["A", "B", "C", "D", "C"], itinerary, 7, 1.5, 0.1, 0.02)
+    line = sim_demo.repeat_line(3.0, 1.0, ["A", "C"], itinerary, 7, 1.5, 0.1, 0.02)
     assert "places 2/3 (A C)" in line
+
+
+@pytest.mark.parametrize("heading_deg, reverse, shown", [(-11.2, False, "-11.2"), (177.0, True, " -3.0"),
+                                                         (-178.5, True, " +1.5"), (3.0, False, " +3.0")])
+def test_headings_are_printed_in_the_driving_direction(heading_deg, reverse, shown):
+    line = sim_demo.repeat_line(3.0, 1.0, ["A"], ["A", "B"], 7, 80.0, math.radians(heading_deg), -0.04,
+                                reverse=reverse)
+    assert f"heading {shown} deg, cross-track -0.04 m" in line
+
+
+def test_place_event_lines():
+    from rosstuhl_sim.leg_tracking import PlaceEvent
+    assert sim_demo.event_line(PlaceEvent("reached", "C", 3, 112.4, 0, 0, 0.123), 5, 10.0) == \
+        "[repeat] reached C (3/5) at 102 s, 0.12 m from the place"
+    assert sim_demo.event_line(PlaceEvent("missed", "C", 3, 112.4, 0, 0, 0.72), 5, 10.0) == \
+        "[repeat] MISSED C (3/5) at 102 s, 0.72 m from the place (more than 0.5 m)"
+    assert sim_demo.event_line(PlaceEvent("turn", "D", 4, 150.0, 0, 0, 0.1), 5, 10.0) == "[repeat] turning round at D"
+    assert sim_demo.event_line(PlaceEvent("start", "A", 1, 10.0, 0, 0, 0.3), 5, 10.0) == \
+        "[repeat] start at A (1/5), 0.30 m from the place"
+
+
+def test_tau_lines_warn_when_tau_is_suspicious(tmp_path):
+    good, bad = tmp_path / "good.tau.yaml", tmp_path / "bad.tau.yaml"
+    good.write_text("tau: 105.6\nrecall: 0.93\n")
+    bad.write_text("tau: 54.38\nrecall: 0.07\n")
+    lines = sim_demo.tau_lines(105.6, str(good), "calibrated by the recorder")
+    assert lines == [f"failure detection on: tau 105.6 of the taught memory (recall 0.93 on its taught views) "
+                     f"({good}, calibrated by the recorder)"]
+    lines = sim_demo.tau_lines(54.38, str(bad), "calibrated by the recorder")
+    assert len(lines) == 2 and lines[1].startswith("WARNING: tau 54.38 is suspicious: at the taught views' own "
+                                                   "threshold only 7% of their correct matches pass")
+    zero = sim_demo.tau_lines(0.0, str(tmp_path / "missing.yaml"), "calibrated by the recorder")
+    assert zero[0].startswith("failure detection on: tau 0 of the taught memory (") and "recall" not in zero[0]
+    assert zero[1].startswith("WARNING: tau 0 is not a positive number")
+
+
+def test_idf_summary_never_divides_by_a_zero_tau():
+    rows = [(0.0, 1, 0.0, idf, 0.0) for idf in (1.0, 2.0, float("nan"), 4.0)]
+    assert sim_demo.idf_summary(rows, 0.0) == {"tau": 0.0, "idf_max": 4.0, "idf_p95": 3.8, "idf_max_over_tau": None}
+    assert sim_demo.idf_summary(rows, float("nan"))["tau"] is None
+
+
+def test_scenarios_are_found_by_name_or_from_where_the_user_stands(tmp_path, monkeypatch):
+    mine = tmp_path / "routes" / "mine.yaml"
+    mine.parent.mkdir()
+    mine.write_text("x")
+    (tmp_path / "short.yaml").write_text("mine, not the shipped one")
+    assert sim_demo.find_scenario("short", CONFIG) == os.path.join(CONFIG, "short.yaml")
+    assert sim_demo.find_scenario("short.yaml", CONFIG, cwd=str(tmp_path / "routes")) == \
+        os.path.join(CONFIG, "short.yaml")
+    assert sim_demo.find_scenario("short.yaml", CONFIG, cwd=str(tmp_path)) == str(tmp_path / "short.yaml")
+    assert sim_demo.find_scenario("routes/mine.yaml", CONFIG, cwd=str(tmp_path)) == str(mine)
+    monkeypatch.chdir(tmp_path / "routes")
+    assert sim_demo.find_scenario("mine.yaml", CONFIG) == str(mine)        # the process's current directory
+    with pytest.raises(sim_demo.DemoError, match=r"^--scenario nowhere: .*/routes/nowhere: cannot read \(no such "
+                                                 r"file\) and no shipped scenario of that name; shipped: default, "
+                                                 r"remotes, short$"):
+        sim_demo.find_scenario("nowhere", CONFIG)
+    with pytest.raises(sim_demo.DemoError, match="shipped: default, remotes, short"):
+        sim_demo.find_scenario("elsewhere/short.yaml", CONFIG)               # a path is not a shipped name
 
 
 def test_steering_presets_are_navigation_overrides_only():

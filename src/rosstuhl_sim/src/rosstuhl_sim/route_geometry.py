@@ -59,6 +59,19 @@ class Polyline:
         x, y = self.points[i] + f * self._seg[i]
         return float(x), float(y), float(math.atan2(self._seg[i, 1], self._seg[i, 0]))
 
+    def arc_lengths(self):
+        """(K,) arc length [m] of each point from the first."""
+        return self._s.copy()
+
+    def section(self, s_from, s_to):
+        """The part of the route between arc lengths ``s_from`` and ``s_to`` [m] as a new Polyline, in the
+        order from ``s_from`` to ``s_to`` (reversed, with its left and right swapped, when ``s_to < s_from``);
+        both ends interpolated, at least two points (a zero-length section: the same point twice)."""
+        lo, hi = sorted((min(max(float(s), 0.0), self.length) for s in (s_from, s_to)))
+        inner = self.points[(self._s > lo) & (self._s < hi)]
+        pts = np.vstack([self.at(lo)[:2], inner, self.at(hi)[:2]])
+        return Polyline(pts[::-1] if s_to < s_from else pts)
+
     def project(self, x, y, s_min=None, s_max=None):
         """Nearest point of the route to (x, y).
 

@@ -19,8 +19,9 @@ import time
 import numpy as np
 from rosstuhl_base.quaternion import yaw_from_quaternion
 
+from .leg_tracking import LegTracker, itinerary_legs
 from .route_geometry import Polyline
-from .sim_demo import Teaching, repeat_line, teach_line
+from .sim_demo import Teaching, event_line, repeat_line, teach_line
 from .errors import SimError
 
 
@@ -173,6 +174,9 @@ def teach(chair, scenario, progress, alive, key=""):
 def repeat(chair, scenario, teaching, progress, alive):
     """Put the chair down beside the start and follow the itinerary.
 
+    The console shows the places reached, missed and turned round at as they happen, judged on the ground
+    truth leg by leg (:class:`rosstuhl_sim.leg_tracking.LegTracker`, the one the report uses).
+
     Returns (goal state, FollowRoute result or None, ground-truth rows, hypothesis rows, end time
     [s, monotonic, when the goal left the active states]).
     """
@@ -181,7 +185,8 @@ def repeat(chair, scenario, teaching, progress, alive):
     from std_msgs.msg import String
 
     from rosstuhl_nav.msg import FollowRouteGoal
-    taught = Polyline(np.asarray(teaching.taught_xy))
+    tracker = LegTracker(itinerary_legs(Polyline(np.asarray(teaching.taught_xy)), teaching.places_xy,
+                                        scenario.itinerary), teaching.places_xy)
     chair.appearance_pub.publish(String(yaml.safe_dump(scenario.appearance, default_flow_style=True)))
     x, y, yaw = scenario.start_pose()
     chair.put_down(x, y, yaw)
@@ -190,15 +195,13 @@ def repeat(chair, scenario, teaching, progress, alive):
     time.sleep(1.5)   # views of the new pose and lighting reach the aligner
     if not chair.client.wait_for_server(chair.rospy.Duration(30)):
         raise SystemDown("no FollowRoute action server (visual_navigation/follow_route)")
-    feedback = {"reached": []}
     with chair.lock:
         chair.track, chair.hypotheses = [], []
     t0 = time.monotonic()
-    chair.client.send_goal(FollowRouteGoal(itinerary=list(scenario.itinerary)),
-                           feedback_cb=lambda fb: feedback.update(reached=list(fb.places_reached)))
-    active = (GoalStatus.PENDING, GoalStatus.ACTIVE)
-    cancelled = False
-    while chair.client.get_state() in active or chair.client.get_state() == GoalStatus.PREEMPTING:
+    chair.client.send_goal(FollowRouteGoal(itinerary=list(scenario.itinerary)))
+    active = (GoalStatus.PENDING, GoalStatus.ACTIVE, GoalStatus.PREEMPTING)
+    cancelled, travelled = False, 0.0
+    while chair.client.get_state() in active:
         if not alive():
             raise SystemDown("the system stopped during the repeat")
         now = time.monotonic()
@@ -206,14 +209,7 @@ def repeat(chair, scenario, teaching, progress, alive):
             progress(now, f"[repeat] no result after {scenario.timeout:.0f} s: cancelling the goal", force=True)
             chair.client.cancel_goal()
             cancelled = True
-        truth, hyp = chair.truth, chair.hypothesis
-        with chair.lock:
-            driven = chair.track[:]
-        travelled = float(np.sum(np.hypot(*np.diff(np.asarray(driven)[:, 1:3], axis=0).T))) if len(driven) > 1 else 0
-        cross = taught.project(truth[1], truth[2])[1]
-        index, heading, idf = (hyp[1], hyp[2], hyp[3]) if hyp else (-1, 0.0, float("nan"))
-        progress(now, repeat_line(now - t0, travelled, feedback["reached"], scenario.itinerary, index, idf,
-                                  heading, cross))
+        travelled = _follow(chair, tracker, progress, now, t0, travelled)
         time.sleep(0.05)
     ended = time.monotonic()
     chair.client.wait_for_result(chair.rospy.Duration(5.0))   # the status can arrive before the result
@@ -221,4 +217,26 @@ def repeat(chair, scenario, teaching, progress, alive):
     with chair.lock:
         track, hyps = chair.track, chair.hypotheses
         chair.track = chair.hypotheses = None
+    events = [e for row in track[len(tracker.t):] for e in tracker.add(row[0], row[1], row[2])]
+    for event in events + tracker.close():
+        progress(ended, event_line(event, len(scenario.itinerary), t0), force=True)
     return chair.client.get_state(), chair.client.get_result(), track, hyps, ended
+
+
+def _follow(chair, tracker, progress, now, t0, travelled):
+    """Feed the ground truth since the last call to ``tracker``; print its events and the progress line.
+    Returns the distance driven [m] (``travelled`` so far plus the new rows')."""
+    with chair.lock:
+        rows = chair.track[len(tracker.t):]
+        hyp = chair.hypothesis
+    for row in rows:
+        if tracker.xy:
+            travelled += math.hypot(row[1] - tracker.xy[-1][0], row[2] - tracker.xy[-1][1])
+        for event in tracker.add(row[0], row[1], row[2]):
+            progress(now, event_line(event, len(tracker.itinerary), t0), force=True)
+    if not tracker.t:
+        return travelled
+    index, heading, idf, reverse = (hyp[1], hyp[2], hyp[3], hyp[4]) if hyp else (-1, 0.0, float("nan"), 0.0)
+    progress(now, repeat_line(now - t0, travelled, tracker.reached(), tracker.itinerary, index, idf, heading,
+                              tracker.lateral[-1], reverse=bool(reverse)))
+    return travelled

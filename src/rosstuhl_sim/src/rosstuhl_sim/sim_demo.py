@@ -223,12 +223,74 @@ def itinerary_reached(reached, itinerary):
     return out
 
 
-def repeat_line(elapsed, travelled, reached, itinerary, index, idf, heading, cross):
-    """The console line of the repeat; ``reached``: the plan's places passed, counted against the itinerary."""
-    counted = itinerary_reached(reached, itinerary)
-    return (f"[repeat] {elapsed:5.0f} s, {travelled:5.1f} m driven, places {len(counted)}/{len(itinerary)}"
-            f" ({' '.join(counted) or '-'}), snapshot {index}, IDF {idf:.3g},"
-            f" heading {math.degrees(heading):+5.1f} deg, cross-track {cross:+.2f} m")
+def report_lines(res):
+    """The report's console lines of a :class:`rosstuhl_sim.sim_report.RepeatResult` (besides its summary):
+    what the route server said, each itinerary place reached or MISSED (ground truth), each target ok or
+    MISSED."""
+    server = itinerary_reached(res.server_places_reached, res.itinerary)
+    lines = [f"the route server said {'success' if res.success else 'failure'} ({res.reason}); it passed "
+             f"{len(server)}/{len(res.itinerary)} of the itinerary's places"]
+    for p in res.places:
+        where = ("never came to it" if p["t_s"] is None else
+                 f"at {p['t_s']:.0f} s, {p['distance_m']:.2f} m from the place")
+        lines.append(f"  {'reached' if p['reached'] else 'MISSED '} {p['place']} ({p['order']}/{len(res.places)}) "
+                     f"{where}" + (", turned round there" if p["turn_round"] else ""))
+    lines += [f"  {'ok    ' if ok else 'MISSED'} {name}" for name, ok in res.targets.items()]
+    return lines
+
+
+def driving_heading(heading, reverse):
+    """The hypothesis' heading [rad] in the driving direction: on a leg driven against the taught direction
+    the snapshot looks backwards (``reverse``), so its raw heading is about +-pi; returned in [-pi, pi)."""
+    return math.remainder(heading + (math.pi if reverse else 0.0), 2 * math.pi)
+
+
+def repeat_line(elapsed, travelled, reached, itinerary, index, idf, heading, cross, reverse=False):
+    """The console line of the repeat; ``reached``: the itinerary's places reached so far (ground truth, in
+    order), ``heading`` [rad] the hypothesis' (printed in the driving direction), ``cross`` [m] to the leg
+    being driven."""
+    return (f"[repeat] {elapsed:5.0f} s, {travelled:5.1f} m driven, places {len(reached)}/{len(itinerary)}"
+            f" ({' '.join(reached) or '-'}), snapshot {index}, IDF {idf:.3g},"
+            f" heading {math.degrees(driving_heading(heading, reverse)):+5.1f} deg, cross-track {cross:+.2f} m")
+
+
+def event_line(event, places, t0, reach_m=0.5):
+    """The console line of a :class:`rosstuhl_sim.leg_tracking.PlaceEvent` (``places``: the itinerary's
+    length, ``t0`` [s]: when the goal was sent)."""
+    at = f"({event.order}/{places}) at {event.t - t0:.0f} s, {event.distance:.2f} m from the place"
+    if event.kind == "start":
+        return f"[repeat] start at {event.place} ({event.order}/{places}), {event.distance:.2f} m from the place"
+    if event.kind == "reached":
+        return f"[repeat] reached {event.place} {at}"
+    if event.kind == "missed":
+        return f"[repeat] MISSED {event.place} {at} (more than {reach_m} m)"
+    return f"[repeat] turning round at {event.place}"
+
+
+#: A tau whose r@p1 threshold accepts fewer of the taught views' own correct matches than this (its recall)
+#: lies under many correct matches: a good repeat under another light may be aborted as lost.
+MIN_TAU_RECALL = 0.5
+
+
+def tau_lines(tau, path, note):
+    """The console lines about failure detection: "failure detection on: tau X ..." and, where tau is
+    suspicious (not a positive number, or a recall on the taught views under ``MIN_TAU_RECALL``), a warning."""
+    import yaml
+    try:
+        with open(path) as f:
+            recall = (yaml.safe_load(f) or {}).get("recall")
+    except (OSError, yaml.YAMLError, AttributeError):
+        recall = None
+    recall = recall if isinstance(recall, (int, float)) and not isinstance(recall, bool) else None
+    lines = [f"failure detection on: tau {tau:.4g} of the taught memory"
+             + (f" (recall {recall:.2f} on its taught views)" if recall is not None else "") + f" ({path}, {note})"]
+    if not (math.isfinite(tau) and tau > 0):
+        lines.append(f"WARNING: tau {tau:.4g} is not a positive number: every view counts as lost "
+                     "(calibrate the memory again: memory calibrate SESSION)")
+    elif recall is not None and recall < MIN_TAU_RECALL:
+        lines.append(f"WARNING: tau {tau:.4g} is suspicious: at the taught views' own threshold only {recall:.0%} "
+                     "of their correct matches pass, so a good repeat under other light may be aborted as lost")
+    return lines
 
 
 def ensure_tau(storage_root, session, pipeline_file):
@@ -258,7 +320,36 @@ def idf_summary(hypotheses, tau):
     """Max and 95th percentile of the hypotheses' IDF and the largest IDF / tau ratio (detection's headroom)."""
     import numpy as np
     idf = np.array([row[3] for row in hypotheses or []], dtype=float)
+    idf = idf[np.isfinite(idf)]
     if idf.size == 0:
         return {}
-    return {"tau": round(float(tau), 4), "idf_max": round(float(idf.max()), 4),
-            "idf_p95": round(float(np.percentile(idf, 95)), 4), "idf_max_over_tau": round(float(idf.max() / tau), 3)}
+    ratio = float(idf.max()) / tau if tau is not None and math.isfinite(tau) and tau > 0 else None
+    return {"tau": round(float(tau), 4) if tau is not None and math.isfinite(tau) else None,
+            "idf_max": round(float(idf.max()), 4), "idf_p95": round(float(np.percentile(idf, 95)), 4),
+            "idf_max_over_tau": None if ratio is None else round(ratio, 3)}
+
+
+def shipped_scenarios(folder):
+    """Names of the scenarios in ``folder`` (``NAME.yaml``; ``*_camera.yaml`` are sim_camera's parameters)."""
+    try:
+        names = os.listdir(folder)
+    except OSError:
+        return []
+    return sorted(n[:-5] for n in names if n.endswith(".yaml") and not n.endswith("_camera.yaml"))
+
+
+def find_scenario(name, shipped_folder, cwd=None):
+    """The scenario file ``--scenario NAME`` means: a file (a relative path from ``cwd``, default the
+    process's current directory), else a shipped scenario (``NAME`` or ``NAME.yaml`` in ``shipped_folder``).
+
+    Raises DemoError (one line listing the shipped names) when it is neither.
+    """
+    path = name if os.path.isabs(name) else os.path.join(cwd or os.getcwd(), name)
+    if os.path.isfile(path):
+        return os.path.abspath(path)
+    base = name[:-5] if name.endswith(".yaml") else name
+    shipped = shipped_scenarios(shipped_folder)
+    if os.sep not in name and base in shipped:
+        return os.path.join(shipped_folder, base + ".yaml")
+    raise DemoError(f"--scenario {name}: {os.path.abspath(path)}: cannot read (no such file) and no shipped "
+                    f"scenario of that name; shipped: {', '.join(shipped) or 'none'}")

@@ -2,27 +2,54 @@
 
 :func:`measure` compares the path the chair really drove during a
 FollowRoute goal with the path it really drove while it was taught (both
-from ``sim/ground_truth``, never from the nodes under test): cross-track
-error (distance to the taught path), heading error (to the taught path's
-direction, either way round, while driving), places reached, the final
-distance to the last place, and the duration.  :func:`write_report`
-writes them as ``result.json`` and draws ``result.png`` (top view of
-taught and followed paths with the places; IDF, heading and cross-track
-error over time).
+from ``sim/ground_truth``, never from the nodes under test), leg by leg of
+the itinerary (:mod:`rosstuhl_sim.leg_tracking`): each itinerary place
+reached in order (within ``Targets.reach_m`` of where it was taught) or
+missed, when, and where the chair turned round; cross-track error to the
+leg being driven; heading error to that leg's driving direction while
+driving forwards; the final distance to the last place, and the duration.
+The repeat is **completed** only when every place was reached in order and
+every :class:`Targets` figure holds (each printed as ok / MISSED).
+:func:`write_report` writes them as ``result.json`` (strict JSON: a figure
+that cannot be measured is null) and draws ``result.png`` (the verdict and
+summary wrapped above; top view of taught and followed paths with the
+places, where each was reached and each leg's direction; IDF with tau,
+heading and cross-track error over time, with the places and turn-rounds).
 
 Units: metres, seconds, degrees in the report; arrays are time-ordered.
 """
 import json
 import math
 from dataclasses import asdict, dataclass, field
-from typing import Dict, List
+from typing import Dict, List, Optional
 
 import numpy as np
 
+from .leg_tracking import itinerary_legs, place_visits, track_legs
 from .route_geometry import Polyline, path_length
 
-# The targets of the default scenario (docs/performance.md).
-TARGETS = {"cross_track_mean_m": 0.3, "cross_track_max_m": 1.0, "final_distance_m": 0.5}
+
+@dataclass(frozen=True)
+class Targets:
+    """What a repeat must achieve to count as completed (issue 19's targets for every scenario family).
+
+    ``reach_m``: a place is reached when the chair's true position passes (or stops) within it of the
+    place's taught position; the cross-track max may be the start offset where that is larger.
+    """
+    reach_m: float = 0.5
+    cross_track_mean_m: float = 0.10
+    cross_track_p95_m: float = 0.25
+    cross_track_max_m: float = 0.40
+    final_distance_m: float = 0.30
+
+    def check(self):
+        for name, value in asdict(self).items():
+            if not (isinstance(value, (int, float)) and value > 0 and math.isfinite(value)):
+                raise ValueError(f"Targets.{name} must be a finite number > 0, got {value!r}")
+        return self
+
+
+TARGETS = Targets()
 
 
 @dataclass
@@ -45,29 +72,45 @@ class Track:
 
 @dataclass
 class RepeatResult:
+    """A repeat's outcome; a figure that cannot be measured (no track) is None.
+
+    ``places``: one entry per itinerary place (:func:`rosstuhl_sim.leg_tracking.place_visits`), judged on
+    ground truth; ``places_reached``: their names, reached in order; ``server_places_reached``: what the
+    FollowRoute server said it passed (places on the way included).
+    """
     success: bool                      # what the FollowRoute server said
     reason: str
-    completed: bool                    # the server said success and every place was reached
+    completed: bool                    # every place reached in order and every target holds
     itinerary: List[str]
     places_reached: List[str]
     duration_s: float
     distance_m: float
-    cross_track_mean_m: float
-    cross_track_p95_m: float
-    cross_track_max_m: float
-    heading_error_mean_deg: float
-    heading_error_p95_deg: float
-    heading_error_max_deg: float
-    final_distance_m: float            # from the chair's true position at the end to the last place
+    cross_track_mean_m: Optional[float]
+    cross_track_p95_m: Optional[float]
+    cross_track_max_m: Optional[float]
+    heading_error_mean_deg: Optional[float]
+    heading_error_p95_deg: Optional[float]
+    heading_error_max_deg: Optional[float]
+    final_distance_m: Optional[float]  # from the chair's true position at the end to the last place
+    start_offset_m: Optional[float] = None   # cross-track error at the first sample
+    places: List[Dict] = field(default_factory=list)
+    server_places_reached: List[str] = field(default_factory=list)
+    legs: List[Dict] = field(default_factory=list)
     targets: Dict[str, bool] = field(default_factory=dict)
     extra: Dict = field(default_factory=dict)
 
     def summary(self):
         verdict = "COMPLETED" if self.completed else "NOT COMPLETED"
+        missed = [name for name, ok in self.targets.items() if not ok]
         return (f"{verdict}: {len(self.places_reached)}/{len(self.itinerary)} places, {self.distance_m:.1f} m in "
-                f"{self.duration_s:.0f} s, cross-track mean {self.cross_track_mean_m:.2f} m / p95 "
-                f"{self.cross_track_p95_m:.2f} m / max {self.cross_track_max_m:.2f} m, final distance "
-                f"{self.final_distance_m:.2f} m ({self.reason})")
+                f"{self.duration_s:.0f} s, cross-track mean {_m(self.cross_track_mean_m)} / p95 "
+                f"{_m(self.cross_track_p95_m)} / max {_m(self.cross_track_max_m)}, final distance "
+                f"{_m(self.final_distance_m)} ({self.reason})" +
+                (f"; {len(missed)} target{'s' * (len(missed) > 1)} missed" if missed else ""))
+
+
+def _m(value):
+    return "n/a" if value is None else f"{value:.2f} m"
 
 
 def _moving_samples(track, step=0.05):
@@ -80,105 +123,203 @@ def _moving_samples(track, step=0.05):
     return np.asarray(keep, dtype=int)
 
 
-def cross_track(taught: Polyline, track: Track):
-    """(N,) signed distance [m] of each sample to the taught path (+ = left of its direction)."""
-    return np.array([taught.project(x, y)[1] for x, y in zip(track.x, track.y)])
+def follow_legs(taught: Polyline, places_xy, track: Track, itinerary, reach_m=TARGETS.reach_m):
+    """The closed :class:`~rosstuhl_sim.leg_tracking.LegTracker` of a recorded track."""
+    legs = itinerary_legs(taught, places_xy, itinerary)
+    return track_legs(legs, places_xy, track.t, track.x, track.y, reach_m=reach_m)
 
 
-def heading_errors(taught: Polyline, track: Track, min_speed=0.1):
-    """(M,) |heading error| [rad] of the samples driven at >= ``min_speed``, to the path either way round."""
-    out = []
-    for x, y, yaw, v in zip(track.x, track.y, track.yaw, track.v):
-        if v < min_speed:
-            continue
-        _, _, direction = taught.project(x, y)
-        e = abs(math.remainder(yaw - direction, 2 * math.pi))
-        out.append(min(e, math.pi - e))
-    return np.asarray(out)
+def heading_errors(track: Track, direction, min_speed=0.1):
+    """(M,) |heading error| [rad] of the samples driven forwards at >= ``min_speed``, to ``direction``
+    ((N,) [rad], the driving direction of the leg being driven at each sample)."""
+    d = np.asarray(direction, dtype=float)
+    keep = (track.v >= min_speed) & np.isfinite(d)
+    return np.abs(np.remainder(track.yaw[keep] - d[keep] + math.pi, 2 * math.pi) - math.pi)
+
+
+def _stats(values):
+    """(mean, p95, max) of an array, or three None when it is empty."""
+    values = np.asarray(values, dtype=float)
+    values = values[np.isfinite(values)]
+    if values.size == 0:
+        return None, None, None
+    return float(np.mean(values)), float(np.percentile(values, 95)), float(np.max(values))
+
+
+def _judge(r: RepeatResult, targets: Targets):
+    """The targets as printed (name -> holds); a figure that is None misses its target."""
+    def le(value, bound):
+        return value is not None and value <= bound + 1e-9
+    allowed = max(targets.cross_track_max_m, r.start_offset_m or 0.0)
+    widened = allowed > targets.cross_track_max_m
+    max_name = f"cross-track max <= {allowed:.2f} m" + (" (the start offset)" if widened else "")
+    return {f"every place reached in order, within {targets.reach_m} m": all(p["reached"] for p in r.places),
+            "the route server reported success": r.success,
+            f"cross-track mean <= {targets.cross_track_mean_m} m": le(r.cross_track_mean_m, targets.cross_track_mean_m),
+            f"cross-track p95 <= {targets.cross_track_p95_m} m": le(r.cross_track_p95_m, targets.cross_track_p95_m),
+            max_name: le(r.cross_track_max_m, allowed),
+            f"final distance <= {targets.final_distance_m} m": le(r.final_distance_m, targets.final_distance_m)}
 
 
 def measure(taught: Polyline, places_xy: Dict[str, tuple], track: Track, itinerary, success, reason,
-            places_reached, extra=None, end_time=None):
+            places_reached, extra=None, end_time=None, targets: Targets = TARGETS):
     """The :class:`RepeatResult` of one repeat (see the module docstring).
 
-    ``end_time`` [s, the track's clock]: when the server reported the end; the
-    final distance is the chair's there (default: the track's last sample).
+    ``places_xy``: each place's taught position, in the order they were marked; ``places_reached``:
+    what the server said (kept as ``server_places_reached``).  ``end_time`` [s, the track's clock]: when
+    the server reported the end; the final distance is the chair's there (default: the track's last
+    sample).  Completed: every itinerary place reached in order and every one of ``targets`` holds.
     """
-    moving = _moving_samples(track)
-    sub = Track(track.t[moving], track.x[moving], track.y[moving], track.yaw[moving], track.v[moving])
-    xt = np.abs(cross_track(taught, sub)) if len(sub) else np.zeros(1)
-    he = np.degrees(heading_errors(taught, track))
-    if len(he) == 0:
-        he = np.zeros(1)
-    last = itinerary[-1]
+    targets.check()
+    tracker = follow_legs(taught, places_xy, track, itinerary, targets.reach_m) if len(track) else None
+    lateral = np.abs(np.asarray(tracker.lateral if tracker else [], dtype=float))
+    mean, p95, xmax = _stats(lateral[_moving_samples(track)] if len(track) else [])
+    he = np.degrees(heading_errors(track, tracker.direction)) if tracker else []
+    he_mean, he_p95, he_max = _stats(he)
+    final = None
     if len(track):
         k = len(track) - 1 if end_time is None else int(np.clip(np.searchsorted(track.t, end_time), 0, len(track) - 1))
-        final = math.hypot(track.x[k] - places_xy[last][0], track.y[k] - places_xy[last][1])
-    else:
-        final = math.inf
-    reached = list(places_reached)
-    all_places = len(reached) >= len(itinerary)
-    r = RepeatResult(success=bool(success), reason=str(reason), completed=bool(success) and all_places,
-                     itinerary=list(itinerary), places_reached=reached,
+        last = places_xy[itinerary[-1]]
+        final = math.hypot(track.x[k] - last[0], track.y[k] - last[1])
+    visits = place_visits(tracker, t0=track.t[0]) if tracker else \
+        [{"place": p, "order": i + 1, "reached": False, "t_s": None, "distance_m": None, "x": None, "y": None,
+          "turn_round": False} for i, p in enumerate(itinerary)]
+    r = RepeatResult(success=bool(success), reason=str(reason), completed=False, itinerary=list(itinerary),
+                     places_reached=tracker.reached() if tracker else [],
                      duration_s=float(track.t[-1] - track.t[0]) if len(track) else 0.0,
                      distance_m=path_length(np.stack([track.x, track.y], axis=1)) if len(track) else 0.0,
-                     cross_track_mean_m=float(np.mean(xt)), cross_track_p95_m=float(np.percentile(xt, 95)),
-                     cross_track_max_m=float(np.max(xt)),
-                     heading_error_mean_deg=float(np.mean(he)), heading_error_p95_deg=float(np.percentile(he, 95)),
-                     heading_error_max_deg=float(np.max(he)), final_distance_m=float(final), extra=dict(extra or {}))
-    r.targets = {"every place reached": all_places,
-                 f"cross-track mean < {TARGETS['cross_track_mean_m']} m": r.cross_track_mean_m <
-                 TARGETS["cross_track_mean_m"],
-                 f"cross-track max < {TARGETS['cross_track_max_m']} m": r.cross_track_max_m <
-                 TARGETS["cross_track_max_m"],
-                 f"within {TARGETS['final_distance_m']} m of the last place at success":
-                     bool(success) and final <= TARGETS["final_distance_m"]}
+                     cross_track_mean_m=mean, cross_track_p95_m=p95, cross_track_max_m=xmax,
+                     heading_error_mean_deg=he_mean, heading_error_p95_deg=he_p95, heading_error_max_deg=he_max,
+                     final_distance_m=final, start_offset_m=float(lateral[0]) if len(lateral) else None,
+                     places=visits, server_places_reached=list(places_reached), extra=dict(extra or {}),
+                     legs=[{"from": leg.start, "to": leg.end, "along_taught": leg.along_taught,
+                            "length_m": round(leg.length, 2)} for leg in itinerary_legs(taught, places_xy, itinerary)])
+    r.targets = _judge(r, targets)
+    r.completed = all(r.targets.values())
     return r
 
 
-def write_report(folder, result: RepeatResult, taught: Polyline, places_xy, track: Track, hypotheses=None,
-                 title="ROSStuhl teach and repeat in simulation"):
-    """Write ``result.json`` and ``result.png`` into ``folder``; returns their paths.
+def strict_json(value):
+    """``value`` with every float that is not finite (NaN, +-inf) as None, numpy scalars as Python ones:
+    what ``json.dumps(..., allow_nan=False)`` accepts."""
+    if isinstance(value, dict):
+        return {str(k): strict_json(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [strict_json(v) for v in value]
+    if isinstance(value, np.generic):
+        value = value.item()
+    if isinstance(value, float) and not math.isfinite(value):
+        return None
+    return value
 
-    ``hypotheses``: rows (t [s], snapshot index, heading [rad], idf, reverse 0/1), may be empty.
+
+def write_report(folder, result: RepeatResult, taught: Polyline, places_xy, track: Track, hypotheses=None,
+                 title="ROSStuhl teach and repeat in simulation", tau=None):
+    """Write ``result.json`` (strict JSON: a figure that is not finite is null) and ``result.png`` into
+    ``folder``; returns their paths.
+
+    ``hypotheses``: rows (t [s], snapshot index, heading [rad], idf, reverse 0/1), may be empty; ``tau``:
+    the failure threshold drawn on the IDF plot (default: ``result.extra["tau"]`` where there is one).
     """
     import os
     os.makedirs(folder, exist_ok=True)
     json_path = os.path.join(folder, "result.json")
     with open(json_path + ".part", "w") as f:
-        json.dump(asdict(result), f, indent=2, sort_keys=True)
+        f.write(json.dumps(strict_json(asdict(result)), indent=2, sort_keys=True, allow_nan=False))
         f.write("\n")
     os.replace(json_path + ".part", json_path)
     png_path = os.path.join(folder, "result.png")
-    _plot(png_path, result, taught, places_xy, track, hypotheses, title)
+    tau = result.extra.get("tau") if tau is None else tau
+    tracker = follow_legs(taught, places_xy, track, result.itinerary) if len(track) else None
+    _plot(png_path, result, taught, places_xy, track, tracker, hypotheses, title, tau)
     return json_path, png_path
 
 
-def _plot(path, result, taught, places_xy, track, hypotheses, title):
+def _title(fig, result, title, width=120):
+    """The verdict in large letters (red when not completed), then the title and summary wrapped to the
+    figure's width; returns the figure fraction the text takes from the top."""
+    import textwrap
+    colour = "tab:green" if result.completed else "tab:red"
+    fig.text(0.5, 0.99, "COMPLETED" if result.completed else "NOT COMPLETED", ha="center", va="top",
+             fontsize=18, weight="bold", color=colour)
+    missed = [name for name, ok in result.targets.items() if not ok]
+    text = "\n".join(textwrap.fill(line, width) for line in
+                     [title, result.summary()] + ([f"missed: {'; '.join(missed)}"] if missed else []))
+    fig.text(0.5, 0.955, text, ha="center", va="top", fontsize=9, color="black" if result.completed else colour)
+    return 0.055 + 0.0125 * (text.count("\n") + 1)
+
+
+def _top_view(ax, fig, result, taught, places_xy, track, tracker):
+    ax.plot(taught.points[:, 0], taught.points[:, 1], color="0.55", lw=6, alpha=0.5, label="taught (ground truth)")
+    if tracker is not None:
+        xt = np.abs(np.asarray(tracker.lateral))
+        sc = ax.scatter(track.x, track.y, c=xt, s=3, cmap="viridis", vmin=0, vmax=max(0.5, float(np.nanmax(xt))),
+                        label="followed (ground truth)")
+        fig.colorbar(sc, ax=ax, fraction=0.03, pad=0.01, label="cross-track error to the leg driven [m]")
+        ax.plot(track.x[0], track.y[0], "o", color="tab:red", ms=8, label="repeat start")
+        ax.plot(track.x[-1], track.y[-1], "s", color="tab:red", ms=8, label="repeat end")
+        _leg_arrows(ax, tracker.legs, aside=max(0.8, 0.03 * float(np.ptp(taught.points, axis=0).max())))
+    for name, (x, y) in places_xy.items():
+        ax.plot(x, y, "k^", ms=10)
+        ax.annotate(name, (x, y), textcoords="offset points", xytext=(6, 6), fontsize=13, weight="bold")
+    visits = {}
+    for p in result.places:
+        if p["x"] is None:
+            continue
+        visits[p["place"]] = visits.get(p["place"], -1) + 1     # a place visited again: its label below
+        ax.plot(p["x"], p["y"], "o" if p["reached"] else "X", ms=9, mfc="none" if p["reached"] else "tab:red",
+                mec="tab:green" if p["reached"] else "tab:red", mew=2)
+        ax.annotate(f"{p['order']}: {p['place']} {p['t_s']:.0f} s {p['distance_m']:.2f} m"
+                    + (" turned round" if p["turn_round"] else ""), (p["x"], p["y"]), textcoords="offset points",
+                    xytext=(8, -14 - 11 * visits[p["place"]]), fontsize=8,
+                    color="tab:orange" if p["turn_round"] else ("tab:green" if p["reached"] else "tab:red"))
+    ax.plot([], [], "o", mfc="none", mec="tab:green", mew=2, label="place reached (k: name, time, distance)")
+    ax.plot([], [], "X", color="tab:red", label="place missed")
+    ax.set_aspect("equal", adjustable="datalim")
+    ax.set_xlabel("x [m]")
+    ax.set_ylabel("y [m]")
+    ax.grid(alpha=0.3)
+    ax.legend(loc="best", fontsize=8)
+
+
+def _leg_arrows(ax, legs, aside=0.8):
+    """An arrow per leg at its middle, ``aside`` [m] to the left of its driving direction (legs driven both
+    ways do not overlap), labelled "k: A->B"."""
+    colours = ["tab:blue", "tab:purple", "tab:brown", "tab:pink", "tab:cyan", "tab:olive"]
+    for k, leg in enumerate(legs):
+        x, y, yaw = leg.path.at(leg.length / 2)
+        lx, ly = x - aside * math.sin(yaw), y + aside * math.cos(yaw)
+        c = colours[k % len(colours)]
+        ax.annotate("", xy=(lx + 0.6 * math.cos(yaw), ly + 0.6 * math.sin(yaw)),
+                    xytext=(lx - 0.6 * math.cos(yaw), ly - 0.6 * math.sin(yaw)),
+                    arrowprops=dict(arrowstyle="-|>", color=c, lw=2))
+        ax.annotate(f"{k + 1}: {leg.start}->{leg.end}" + ("" if leg.along_taught else " (reversed)"),
+                    (lx, ly), textcoords="offset points", xytext=(0, 8), fontsize=8, color=c, ha="center")
+
+
+def _time_marks(axes, result, label_ax):
+    """Dotted lines when each place was reached (green) or missed (red), orange where the chair turned round."""
+    for p in result.places:
+        if p["t_s"] is None:
+            continue
+        colour = "tab:orange" if p["turn_round"] else ("tab:green" if p["reached"] else "tab:red")
+        for ax in axes:
+            ax.axvline(p["t_s"], color=colour, ls=":" if not p["turn_round"] else "--", lw=1.2)
+        label_ax.annotate(p["place"] + (" (turn)" if p["turn_round"] else ""), (p["t_s"], 1.0),
+                          xycoords=("data", "axes fraction"), xytext=(2, -10), textcoords="offset points",
+                          fontsize=8, color=colour)
+
+
+def _plot(path, result, taught, places_xy, track, tracker, hypotheses, title, tau):
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
-    fig = plt.figure(figsize=(11, 11), dpi=100)
-    top = fig.add_axes([0.07, 0.47, 0.88, 0.47])
-    top.plot(taught.points[:, 0], taught.points[:, 1], color="0.55", lw=6, alpha=0.5, label="taught (ground truth)")
-    if len(track):
-        xt = np.abs(cross_track(taught, track))
-        sc = top.scatter(track.x, track.y, c=xt, s=3, cmap="viridis", vmin=0, vmax=max(0.5, float(xt.max())),
-                         label="followed (ground truth)")
-        fig.colorbar(sc, ax=top, fraction=0.03, pad=0.01, label="cross-track error [m]")
-        top.plot(track.x[0], track.y[0], "o", color="tab:red", ms=8, label="repeat start")
-        top.plot(track.x[-1], track.y[-1], "s", color="tab:red", ms=8, label="repeat end")
-    for name, (x, y) in places_xy.items():
-        top.plot(x, y, "k^", ms=10)
-        top.annotate(name, (x, y), textcoords="offset points", xytext=(6, 6), fontsize=13, weight="bold")
-    top.set_aspect("equal", adjustable="datalim")
-    top.set_xlabel("x [m]")
-    top.set_ylabel("y [m]")
-    top.grid(alpha=0.3)
-    top.legend(loc="best", fontsize=8)
-    top.set_title(f"{title}\n{result.summary()}", fontsize=9)
-    middle = fig.add_axes([0.07, 0.24, 0.80, 0.17])
-    bottom = fig.add_axes([0.07, 0.05, 0.80, 0.15], sharex=middle)
+    fig = plt.figure(figsize=(11, 12), dpi=100)
+    head = _title(fig, result, title)
+    top = fig.add_axes([0.09, 0.46, 0.86, 1.0 - head - 0.49])
+    _top_view(top, fig, result, taught, places_xy, track, tracker)
+    middle = fig.add_axes([0.10, 0.24, 0.78, 0.17])
+    bottom = fig.add_axes([0.10, 0.05, 0.78, 0.15], sharex=middle)
     t0 = track.t[0] if len(track) else 0.0
     if hypotheses is not None and len(hypotheses):
         h = np.asarray(hypotheses, dtype=float)
@@ -188,14 +329,18 @@ def _plot(path, result, taught, places_xy, track, hypotheses, title):
         # The heading the chair steers by: on reversed legs the snapshot looks backwards.
         rev = h[:, 4] if h.shape[1] > 4 else np.zeros(len(h))
         steer = np.degrees(np.remainder(h[:, 2] + np.pi * rev + np.pi, 2 * np.pi) - np.pi)
-        right.plot(h[:, 0] - t0, steer, color="tab:orange", lw=1)
+        right.plot(h[:, 0] - t0, steer, color="tab:orange", lw=0.6, alpha=0.7)
         right.set_ylabel("steering\nheading [deg]", color="tab:orange")
+    if tau is not None and math.isfinite(tau):
+        middle.axhline(tau, color="tab:red", ls="--", lw=1.5, label=f"tau {tau:.4g} (failure above it)")
+        middle.legend(loc="lower right", fontsize=8)
     middle.grid(alpha=0.3)
-    if len(track):
-        bottom.plot(track.t - t0, cross_track(taught, track), color="tab:green", lw=1)
+    if tracker is not None:
+        bottom.plot(track.t - t0, tracker.lateral, color="tab:green", lw=1)
     bottom.axhline(0, color="0.5", lw=0.5)
-    bottom.set_ylabel("cross-track [m]\n(+ = left)")
-    bottom.set_xlabel("time since the goal was sent [s]")
+    bottom.set_ylabel("cross-track [m] to the\nleg driven (+ = left)")
+    bottom.set_xlabel("time since the goal was sent [s]; dotted: a place reached (red: missed), dashed: turned round")
     bottom.grid(alpha=0.3)
+    _time_marks([middle, bottom], result, middle)
     fig.savefig(path)
     plt.close(fig)

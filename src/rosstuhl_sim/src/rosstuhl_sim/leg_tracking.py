@@ -1,0 +1,253 @@
+"""Which leg of an itinerary the chair drives, judged on ground truth: the cross-track error to that leg,
+when and how close each place was reached, and where the chair turned round.
+
+A repeat follows an itinerary (places in order, e.g. ``A B C D C``) over a taught path (the chair's true
+path while it was taught, its places marked along it in order).  Each pair of successive places is a
+:class:`Leg`: the part of the taught path between them, in the order it is driven: along the taught
+direction or against it (the chair turns round at the place between two legs of opposite direction).
+
+:class:`LegTracker` takes the chair's true positions one at a time (the demo's console feeds it live,
+:func:`rosstuhl_sim.sim_report.measure` a recorded track) and keeps
+
+* the **leg being driven**, from the first; the cross-track error of each sample is measured to that
+  leg alone, near the chair's progress along it (within ``window_m``), never to the nearest point of
+  the whole taught path, so a chair that drives another leg of a loop, or the right road the wrong way
+  round, shows its true error;
+* **reaching a place**: once the chair's progress comes within ``approach_m`` of the leg's end, its
+  closest approach to the end place's taught position (where it was marked) is followed; when the
+  chair moves ``leave_m`` away from that closest point again (it passed the place, or turned round
+  there and left), the place is reached (closest distance <= ``reach_m``) or missed, at the time of
+  the closest point, and the next leg begins there (the samples since are measured again on it).
+  The last place is decided the same way, or at :meth:`LegTracker.close` when the track ends first
+  (the chair stopped there).  The first place is where the repeat starts: it counts as reached at the
+  first sample, at whatever distance the chair was put down.
+
+Units: metres, seconds, radians; +lateral = left of the driving direction.  No ROS, no clock.
+"""
+import math
+from dataclasses import dataclass
+from typing import Dict, List, Optional
+
+import numpy as np
+
+from .route_geometry import Polyline
+
+
+@dataclass(frozen=True)
+class Leg:
+    """One leg: from place ``start`` to ``end``, the taught path between them as driven (``path``)."""
+    start: str
+    end: str
+    s_start: float           # arc length of ``start`` on the taught path [m]
+    s_end: float             # arc length of ``end`` [m]
+    path: Polyline           # from start to end, in the driving direction
+
+    @property
+    def along_taught(self):
+        """True when driven in the taught direction, False against it."""
+        return self.s_end >= self.s_start
+
+    @property
+    def length(self):
+        return self.path.length
+
+
+def place_arc_lengths(taught: Polyline, places_xy: Dict[str, tuple], tolerance=0.25):
+    """Arc length [m] on ``taught`` of each place, the places in the order they were marked (the mapping's
+    order).  Each place is searched for from the previous one on, so a path that passes a place's spot
+    twice (a loop) gives the pass where it was marked: the first point within ``tolerance`` [m], the
+    closest of that pass; the closest point after the previous place where no point is that close."""
+    pts, s = taught.points, taught.arc_lengths()
+    out, start = {}, 0
+    for name, xy in places_xy.items():
+        d = np.hypot(pts[start:, 0] - xy[0], pts[start:, 1] - xy[1])
+        near = np.flatnonzero(d <= tolerance)
+        if len(near):
+            end = near[0] + int(np.argmax(d[near[0]:] > tolerance)) if np.any(d[near[0]:] > tolerance) else len(d)
+            i = near[0] + int(np.argmin(d[near[0]:end]))
+        else:
+            i = int(np.argmin(d))
+        start += i
+        out[name] = float(s[start])
+    return out
+
+
+def itinerary_legs(taught: Polyline, places_xy: Dict[str, tuple], itinerary: List[str]):
+    """The :class:`Leg` list of ``itinerary`` (>= 2 places of ``places_xy``) on the taught path."""
+    s = place_arc_lengths(taught, places_xy)
+    missing = [p for p in itinerary if p not in s]
+    if missing:
+        raise KeyError(f"itinerary place(s) {', '.join(missing)} not among the taught places {', '.join(s)}")
+    return [Leg(a, b, s[a], s[b], taught.section(s[a], s[b])) for a, b in zip(itinerary, itinerary[1:])]
+
+
+@dataclass(frozen=True)
+class PlaceEvent:
+    """``kind``: "start" (the first place), "reached", "missed" (passed farther than the reach radius),
+    "turn" (turning round at ``place``); ``order``: 1-based position in the itinerary."""
+    kind: str
+    place: str
+    order: int
+    t: float                 # [s] of the track's clock
+    x: float
+    y: float
+    distance: float          # [m] from the place's taught position at the closest point
+
+
+class _WindowedPath:
+    """Projection onto a polyline restricted to arc lengths [lo, hi] (a segment partly inside is cut)."""
+
+    def __init__(self, path: Polyline):
+        self.points = path.points
+        self.seg = np.diff(self.points, axis=0)
+        self.len = np.hypot(self.seg[:, 0], self.seg[:, 1])
+        self.s = path.arc_lengths()
+        self.length = float(self.s[-1])
+
+    def project(self, x, y, lo, hi):
+        """(s, lateral, yaw) of the nearest point with lo <= s <= hi (clamped into the path)."""
+        lo, hi = max(lo, 0.0), min(hi, self.length)
+        first = min(max(int(np.searchsorted(self.s, lo, side="right")) - 1, 0), len(self.len) - 1)
+        last = min(max(int(np.searchsorted(self.s, hi, side="left")), first + 1), len(self.len))
+        seg, ln, s0, p0 = self.seg[first:last], self.len[first:last], self.s[first:last], self.points[first:last]
+        rel = np.array([x, y]) - p0
+        safe = np.where(ln > 0, ln, 1.0)
+        t = np.where(ln > 0, np.einsum("ij,ij->i", rel, seg) / safe ** 2, 0.0)
+        t = np.clip(t, np.clip((lo - s0) / safe, 0, 1), np.clip((hi - s0) / safe, 0, 1))
+        d2 = np.sum((p0 + t[:, None] * seg - [x, y]) ** 2, axis=1)
+        i = int(np.argmin(d2))
+        cross = seg[i, 0] * rel[i, 1] - seg[i, 1] * rel[i, 0]
+        lateral = math.copysign(math.sqrt(d2[i]), cross) if d2[i] > 0 else 0.0
+        yaw = math.atan2(seg[i, 1], seg[i, 0]) if ln[i] > 0 else self._yaw_near(first + i)
+        return float(s0[i] + t[i] * ln[i]), lateral, yaw
+
+    def _yaw_near(self, i):
+        """Direction of the nearest segment of non-zero length to segment ``i`` (0 if there is none)."""
+        ok = np.flatnonzero(self.len > 0)
+        if not len(ok):
+            return 0.0
+        j = ok[np.argmin(np.abs(ok - i))]
+        return float(math.atan2(self.seg[j, 1], self.seg[j, 0]))
+
+
+class LegTracker:
+    """Follows a repeat along its itinerary's legs (see the module docstring).
+
+    Per sample it keeps ``lateral`` [m] (to the leg being driven), ``direction`` [rad] (of that leg
+    there, driving direction) and ``leg_of`` (the leg's index); ``events`` are the :class:`PlaceEvent`
+    so far in time order.
+    """
+
+    def __init__(self, legs: List[Leg], places_xy: Dict[str, tuple], reach_m=0.5, approach_m=1.0,
+                 leave_m=0.1, window_m=1.0):
+        if not legs:
+            raise ValueError("an itinerary of at least two places (one leg) is needed")
+        self.legs, self.places_xy = legs, {k: (float(v[0]), float(v[1])) for k, v in places_xy.items()}
+        self.reach_m, self.approach_m, self.leave_m, self.window_m = reach_m, approach_m, leave_m, window_m
+        self._paths = [_WindowedPath(leg.path) for leg in legs]
+        self.t, self.xy = [], []
+        self.lateral, self.direction, self.leg_of = [], [], []
+        self.events: List[PlaceEvent] = []
+        self.leg = 0                # the leg being driven
+        self.done = False           # the last place is decided
+        self._progress = 0.0
+        self._near = None           # (distance, sample) of the closest approach to the leg's end so far
+
+    @property
+    def itinerary(self):
+        return [self.legs[0].start] + [leg.end for leg in self.legs]
+
+    def reached(self):
+        """Names of the places reached so far, in itinerary order (a missed one is left out)."""
+        return [e.place for e in self.events if e.kind in ("start", "reached")]
+
+    def add(self, t, x, y):
+        """One ground-truth sample; returns the events it completed (a list, often empty)."""
+        before = len(self.events)
+        self.t.append(float(t))
+        self.xy.append((float(x), float(y)))
+        for store in (self.lateral, self.direction, self.leg_of):
+            store.append(math.nan)
+        i = len(self.t) - 1
+        if i == 0:
+            self._event("start", self.legs[0].start, 1, 0)
+        while i < len(self.t):
+            switched = self._step(i)
+            i = i + 1 if switched is None else switched + 1
+        return self.events[before:]
+
+    def close(self):
+        """The track has ended: decide a place whose closest approach is pending; returns its events."""
+        before = len(self.events)
+        if self._near is not None and not self.done:
+            self._decide()
+        return self.events[before:]
+
+    def _step(self, i):
+        """Measure sample ``i`` on the current leg; returns the sample the next leg starts after, or None."""
+        x, y = self.xy[i]
+        s, lateral, yaw = self._paths[self.leg].project(x, y, self._progress - self.window_m,
+                                                        self._progress + self.window_m)
+        self._progress = s
+        self.lateral[i], self.direction[i], self.leg_of[i] = lateral, yaw, self.leg
+        if self.done:
+            return None
+        leg = self.legs[self.leg]
+        ex, ey = self.places_xy[leg.end]
+        d = math.hypot(x - ex, y - ey)
+        if self._near is None and s >= leg.length - self.approach_m:
+            self._near = (d, i)
+        if self._near is None:
+            return None
+        if d < self._near[0]:
+            self._near = (d, i)
+        elif d > self._near[0] + self.leave_m:
+            return self._decide()
+        return None
+
+    def _decide(self):
+        """The current leg's end is reached or missed at its closest approach; the next leg starts there."""
+        distance, i = self._near
+        leg, order = self.legs[self.leg], self.leg + 2
+        self._event("reached" if distance <= self.reach_m else "missed", leg.end, order, i, distance)
+        self._near = None
+        if self.leg + 1 == len(self.legs):
+            self.done = True
+            return None
+        if self.legs[self.leg + 1].along_taught != leg.along_taught:
+            self._event("turn", leg.end, order, i, distance)
+        self.leg += 1
+        self._progress = 0.0
+        return i
+
+    def _event(self, kind, place, order, i, distance=None):
+        x, y = self.xy[i]
+        if distance is None:
+            px, py = self.places_xy[place]
+            distance = math.hypot(x - px, y - py)
+        self.events.append(PlaceEvent(kind, place, order, self.t[i], x, y, float(distance)))
+
+
+def track_legs(legs: List[Leg], places_xy, t, x, y, **params) -> LegTracker:
+    """A :class:`LegTracker` fed a whole track (arrays of equal length) and closed."""
+    tracker = LegTracker(legs, places_xy, **params)
+    for row in zip(t, x, y):
+        tracker.add(*row)
+    tracker.close()
+    return tracker
+
+
+def place_visits(tracker: LegTracker, t0=0.0) -> List[Dict[str, Optional[float]]]:
+    """One entry per itinerary place: place, order, reached (bool), t_s (since ``t0``), distance_m, x, y,
+    turn_round (the chair turned round there); t_s/distance/x/y None for a place never come to."""
+    decided = {e.order: e for e in tracker.events if e.kind in ("start", "reached", "missed")}
+    turns = {e.order for e in tracker.events if e.kind == "turn"}
+    out = []
+    for order, place in enumerate(tracker.itinerary, start=1):
+        e = decided.get(order)
+        out.append({"place": place, "order": order, "reached": bool(e and e.kind != "missed"),
+                    "t_s": None if e is None else round(e.t - t0, 2),
+                    "distance_m": None if e is None else round(e.distance, 3),
+                    "x": None if e is None else round(e.x, 3), "y": None if e is None else round(e.y, 3),
+                    "turn_round": order in turns})
+    return out
