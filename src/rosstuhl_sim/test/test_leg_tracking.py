@@ -124,3 +124,12 @@ def test_the_last_place_where_the_chair_stops_before_it_is_decided_at_the_end():
     track = drive([[0, 0], [9.7, 0]])
     tracker = track_legs(itinerary_legs(line, places, ["A", "B"]), places, track.t, track.x, track.y)
     assert tracker.events[-1].kind == "reached" and tracker.events[-1].distance == pytest.approx(0.3, abs=0.02)
+
+
+def test_an_overshoot_past_the_last_place_is_final_distance_not_cross_track_error():
+    line = Polyline(np.array([[0, 0], [10, 0]], dtype=float))
+    places = {"A": (0.0, 0.0), "B": (10.0, 0.0)}
+    r = measure(line, places, drive([[0, 0.05], [10.5, 0.05]]), ["A", "B"], True, "reached B", ["A", "B"])
+    assert r.cross_track_max_m == pytest.approx(0.05) and r.places[1]["distance_m"] == pytest.approx(0.05, abs=0.01)
+    assert r.final_distance_m == pytest.approx(0.5, abs=0.01)
+    assert [name for name, ok in r.targets.items() if not ok] == ["final distance <= 0.3 m"]

@@ -156,6 +156,9 @@ def test_measure_on_a_known_track(tmp_path):
                                        [(100.0, 1, 0.1, 5.0, 0.0), (101.0, 2, -0.1, 6.0, 1.0)], tau=8.0)
     assert json.load(open(json_path))["cross_track_mean_m"] == pytest.approx(0.05)
     assert os.path.getsize(png_path) > 10_000
+    again = Track.from_rows(np.loadtxt(str(tmp_path / "ground_truth.csv"), delimiter=",", skiprows=1))
+    assert measure(taught, places, again, ["A", "B"], True, "reached B", ["A", "B"]).cross_track_mean_m == \
+        pytest.approx(0.05)
 
 
 def test_the_start_offset_is_the_cross_track_max_allowed_where_it_is_larger():

@@ -12,7 +12,8 @@ direction or against it (the chair turns round at the place between two legs of 
 * the **leg being driven**, from the first; the cross-track error of each sample is measured to that
   leg alone, near the chair's progress along it (within ``window_m``), never to the nearest point of
   the whole taught path, so a chair that drives another leg of a loop, or the right road the wrong way
-  round, shows its true error;
+  round, shows its true error; before the leg's start or past its end it is measured square to the
+  leg's direction there (an overshoot is the final distance's, not cross-track error);
 * **reaching a place**: once the chair's progress comes within ``approach_m`` of the leg's end, its
   closest approach to the end place's taught position (where it was marked) is followed; when the
   chair moves ``leave_m`` away from that closest point again (it passed the place, or turned round
@@ -95,18 +96,29 @@ class PlaceEvent:
 
 
 class _WindowedPath:
-    """Projection onto a polyline restricted to arc lengths [lo, hi] (a segment partly inside is cut)."""
+    """Projection onto a leg restricted to arc lengths [lo, hi] (a segment partly inside is cut).
 
-    def __init__(self, path: Polyline):
-        self.points = path.points
+    The leg is extended ``extension`` [m] straight on beyond both ends, so a chair that stands before
+    the start or drives on past the end is measured square to the leg's direction there (its distance
+    along the leg is the final distance's business, not cross-track error); arc lengths stay the leg's
+    own (negative before its start, above its length after its end).
+    """
+
+    def __init__(self, path: Polyline, extension=2.0):
+        pts = path.points
+        seg = np.diff(pts, axis=0)
+        ln = np.hypot(seg[:, 0], seg[:, 1])
+        ok = np.flatnonzero(ln > 0)
+        u0, u1 = (seg[ok[0]] / ln[ok[0]], seg[ok[-1]] / ln[ok[-1]]) if len(ok) else (np.zeros(2), np.zeros(2))
+        self.points = np.vstack([pts[0] - extension * u0, pts, pts[-1] + extension * u1])
         self.seg = np.diff(self.points, axis=0)
         self.len = np.hypot(self.seg[:, 0], self.seg[:, 1])
-        self.s = path.arc_lengths()
-        self.length = float(self.s[-1])
+        self.s = np.concatenate([[0.0], np.cumsum(self.len)]) - extension
+        self.length, self.extension = path.length, extension
 
     def project(self, x, y, lo, hi):
-        """(s, lateral, yaw) of the nearest point with lo <= s <= hi (clamped into the path)."""
-        lo, hi = max(lo, 0.0), min(hi, self.length)
+        """(s, lateral, yaw) of the nearest point with lo <= s <= hi (clamped into the extended leg)."""
+        lo, hi = max(lo, -self.extension), min(hi, self.length + self.extension)
         first = min(max(int(np.searchsorted(self.s, lo, side="right")) - 1, 0), len(self.len) - 1)
         last = min(max(int(np.searchsorted(self.s, hi, side="left")), first + 1), len(self.len))
         seg, ln, s0, p0 = self.seg[first:last], self.len[first:last], self.s[first:last], self.points[first:last]

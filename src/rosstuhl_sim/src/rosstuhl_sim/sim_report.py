@@ -215,8 +215,8 @@ def strict_json(value):
 
 def write_report(folder, result: RepeatResult, taught: Polyline, places_xy, track: Track, hypotheses=None,
                  title="ROSStuhl teach and repeat in simulation", tau=None):
-    """Write ``result.json`` (strict JSON: a figure that is not finite is null) and ``result.png`` into
-    ``folder``; returns their paths.
+    """Write ``result.json`` (strict JSON: a figure that is not finite is null), ``result.png`` and
+    ``ground_truth.csv`` (the track measured) into ``folder``; returns the paths of the first two.
 
     ``hypotheses``: rows (t [s], snapshot index, heading [rad], idf, reverse 0/1), may be empty; ``tau``:
     the failure threshold drawn on the IDF plot (default: ``result.extra["tau"]`` where there is one).
@@ -228,6 +228,10 @@ def write_report(folder, result: RepeatResult, taught: Polyline, places_xy, trac
         f.write(json.dumps(strict_json(asdict(result)), indent=2, sort_keys=True, allow_nan=False))
         f.write("\n")
     os.replace(json_path + ".part", json_path)
+    # The ground truth it was measured on, to measure again (t [s], x [m], y [m], yaw [rad], v [m/s]).
+    np.savetxt(os.path.join(folder, "ground_truth.csv"), np.stack([track.t, track.x, track.y, track.yaw, track.v],
+                                                                  axis=1).reshape(-1, 5),
+               delimiter=",", fmt="%.4f", header="t,x,y,yaw,v", comments="")
     png_path = os.path.join(folder, "result.png")
     tau = result.extra.get("tau") if tau is None else tau
     tracker = follow_legs(taught, places_xy, track, result.itinerary) if len(track) else None
