@@ -133,3 +133,15 @@ def test_an_overshoot_past_the_last_place_is_final_distance_not_cross_track_erro
     assert r.cross_track_max_m == pytest.approx(0.05) and r.places[1]["distance_m"] == pytest.approx(0.05, abs=0.01)
     assert r.final_distance_m == pytest.approx(0.5, abs=0.01)
     assert [name for name, ok in r.targets.items() if not ok] == ["final distance <= 0.3 m"]
+
+
+def test_a_place_is_reached_when_the_chair_stopped_there_not_when_its_turn_on_the_spot_came_closest():
+    line = Polyline(np.array([[0, 0], [10, 0]], dtype=float))
+    places = {"A": (0.0, 0.0), "B": (10.0, 0.0)}
+    track = drive([[0, 0], [10, 0], [0, 0]], left=0.1, pause_at=(1,))
+    turning = np.flatnonzero(track.v == 0)[:-1]
+    track.y[turning] = np.linspace(0.1, 0.06, len(turning))        # the turn wobbles 4 cm closer to B
+    tracker = track_legs(itinerary_legs(line, places, ["A", "B", "A"]), places, track.t, track.x, track.y)
+    (b,) = [e for e in tracker.events if e.kind == "reached" and e.place == "B"]
+    assert b.distance == pytest.approx(0.06, abs=1e-6)                # the closest approach decides
+    assert abs(b.t - track.t[turning[0]]) < 0.2                       # at the stop, 2 s before the closest point

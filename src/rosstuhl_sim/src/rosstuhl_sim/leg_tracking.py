@@ -17,8 +17,9 @@ direction or against it (the chair turns round at the place between two legs of 
 * **reaching a place**: once the chair's progress comes within ``approach_m`` of the leg's end, its
   closest approach to the end place's taught position (where it was marked) is followed; when the
   chair moves ``leave_m`` away from that closest point again (it passed the place, or turned round
-  there and left), the place is reached (closest distance <= ``reach_m``) or missed, at the time of
-  the closest point, and the next leg begins there (the samples since are measured again on it).
+  there and left), the place is reached (closest distance <= ``reach_m``) or missed, at the time the
+  chair first came within ``ARRIVED_M`` of that closest distance, and the next leg begins at the
+  closest point (the samples since are measured again on it).
   The last place is decided the same way, or at :meth:`LegTracker.close` when the track ends first
   (the chair stopped there).  The first place is where the repeat starts: it counts as reached at the
   first sample, at whatever distance the chair was put down.
@@ -142,6 +143,10 @@ class _WindowedPath:
         return float(math.atan2(self.seg[j, 1], self.seg[j, 0]))
 
 
+#: [m] a place is arrived at when the chair first comes this close to its closest approach to it.
+ARRIVED_M = 0.05
+
+
 class LegTracker:
     """Follows a repeat along its itinerary's legs (see the module docstring).
 
@@ -164,6 +169,7 @@ class LegTracker:
         self.done = False           # the last place is decided
         self._progress = 0.0
         self._near = None           # (distance, sample) of the closest approach to the leg's end so far
+        self._approach = 0          # the sample where the approach to the leg's end began
 
     @property
     def itinerary(self):
@@ -208,7 +214,7 @@ class LegTracker:
         ex, ey = self.places_xy[leg.end]
         d = math.hypot(x - ex, y - ey)
         if self._near is None and s >= leg.length - self.approach_m:
-            self._near = (d, i)
+            self._near, self._approach = (d, i), i
         if self._near is None:
             return None
         if d < self._near[0]:
@@ -218,10 +224,15 @@ class LegTracker:
         return None
 
     def _decide(self):
-        """The current leg's end is reached or missed at its closest approach; the next leg starts there."""
+        """The current leg's end is reached or missed by its closest approach, at the time the chair first
+        came within ``ARRIVED_M`` of that (a chair that stops there and turns on the spot arrived when it
+        stopped, not when its last wobble came closest); the next leg starts at the closest point."""
         distance, i = self._near
         leg, order = self.legs[self.leg], self.leg + 2
-        self._event("reached" if distance <= self.reach_m else "missed", leg.end, order, i, distance)
+        ex, ey = self.places_xy[leg.end]
+        arrived = next(j for j in range(self._approach, i + 1)
+                       if math.hypot(self.xy[j][0] - ex, self.xy[j][1] - ey) <= distance + ARRIVED_M)
+        self._event("reached" if distance <= self.reach_m else "missed", leg.end, order, arrived, distance)
         self._near = None
         if self.leg + 1 == len(self.legs):
             self.done = True
