@@ -66,7 +66,8 @@ def build_parser():
         description="Teach a route to the simulated chair and repeat it with visual route following; "
                     "prints the followed route's numbers and writes result.json and result.png.")
     p.add_argument("--scenario", default=None,
-                   help="scenario YAML (default: rosstuhl_sim/config/scenarios/default.yaml; docs/simulation.md)")
+                   help="scenario: a YAML file (a relative path from here) or the name of a shipped one in "
+                        "rosstuhl_sim/config/scenarios (default: default; docs/simulation.md)")
     p.add_argument("--out", default=None, help=f"output folder (default: {default_out_dir()})")
     p.add_argument("--reteach", action="store_true", help="teach again even if this scenario's memory exists")
     p.add_argument("--teach-only", action="store_true", help="teach (or reuse) and stop before the repeat")
