@@ -16,8 +16,8 @@ direction or against it (the chair turns round at the place between two legs of 
   leg's direction there (an overshoot is the final distance's, not cross-track error);
 * **reaching a place**: once the chair's progress comes within ``approach_m`` of the leg's end, its
   closest approach to the end place's taught position (where it was marked) is followed; when the
-  chair moves ``leave_m`` away from that closest point again (it passed the place, or turned round
-  there and left), the place is reached (closest distance <= ``reach_m``) or missed, at the time the
+  chair's distance to the place grows ``leave_m`` beyond that closest distance (it passed the place,
+  or turned round there and left), the place is reached (closest distance <= ``reach_m``) or missed, at the time the
   chair first came within ``ARRIVED_M`` of that closest distance, and the next leg begins at the
   closest point (the samples since are measured again on it).
   The last place is decided the same way, or at :meth:`LegTracker.close` when the track ends first
