@@ -123,12 +123,15 @@ class Cascade:
         raw_memory : sequence of raw snapshot images (as the camera gave them)
         model : omnicam camera model, needed when a pipeline unwraps
         """
-        from omnicam.pipeline import Pipeline
+        from omnicam.pipeline import Pipeline, PipelineError
         stages = []
         for k, s in enumerate(load_stages(path)):
-            pipeline = Pipeline.from_list(s["pipeline"])
-            if pipeline.unwraps and model is None:
+            if Pipeline.from_list(s["pipeline"], "any").unwraps and model is None:
                 raise TauFileError(f"{path}: stages[{k}].pipeline: the pipeline unwraps; a camera model is needed")
+            try:   # no model: the snapshots and views are panoramas
+                pipeline = Pipeline.from_list(s["pipeline"], "camera" if model is not None else "panorama")
+            except PipelineError as e:
+                raise TauFileError(f"{path}: stages[{k}].pipeline: {e}") from None
 
             def run(img, p=pipeline):
                 return p.apply(img, model)[0]
@@ -176,7 +179,7 @@ def _check_stage(path, where, spec):
         raise TauFileError(f"{path}: {where}: must be a mapping with pipeline, idf and tau")
     _check_keys(path, f"{where}.", spec, STAGE_KEYS)
     try:
-        Pipeline.from_list(spec["pipeline"] or [])
+        Pipeline.from_list(spec["pipeline"] or [], "any")   # made on camera images or on panoramas
     except (PipelineError, TypeError, ValueError, AttributeError) as e:
         raise TauFileError(f"{path}: {where}.pipeline: {e}") from None
     if spec["idf"] not in vca.IDFS:

@@ -9,7 +9,28 @@ A pipeline is a list of one-key mappings, the rosparam form of Figure 3.11::
 
 Every element maps ``(image, model) -> (image, model)``.  Before ``Unwrap``
 the model is a :class:`omnicam.models.CameraModel`, after it a
-:class:`omnicam.models.PanoramaModel`.  Panoramas wrap around in azimuth:
+:class:`omnicam.models.PanoramaModel`.
+
+What the pipeline's input is, ``source``, is fixed at construction:
+
+* ``"camera"`` (the default; the nodes, where every frame has its camera
+  info): raw camera images.  The elements that need a panorama
+  (LowResolution, Sobel, ZeroMean, LocalZeroMean, LBP, PCHL) need an
+  ``Unwrap`` before them; without one the pipeline is refused ("needs a
+  panorama: put Unwrap before it"), since an image with a calibration is a
+  camera image, not a panorama.
+* ``"panorama"`` (a file or memory with no calibration): already unwrapped
+  panoramas.  Every element that needs a panorama takes them as they are;
+  with no model given, :meth:`Pipeline.apply` assumes
+  :func:`assumed_panorama_model` (square pixels, horizon at the bottom row).
+  ``Unwrap`` and ``ReducedVerticalFOV`` need a camera model and are refused.
+* ``"any"``: where the input is not known yet (an experiment's
+  configuration before its pairs, a tau file): valid when it is valid for
+  one of the two; the pipeline is then built for camera images if it can
+  be, else for panoramas.  Build it again with the real source before
+  running it.
+
+Panoramas wrap around in azimuth:
 every neighbourhood operation (Sobel, LocalZeroMean, LBP, PCHL) treats
 columns circularly; at the top and bottom rows the edge row is repeated
 (OpenCV's BORDER_REPLICATE), so the outermost rows see a folded
@@ -28,14 +49,17 @@ import numpy as np
 import yaml
 
 from omnicam import lbp as lbp_mod
-from omnicam.models import CameraModel
+from omnicam.models import CameraModel, PanoramaModel
 from omnicam.unwrap import MAX_PANORAMA_PIXELS, MAX_PANORAMA_SIDE, unwrap
 from omnicam.errors import OmnicamError
 
-__all__ = ["PipelineError", "Pipeline", "ELEMENTS", "to_gray"]
+__all__ = ["PipelineError", "Pipeline", "ELEMENTS", "SOURCES", "to_gray", "assumed_panorama_model"]
 
 
 MAX_PIPELINE_BYTES = 1 << 20   # a pipeline file is a few lines; more is a mistake
+SOURCES = ("camera", "panorama", "any")
+#: why a panorama input refuses the elements that need a camera model
+_NO_CALIBRATION = "the input images are panoramas (no calibration given)"
 
 
 class PipelineError(OmnicamError, ValueError):
@@ -45,8 +69,9 @@ class PipelineError(OmnicamError, ValueError):
 class _Stage:
     """What construction knows about the data flowing between elements."""
 
-    def __init__(self):
-        self.unwrapped = False
+    def __init__(self, source="camera"):
+        self.source = source
+        self.unwrapped = source == "panorama"  # the image is a panorama (input, or after Unwrap)
         self.vfov = None  # (min, max) deg when ReducedVerticalFOV set it
         self.size = None  # (H, W) when it is known before running
         self.labels = None  # number of labels after LBP
@@ -108,7 +133,12 @@ class Element:
 
     def needs_panorama(self, stage):
         if not stage.unwrapped:
-            self.fail(None, "needs a panorama: put Unwrap before it")
+            self.fail(None, "needs a panorama: put Unwrap before it (with a calibration given the images are "
+                      "camera images; without one they are taken as panoramas)")
+
+    def needs_camera_model(self, stage):
+        if stage.source == "panorama":
+            self.fail(None, f"needs a camera model, but {_NO_CALIBRATION}: give a calibration or leave it out")
 
     def apply(self, image, model):
         raise NotImplementedError
@@ -125,6 +155,17 @@ def _wrap_columns(image, pad):
     tiled = np.concatenate([image] * (2 * reps + 1), axis=1)
     start = reps * image.shape[1] - pad
     return tiled[:, start:start + image.shape[1] + 2 * pad]
+
+
+def assumed_panorama_model(image):
+    """The :class:`PanoramaModel` taken for a panorama given without a calibration.
+
+    Square pixels over the full turn (360 / W deg per pixel, both ways) with
+    the horizon at the bottom row: elevations 0 .. 360 H / W deg.  Only
+    LowResolution reads it (its output size follows the VFOV).
+    """
+    h, w = np.shape(image)[:2]
+    return PanoramaModel(w, h, 0.0, 360.0 * h / w)
 
 
 def to_gray(image):
@@ -158,6 +199,7 @@ class ReducedVerticalFOV(Element):
     schema = {"min_fov": (float, True, None), "max_fov": (float, True, None)}
 
     def check(self, stage):
+        self.needs_camera_model(stage)
         if stage.unwrapped:
             self.fail(None, "changes the camera model: put it before Unwrap")
         for k in ("min_fov", "max_fov"):
@@ -176,6 +218,7 @@ class Unwrap(Element):
     schema = {"width": (int, False, None), "height": (int, False, None)}
 
     def check(self, stage):
+        self.needs_camera_model(stage)
         if stage.unwrapped:
             self.fail(None, "the image is already a panorama")
         for k in ("width", "height"):
@@ -369,7 +412,7 @@ class Pipeline:
     is the same call and :meth:`from_yaml` reads the definition from a file.
     """
 
-    def __init__(self, definition):
+    def __init__(self, definition, source="camera"):
         """Build and validate a pipeline from the rosparam list form.
 
         Parameters
@@ -377,18 +420,33 @@ class Pipeline:
         definition : list of one-key dicts
             ``[{"Unwrap": None}, {"LBP": {"points": 8, "radius": 1.0}}, ...]``;
             the strings ``"None"`` and ``None`` both mean "no parameters".
+        source : str
+            What the input images are: ``"camera"``, ``"panorama"`` or
+            ``"any"`` (module docstring).  ``self.source`` is the one it was
+            built for (``"camera"`` or ``"panorama"``).
 
         Raises
         ------
         PipelineError
         """
-        self.elements = self._build(definition)
+        if source not in SOURCES:
+            raise PipelineError(f"pipeline source must be one of {', '.join(SOURCES)}, got {source!r}")
+        if source == "any":
+            try:
+                self.elements, self.source = self._build(definition, "camera"), "camera"
+            except PipelineError as camera_error:
+                try:
+                    self.elements, self.source = self._build(definition, "panorama"), "panorama"
+                except PipelineError:
+                    raise camera_error from None
+        else:
+            self.elements, self.source = self._build(definition, source), source
 
     @staticmethod
-    def _build(definition):
+    def _build(definition, source):
         if not isinstance(definition, (list, tuple)):
             raise PipelineError(f"a pipeline is a list of one-key mappings, got {type(definition).__name__}")
-        stage = _Stage()
+        stage = _Stage(source)
         elements = []
         for i, item in enumerate(definition):
             if isinstance(item, str):
@@ -406,12 +464,12 @@ class Pipeline:
         return elements
 
     @classmethod
-    def from_list(cls, definition):
-        """``Pipeline(definition)``: build and validate from the rosparam list form."""
-        return cls(definition)
+    def from_list(cls, definition, source="camera"):
+        """``Pipeline(definition, source)``: build and validate from the rosparam list form."""
+        return cls(definition, source)
 
     @classmethod
-    def from_yaml(cls, path):
+    def from_yaml(cls, path, source="camera"):
         """Build from a YAML file holding the list (or a mapping with key ``pipeline``)."""
         try:
             with open(path, "rb") as f:
@@ -430,7 +488,7 @@ class Pipeline:
         if isinstance(data, dict) and "pipeline" in data:
             data = data["pipeline"]
         try:
-            return cls.from_list(data)
+            return cls.from_list(data, source)
         except PipelineError as e:
             raise PipelineError(f"{path}: {e}") from None
 
@@ -450,8 +508,19 @@ class Pipeline:
         return "pld" if self.label_count is not None else "sad"
 
     def apply(self, image, model):
-        """Run every element: ``(image, model) -> (image, model)``."""
+        """Run every element: ``(image, model) -> (image, model)``.
+
+        For a pipeline built for panoramas ``model`` is a
+        :class:`omnicam.models.PanoramaModel` or None
+        (:func:`assumed_panorama_model` of the image).
+        """
         image = np.asarray(image)
+        if self.source == "panorama":
+            if model is None:
+                model = assumed_panorama_model(image)
+            elif not isinstance(model, PanoramaModel):
+                raise PipelineError(f"the pipeline was built for panoramas (no calibration), but got a "
+                                    f"{type(model).__name__}")
         for element in self.elements:
             image, model = element.apply(image, model)
         return image, model

@@ -106,7 +106,7 @@ def calibrate_repeat(D, g, epsilon=2):
 
 def _pipeline_list(path):
     try:
-        Pipeline.from_yaml(path)
+        Pipeline.from_yaml(path, "any")     # the calibration, given later, says camera images or panoramas
         with open(path) as f:
             data = yaml.safe_load(f)
     except PipelineError as e:
@@ -122,7 +122,7 @@ def _pipeline_file(path, idf=None):
             data = yaml.safe_load(f)
         idf = data.get("idf") if isinstance(data, dict) else None
     if idf is None:
-        idf = Pipeline.from_list(spec or []).default_idf
+        idf = Pipeline.from_list(spec or [], "any").default_idf
     if idf not in vca.IDFS:
         raise UserError(f"{path}: idf: unknown IDF {idf!r} (one of {', '.join(vca.IDFS)})")
     return spec, idf

@@ -22,9 +22,28 @@ def cmd_run(args):
 
 
 def cmd_report(args):
+    from omnicam.errors import UserError
     from omnicam.evaluation import report
-    out = args.output or os.path.splitext(args.result)[0] + "-report"
-    md, ht = report.write_report(args.result, out)
+    if (args.result is None) == (args.distance_matrix is None):
+        raise UserError("evaluate report: give a result file RESULT.h5 or --distance-matrix D (with "
+                        "--ground-truth G), not both")
+    if args.result is not None:
+        extra = [f for f, v in (("--ground-truth", args.ground_truth), ("--transpose", args.transpose),
+                                ("--epsilon", args.epsilon), ("--tvcc-epsilon", args.tvcc_epsilon),
+                                ("--tvcc-stages", args.tvcc_stages)) if v]
+        if extra:
+            raise UserError(f"evaluate report {args.result}: {extra[0]} goes with --distance-matrix only "
+                            "(a result file holds its own)")
+        out = args.output or os.path.splitext(args.result)[0] + "-report"
+        md, ht = report.write_report(args.result, out)
+    else:
+        from omnicam.evaluation.matrix_input import DEFAULT_EPSILONS, MatrixResult
+        if not args.ground_truth:
+            raise UserError("evaluate report --distance-matrix: --ground-truth G.csv is needed")
+        res = MatrixResult(args.distance_matrix, args.ground_truth, args.transpose,
+                           args.epsilon or DEFAULT_EPSILONS, args.tvcc_epsilon or 0, args.tvcc_stages or 5)
+        out = args.output or os.path.splitext(args.distance_matrix[0])[0] + "-report"
+        md, ht = report.write_report_of(res, out)
     print(json.dumps({"markdown": md, "html": ht}))
 
 
@@ -93,9 +112,20 @@ def add_parser(sub):
     r.add_argument("-q", "--quiet", action="store_true", help="no progress bar")
     r.set_defaults(func=cmd_run)
 
-    p = es.add_parser("report", help="Markdown + HTML report with figures of a result file")
-    p.add_argument("result", help="result .h5 of `evaluate run`")
-    p.add_argument("-o", "--output", help="report folder (default: RESULT-report/)")
+    p = es.add_parser("report", help="Markdown + HTML report with figures of a result file, or of difference "
+                      "matrices computed elsewhere")
+    p.add_argument("result", nargs="?", help="result .h5 of `evaluate run`")
+    p.add_argument("-o", "--output", help="report folder (default: RESULT-report/ or D-report/)")
+    p.add_argument("--distance-matrix", action="append", metavar="D",
+                   help="instead of a result: a difference matrix (|M|, |C|) computed elsewhere, .npy, .npz or "
+                   ".csv; repeat for several configurations on one pair")
+    p.add_argument("--ground-truth", metavar="G", help="with --distance-matrix: ground truth file (one memory index "
+                   "per line, or two columns query,memory)")
+    p.add_argument("--transpose", action="store_true", help="the matrices are (|C|, |M|): one row per query")
+    p.add_argument("--epsilon", type=int_in(0, 100000), action="append",
+                   help="with --distance-matrix: a tolerance for r@p1, repeat (default: 0 .. 5)")
+    p.add_argument("--tvcc-epsilon", type=int_in(0, 100000), help="with --distance-matrix: the cascade's (0)")
+    p.add_argument("--tvcc-stages", type=int_in(1, 1000), help="with --distance-matrix: the cascade's (5)")
     p.set_defaults(func=cmd_report)
 
     o = es.add_parser("offroute", help="Algorithm 1 on memories recorded beside a route: fraction of correct signs")

@@ -63,7 +63,7 @@ from omnicam.models import CalibrationError
 from omnicam.pipeline import Pipeline, PipelineError
 
 __all__ = ["FORMAT", "FORMAT_VERSION", "Experiment", "Configuration", "Pair", "run", "load_experiment",
-           "panoramas", "project_version"]
+           "panoramas", "pipeline_for", "project_version"]
 
 FORMAT = "rosstuhl-evaluation"
 FORMAT_VERSION = 1
@@ -129,8 +129,10 @@ class Configuration:
         self.pipeline_list = pipeline
         self.current_pipeline_list = current_pipeline
         try:
-            self.pipeline = Pipeline.from_list(pipeline)
-            self.current_pipeline = Pipeline.from_list(current_pipeline) if current_pipeline is not None else None
+            # The pairs say what the input is (calibration or panoramas); checked per pair in Experiment.
+            self.pipeline = Pipeline.from_list(pipeline, "any")
+            self.current_pipeline = (Pipeline.from_list(current_pipeline, "any") if current_pipeline is not None
+                                     else None)
         except PipelineError as e:
             raise UserError(f"{where}: {e}") from None
         default = self.pipeline.default_idf
@@ -217,6 +219,11 @@ class Experiment:
             pair.g = ground_truth(p["ground_truth"], mem, cur, base, f"{w}.ground_truth")
             self.pairs.append(pair)
         self._unique([p.name for p in self.pairs], f"{where}: pairs")
+        for c in self.configurations:
+            for p in self.pairs:
+                pipeline_for(c.pipeline_list, p.calibration, f"{where}: configuration {c.name} on pair {p.name}")
+                pipeline_for(c.current_pipeline_list or c.pipeline_list, p.current_calibration,
+                             f"{where}: configuration {c.name} on pair {p.name} (current views)")
         eps = data.get("epsilons", list(range(6)))
         if not isinstance(eps, list) or not eps or not all(isinstance(e, int) and not isinstance(e, bool) and e >= 0
                                                            for e in eps):
@@ -291,14 +298,23 @@ def load_experiment(path):
 
 # --- computing one cell (runs in this process or on a Dask worker) ----------
 
+def pipeline_for(pipeline_list, calibration, where):
+    """The pipeline built for the images (`calibration` a path: camera images, None: panoramas), or UserError."""
+    from omnicam.process_files import source_of
+    try:
+        if Pipeline.from_list(pipeline_list, "any").unwraps and not calibration:
+            raise UserError(f"{where}: the pipeline unwraps, but there is no calibration (camera.yaml in the "
+                            "memory folder or `calibration:` in the pair); without one the images are panoramas")
+        return Pipeline.from_list(pipeline_list, source_of(calibration))
+    except PipelineError as e:
+        raise UserError(f"{where}: {e}") from None
+
+
 def panoramas(files, pipeline_list, calibration):
     """(N, H, W) images of `files` through a pipeline (calibration path or None for panorama input)."""
     from omnicam.process_files import process_file   # the same per-image step as `omnicam localize`
-    pipeline = Pipeline.from_list(pipeline_list)
+    pipeline = pipeline_for(pipeline_list, calibration, files[0] if files else "")
     model = models.load_calibration(calibration) if calibration else None
-    if pipeline.unwraps and model is None:
-        raise UserError(f"{files[0]}: the pipeline unwraps, but there is no calibration "
-                        "(camera.yaml in the memory folder or `calibration:` in the pair)")
     out = []
     for path in files:
         p = np.asarray(process_file(pipeline, model, path))

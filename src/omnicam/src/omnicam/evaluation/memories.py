@@ -16,8 +16,9 @@ Ground truth g (|C|,) maps each current view to its true best snapshot:
   snapshot m), the first and last current view included; the views between
   two keys are interpolated by travel distance (odometry.csv of both
   memories) or, without odometry, by index;
-* ``{file: g.csv}``: one snapshot index per current view, one per line
-  (a header line ``g`` is allowed);
+* ``{file: g.csv}``: one snapshot index per line (line k: current view k)
+  or two columns ``query,memory`` (current view, snapshot), with or
+  without a header: :mod:`omnicam.evaluation.ground_truth_file`;
 * ``{same_index: true}``: view j is snapshot j (memories rendered at the
   same stations, e.g. beside each other).
 """
@@ -30,6 +31,7 @@ import os
 import numpy as np
 
 from omnicam.errors import UserError
+from omnicam.evaluation.ground_truth_file import read_ground_truth
 from omnicam.image_files import read_image
 from omnicam.memory_folder import snapshot_files
 
@@ -158,22 +160,7 @@ def ground_truth(spec, memory, current, base_dir=".", where="ground_truth"):
         return np.argmin(d2, axis=1).astype(np.int64)
     if kind == "file":
         path = value if os.path.isabs(str(value)) else os.path.join(base_dir, str(value))
-        try:
-            with open(path) as f:
-                lines = [ln.strip() for ln in f if ln.strip()]
-        except (OSError, UnicodeDecodeError) as e:
-            raise UserError(f"{path}: cannot read the ground truth ({e})") from None
-        if lines and lines[0] == "g":
-            lines = lines[1:]
-        try:
-            g = np.array([int(v) for v in lines], dtype=np.int64)
-        except ValueError:
-            raise UserError(f"{path}: the ground truth must be one integer per line") from None
-        if g.shape != (nc,):
-            raise UserError(f"{path}: {g.size} entries for {nc} current views")
-        if g.size and (g.min() < 0 or g.max() >= nm):
-            raise UserError(f"{path}: snapshot indices must be in 0 .. {nm - 1}")
-        return g
+        return read_ground_truth(path, nm, nc)
     # keys
     try:
         keys = sorted((int(c), int(m)) for c, m in value)

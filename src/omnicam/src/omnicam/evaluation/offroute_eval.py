@@ -91,7 +91,7 @@ def run_cli(args):
     """``omnicam evaluate offroute``."""
     route = Memory(args.route)
     try:
-        pipeline = Pipeline.from_yaml(args.pipeline)
+        pipeline = Pipeline.from_yaml(args.pipeline, "any")   # panoramas() builds it for the calibration
     except PipelineError as e:
         raise UserError(str(e)) from None
     spec = _pipeline_list(args.pipeline)

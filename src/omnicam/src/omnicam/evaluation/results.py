@@ -6,7 +6,7 @@ import numpy as np
 import yaml
 
 from omnicam.errors import UserError
-from omnicam.evaluation.experiment import FORMAT, FORMAT_VERSION, panoramas
+from omnicam.evaluation.experiment import FORMAT, FORMAT_VERSION, panoramas, pipeline_for
 from omnicam.evaluation.memories import Memory
 from omnicam.pipeline import Pipeline
 
@@ -51,6 +51,12 @@ class Result:
         except KeyError as e:
             raise UserError(f"{path}: missing cell ({e}); the file is damaged") from None
 
+    @property
+    def description(self):
+        """Where the numbers come from, for the report's first line."""
+        return (f"Result {self.path}, omnicam {self.attrs.get('omnicam_version')}, "
+                f"created {self.attrs.get('created_utc')}")
+
     def close(self):
         self._f.close()
 
@@ -83,9 +89,17 @@ class Result:
         text = a["current_pipeline"] if current and a["current_pipeline"] else a["pipeline"]
         return yaml.safe_load(text)
 
-    def pipeline(self, config, current=False):
-        """The configuration's :class:`omnicam.pipeline.Pipeline`, rebuilt from the file."""
-        return Pipeline.from_list(self.pipeline_list(config, current))
+    def pipeline(self, config, current=False, pair=None):
+        """The configuration's :class:`omnicam.pipeline.Pipeline`, rebuilt from the file.
+
+        With `pair` it is built for that pair's images (camera images with a
+        calibration, else panoramas); without, for whichever input it suits
+        (``source="any"``).
+        """
+        if pair is None:
+            return Pipeline.from_list(self.pipeline_list(config, current), "any")
+        calib = self.pair_attrs(pair)["current_calibration" if current else "calibration"] or None
+        return pipeline_for(self.pipeline_list(config, current), calib, f"{self.path}: {config}/{pair}")
 
     def panoramas(self, config, pair, which="memory", indices=None):
         """Regenerate the images the VCA compared: (N, H, W) of the memory (or ``which="current"``).
