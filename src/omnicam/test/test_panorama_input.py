@@ -224,3 +224,22 @@ def test_a_calibrated_pair_keeps_the_error_and_unwrap_needs_a_calibration(tmp_pa
     (tmp_path / "exp.yaml").write_text(yaml.safe_dump(spec))
     with pytest.raises(UserError, match=r"on pair plain: the pipeline unwraps, but there is no calibration"):
         experiment.Experiment(str(tmp_path / "exp.yaml"))
+
+
+def test_calibrate_and_cascade_on_a_panorama_memory(tmp_path, capsys):
+    """`evaluate calibrate` on a memory of panoramas with an LBP pipeline, and its tau file as a runtime cascade."""
+    from evaluation_data import route_views, write_memory
+    from omnicam import cascade, cli
+    views = route_views(np.random.default_rng(4), 12)
+    write_memory(tmp_path / "mem", views)
+    (tmp_path / "lbp.yaml").write_text(yaml.safe_dump({"pipeline": [{"Grayscale": None}, LBP], "idf": "pld"}))
+    capsys.readouterr()
+    rc = cli.main(["evaluate", "calibrate", "--memory", str(tmp_path / "mem"), "--pipeline",
+                   str(tmp_path / "lbp.yaml"), "--epsilon", "4", "-o", str(tmp_path / "tau.yaml")])
+    assert rc in (0, None), capsys.readouterr().err
+    casc = cascade.Cascade.from_tau_file(str(tmp_path / "tau.yaml"), views)        # no model: panoramas
+    assert casc.localize(views[5]).index == 5
+    with pytest.raises(cascade.TauFileError, match=r"stages\[0\].pipeline: pipeline element 1 \(LBP\): needs a "
+                                                   r"panorama: put Unwrap before it"):
+        cascade.Cascade.from_tau_file(str(tmp_path / "tau.yaml"), views,
+                                      models.load_calibration(real_data("fisheye_matsuren", "calib_results_0.txt")))
