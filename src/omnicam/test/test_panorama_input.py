@@ -156,7 +156,7 @@ def pixpro():
 
 @pytest.mark.parametrize("name", sorted(NEEDS_PANORAMA))
 def test_real_pixpro_panoramas_through_every_element(pixpro, tmp_path, name):
-    """The real 720 x 150 PixPro panoramas, no calibration: each element runs; a turned copy is found."""
+    """The real 720 x 150 PixPro panoramas, no calibration: each element runs; turned views are found."""
     pipeline = Pipeline([{"Grayscale": None}, *NEEDS_PANORAMA[name]], "panorama")
     a, b = (process_file(pipeline, None, f) for f in pixpro)
     assert a.shape == b.shape and a.ndim == 2
@@ -176,7 +176,11 @@ def test_real_pixpro_panoramas_through_every_element(pixpro, tmp_path, name):
     else:
         assert D[0] == pytest.approx(0.0, abs=1e-6)
     k = 100 * columns // 720                                       # 100 of 720 columns
-    assert int(S[0]) % columns in (k, columns - k)
+    assert int(S[0]) % columns == -k % columns                     # rolled right = the VCA's shift -k
+    # the other time of day, turned: every element finds the turn to the column
+    later = process_file(pipeline, None, rolled(tmp_path, pixpro[1], 250))
+    D, S = vca.localize(later.astype(a.dtype), a[None], idf)
+    assert int(S[0]) % columns == -(250 * columns // 720) % columns, (name, int(S[0]))
 
 
 def test_real_pixpro_experiment_without_calibration_and_two_column_ground_truth(pixpro, tmp_path):
