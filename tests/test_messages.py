@@ -120,7 +120,7 @@ def test_round_trip_detects_a_difference():
     ("rosstuhl_nav/AlignerResult", ["header", "headings", "idfs", "stamps", "indexes", "reverse", "offsets",
                                     "stage_names", "stage_taus", "stage_idfs", "stage_headings"]),
     ("rosstuhl_nav/MemoryLayout", ["header", "size", "places", "place_indexes", "segment_starts", "segment_reverse",
-                                   "travel", "segments", "poses"]),
+                                   "travel", "segments", "segment_taus", "poses"]),
     ("rosstuhl_nav/FollowRouteGoal", ["itinerary"]),
     ("rosstuhl_nav/FollowRouteResult", ["success", "reason", "places_reached"]),
     ("rosstuhl_nav/FollowRouteFeedback", ["places_reached", "snapshot_index", "heading", "idf"]),

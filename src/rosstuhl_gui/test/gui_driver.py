@@ -241,14 +241,15 @@ def serve_steps(app, remote):
         return state(plan=plan, known=sorted(app.repeat.place_buttons))
 
     def await_end(cmd):
-        waited, shot_taken = 0.0, False
+        waited, shot_taken, pictured = 0.0, False, 0
         while app.screens.current == "following" and waited < cmd.get("limit", 60):
             if waited >= 3.0 and not shot_taken:
                 shot(app, "following_sim")            # the live picture on the rendered camera
                 shot_taken = True
+            pictured += app.following.picture.showing_snapshot()
             waited += 0.1
             yield 0.1
-        return state()
+        return state(pictured=pictured, polls=round(waited / 0.1))
 
     def stop(cmd):
         press(app.following.stop)

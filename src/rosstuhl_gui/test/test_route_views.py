@@ -30,7 +30,7 @@ def snapshot_poses(storage, segments, places):
     """What route_views gets: the aligner's load, through its MemoryLayout message."""
     memory = load_synthetic_memory(storage, segments, list(places), lambda image, info: np.zeros((1, 1), np.uint8))
     msg = layout_msg(AlignerLayout(None, memory.size, memory.places, memory.place_indexes, memory.segment_starts,
-                                   [], list(memory.travel()), [], memory.poses))
+                                   [], list(memory.travel()), [], poses=memory.poses))
     return layout_poses(msg.poses), list(msg.place_indexes)
 
 

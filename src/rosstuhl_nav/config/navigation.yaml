@@ -42,9 +42,9 @@ image_aligner:
   off_route_half_width_deg: 45.0
   max_snapshots: *max_snapshots
   cascade_file: &cascade_file ""     # a runtime cascade (TVCC) of `omnicam evaluate cascade`; the aligner runs it
+  picture_width: 360                 # [px] each snapshot's picture for the GUI (aligner/picture); 0: none
 
 localizer:
-  storage_root: *storage_root
   half_window: *half_window
   min_travel: 0.2                    # [m]
   tau: .inf                          # one tau for every memory; .inf: not set (see docs/navigation.md)

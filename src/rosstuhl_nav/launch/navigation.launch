@@ -56,7 +56,6 @@
     <param if="$(eval arg('cascade_file') != '')" name="cascade_file" value="$(arg cascade_file)"/>
   </node>
   <node pkg="rosstuhl_nav" type="localizer_node" name="localizer" respawn="true">
-    <param if="$(eval arg('storage_root') != '')" name="storage_root" value="$(arg storage_root)"/>
     <param if="$(eval arg('half_window') != '')" name="half_window" value="$(arg half_window)"/>
     <param if="$(eval arg('min_travel') != '')" name="min_travel" value="$(arg min_travel)"/>
     <param if="$(eval arg('tau') != '')" name="tau" value="$(arg tau)"/>

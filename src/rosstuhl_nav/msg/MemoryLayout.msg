@@ -6,7 +6,8 @@ int32[] place_indexes       # index of each place's snapshot in the synthetic me
 int32[] segment_starts      # first index of each segment
 bool[] segment_reverse      # whether each segment is travelled reversed
 float64[] travel            # [m] odometry distance along the memory to each snapshot (empty: unknown)
-MemorySegment[] segments    # the plan's segments as loaded (the localizer finds each memory's tau file by
-                            # name and loads a runtime cascade's snapshots from the same ranges)
+MemorySegment[] segments    # the plan's segments as loaded
+float64[] segment_taus      # each segment's memory's own failure threshold tau from its tau file (inf: none
+                            # usable, detection off there); one per segment, empty when nothing is loaded
 geometry_msgs/Pose[] poses  # odometry pose of each snapshot, in the frame of the demonstration it was
                             # recorded in (NaN position: unknown); empty when nothing is loaded

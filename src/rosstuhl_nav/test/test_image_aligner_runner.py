@@ -215,3 +215,45 @@ def test_a_load_with_a_cascade_reads_each_bag_once_and_every_view_is_compared_in
     runner.load([], [])
     runner.on_image(view(2.0, 6 * 10**9))
     assert len(f.results) == 1 and not cascade.ready          # unloaded: no view compared, the stages forgotten
+
+
+def test_one_read_of_the_bags_gives_navigation_pictures_and_taus(storage, monkeypatch):
+    """The aligner is the one reader of a goal's snapshots: the GUI's pictures and the localizer's taus come from it."""
+    from rosstuhl_nav import bag_io
+    from rosstuhl_nav.aligner_pictures import SnapshotPictures
+    reads = []
+    real = bag_io.read_all
+    monkeypatch.setattr(bag_io, "read_all", lambda path, *a, **kw: reads.append(path) or real(path, *a, **kw))
+    asked = []
+
+    def taus(names):
+        asked.append(list(names))
+        return [2.5] * len(names), ["m: tau 2.5 from m.tau.yaml", "x: no tau file"]
+    runner, f = make_runner(storage, pictures=SnapshotPictures(width=4), memory_taus=taus)
+    assert runner.picture(0)[:2] == (False, "no plan loaded")
+    segs, places = ranges(storage, ["A", "C", "A"])
+    reads.clear()
+    assert runner.load(segs, places).success
+    assert reads == [storage.bag_path("snapshots", "m")]
+    layout = f.layouts[-1]
+    assert asked == [["m"] * 4] and layout.segment_taus == [2.5] * 4        # A B C B A: four segments
+    assert image_aligner.layout_msg(layout).segment_taus == [2.5] * 4
+    assert ("info", "tau of memory m: tau 2.5 from m.tau.yaml") in f.logs
+    assert ("notice", "tau of memory x: no tau file") in f.logs
+    ok, message, stamp, reverse, image = runner.picture(20)     # 2 m back from C: 8 x 8 grey 20 -> 4 x 4
+    assert (ok, message, stamp, reverse, image.shape) == (True, "", layout.stamp, True, (4, 4))
+    assert (image == image.flat[0]).all()
+    assert runner.picture(25)[:2] == (False, "snapshot 25 outside the loaded plan's 0..24")
+    runner.load([], [])
+    assert runner.picture(0)[:3] == (False, "no plan loaded", f.layouts[-1].stamp)
+
+
+def test_the_memory_check_counts_what_is_kept_beside_the_navigation_snapshots(storage):
+    from rosstuhl_nav.aligner_pictures import SnapshotPictures
+    segs, places = ranges(storage, ["C", "A"])
+    alone = image_aligner.plan_bytes(13, np.zeros((8, 8), np.uint8))
+    runner, _ = make_runner(storage, available=lambda: alone)
+    assert runner.load(segs, places).success
+    runner, _ = make_runner(storage, available=lambda: alone, pictures=SnapshotPictures(width=64))  # 64 x 64 each
+    reply = runner.load(segs, places)
+    assert not reply.success and "4096 beside it (cascade stages, pictures)" in reply.message

@@ -39,6 +39,7 @@ import rospkg
 import rospy
 import rostest
 
+from file_opens import FileOpens
 from rosstuhl_gui.udp_client import UdpClient, UdpRemote
 from rosstuhl_gui.udp_protocol import load_key
 from rosstuhl_nav import storage as st
@@ -452,6 +453,13 @@ class SimRemotesTest(unittest.TestCase):
         gui = self.gui
 
         def follow(itinerary):
+            opens = FileOpens(st.Storage(self.root).folder(st.SNAPSHOTS))   # from before the plan on
+            try:
+                return watched(itinerary, opens)
+            finally:
+                opens.close()
+
+        def watched(itinerary, opens):
             reply = gui.send("repeat", places=itinerary)
             self.assertEqual(reply["screen"], "following", reply)
             # The plan shown before START: the two legs through gui2 and the snapshots from gui1's to gui3's
@@ -463,8 +471,16 @@ class SimRemotesTest(unittest.TestCase):
                           list(memory.place_indexes), memory.snapshot_count)
             self.assertIn(f"{span} snapshots", reply["plan"])
             end = gui.send("await_end", limit=80, timeout=100)
+            bag = os.path.basename(st.Storage(self.root).bag_path(st.SNAPSHOTS, self.taught["gui"]["session"]))
+            read = opens.take().get(bag, 0)
             m = re.match(r"(arrived|route ended): (.*)$", end["message"])
             self.assertIsNotNone(m, end)
+            # One owner of the loaded plan: the image aligner reads the goal's snapshots once (its load), and
+            # the GUI's live picture of the matched snapshot comes from it, not from a second read of the bag.
+            rospy.loginfo("sim_remotes: gui repeat: the snapshots bag was opened %d time(s); a matched snapshot "
+                          "was shown in %d of %d picture polls", read, end["pictured"], end["polls"])
+            self.assertEqual(read, 1, "opens of the goal's snapshots bag during the GUI's repeat")
+            self.assertGreater(end["pictured"], end["polls"] // 2, end)
             return m.group(1) == "arrived", m.group(2), None
 
         self.repeat_with("gui", follow)

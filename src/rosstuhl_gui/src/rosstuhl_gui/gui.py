@@ -158,6 +158,10 @@ class Picture(Widget):
         t.mag_filter = "nearest"
         return t
 
+    def showing_snapshot(self):
+        """Whether a matched snapshot is shown (below the current panorama)."""
+        return self._textures[1] is not None
+
     def show(self, views):
         self._textures = [self._texture(v) if v is not None else None for v in (views.current, views.snapshot)]
         self.heading = float(views.heading)

@@ -7,7 +7,8 @@ action, the ``visual_navigation/{index,plan}`` and
 image aligner's latched layout ``visual_navigation/aligner/memory`` (the
 loaded plan's places, for goals of other remotes too: nothing is planned
 twice), and for the live picture ``sensors/omnicamera/image_raw``
-+ ``omni_info`` and the loaded plan's snapshots read from the storage.  The caller
++ ``omni_info`` and the matched snapshot's picture from the aligner's
+``visual_navigation/aligner/picture`` (no bag is read here).  The caller
 has called ``rospy.init_node``; every name is relative to its namespace.
 """
 import math
@@ -22,7 +23,7 @@ from nav_msgs.msg import Odometry
 from rosstuhl_base.msg import PanelEvent, XenoStatus
 from rosstuhl_nav.msg import (FollowRouteAction, FollowRouteActionFeedback, FollowRouteActionGoal, FollowRouteGoal,
                               MemoryLayout)
-from rosstuhl_nav.srv import Index, MarkPlace, Plan, StartRecording, StopRecording
+from rosstuhl_nav.srv import AlignerPicture, Index, MarkPlace, Plan, StartRecording, StopRecording
 
 from .remote import (ChairStatus, FollowResult, Leg, MemorySummary, Progress, Remote, RemoteError,
                      ResultBox, Views, plan_preview)
@@ -31,6 +32,7 @@ ACTION = "visual_navigation/follow_route"
 INDEX = "visual_navigation/index"
 PLAN = "visual_navigation/plan"
 LAYOUT = "visual_navigation/aligner/memory"
+PICTURE = "visual_navigation/aligner/picture"
 RECORDER = "visual_navigation/recorder/"
 STATUS = "xeno/status"
 PANEL = "xeno/panel_events"
@@ -49,14 +51,12 @@ class RosRemote(Remote):
     timeout : float
         Default timeout of every call [s].
     live_views : bool
-        Subscribe to the camera and load the plan's snapshots for :meth:`views`
-        (the GUI wants them; the CLI and the proxy do not).
-    storage_root : str or None
-        Where the snapshots are (None: the ``image_aligner/storage_root``
-        param, else the default root).
+        Subscribe to the camera and ask the image aligner for the matched
+        snapshot's picture for :meth:`views` (the GUI wants them; the CLI
+        and the proxy do not).
     """
 
-    def __init__(self, timeout=10.0, live_views=False, storage_root=None):
+    def __init__(self, timeout=10.0, live_views=False):
         super().__init__(timeout)
         self._lock = threading.Lock()
         self._client = actionlib.SimpleActionClient(ACTION, FollowRouteAction)
@@ -71,7 +71,7 @@ class RosRemote(Remote):
         self._box = None
         self._progress = None
         self._preview = None
-        self._views = _LiveViews(storage_root) if live_views else None
+        self._views = _LiveViews() if live_views else None
         # Every goal on the server, ours or not (current_route): itineraries, feedback, status.
         self._goals = {}                 # goal id -> (itinerary, monotonic time heard)
         self._layout = (0.0, ())         # (monotonic time heard, places) of the aligner's last load
@@ -151,16 +151,11 @@ class RosRemote(Remote):
             self._goals[msg.goal_id.id] = (tuple(msg.goal.itinerary), time.monotonic())
 
     def _on_layout(self, msg):
-        """The aligner loaded a plan (or unloaded): its places, and its snapshots for the pictures.
-
-        A plan this remote started has its pictures loading since :meth:`start_follow`
-        (then :meth:`_LiveViews.load` sees the same segments and does nothing); a plan
-        another remote started gets them now.  After an unload the last pictures stay.
-        """
+        """The aligner loaded a plan (or unloaded): its places, and the load the pictures must belong to."""
         with self._lock:
             self._layout = (time.monotonic(), tuple(msg.places) if msg.size else ())
-        if self._views is not None and msg.size:
-            self._views.load(msg.segments)
+        if self._views is not None:
+            self._views.layout(msg.header.stamp)
 
     def _on_feedback(self, msg):
         with self._lock:
@@ -201,17 +196,13 @@ class RosRemote(Remote):
 
     def plan(self, itinerary, timeout=None):
         """The PlanPreview of the planner's answer; the legs' snapshot counts are the planner's (one call)."""
-        return self._plan(itinerary, timeout)[0]
-
-    def _plan(self, itinerary, timeout):
-        """(PlanPreview, the answer's MemorySegment messages)."""
         itinerary = [str(p) for p in itinerary]
         answer = self._call(PLAN, Plan, "plan", timeout, itinerary)
         if not answer.success:
             raise RemoteError("plan", answer.message)
         legs = [Leg(answer.places[i], answer.places[i + 1], seg.memory, bool(seg.reverse), int(count))
                 for i, (seg, count) in enumerate(zip(answer.segments, answer.snapshot_counts))]
-        return plan_preview(itinerary, answer.places, legs), list(answer.segments)
+        return plan_preview(itinerary, answer.places, legs)
 
     # --- following ------------------------------------------------------------
     def start_follow(self, itinerary, on_progress=None, on_done=None, timeout=None):
@@ -222,7 +213,7 @@ class RosRemote(Remote):
         if not self._client.wait_for_server(rospy.Duration(timeout)):
             raise RemoteError("follow", f"action server {rospy.resolve_name(ACTION)} is not available "
                                         "(is navigation.launch running?)")
-        preview, segments = self._plan(itinerary, timeout)
+        preview = self.plan(itinerary, timeout)
         box = ResultBox()
         places = preview.places
 
@@ -249,8 +240,6 @@ class RosRemote(Remote):
 
         with self._lock:
             self._box, self._progress, self._preview = box, None, preview
-        if self._views is not None:   # while the aligner loads the same plan, before the chair drives
-            self._views.load(segments)
         self._client.send_goal(FollowRouteGoal(itinerary=list(preview.itinerary)), done_cb=done,
                                feedback_cb=feedback)
         deadline = time.monotonic() + timeout
@@ -344,25 +333,32 @@ class RosRemote(Remote):
 
 
 class _LiveViews:
-    """The camera's latest panorama and the plan's snapshots as panoramas, for the GUI.
+    """The camera's latest panorama and the matched snapshot's picture, for the GUI.
 
-    Panoramas are made with omnicam's Unwrap on the OmniCameraInfo of the
-    image; images are converted when asked for (at the GUI's refresh rate),
-    not per camera frame.
+    The camera's panorama is made with omnicam's Unwrap on the OmniCameraInfo
+    of the image when asked for (at the GUI's refresh rate), not per frame.
+    The snapshot's picture comes from the image aligner, the one reader of
+    the plan's snapshots (``visual_navigation/aligner/picture``): asked for
+    in a thread of its own whenever the hypothesis moves to another
+    snapshot, kept only while it belongs to the aligner's current load (the
+    stamp of its last MemoryLayout).
     """
 
-    def __init__(self, storage_root):
+    def __init__(self):
         from omnicam.msg import OmniCameraInfo
         from sensor_msgs.msg import Image
         self._lock = threading.Lock()
+        self._wake = threading.Condition(self._lock)
         self._image = self._info = None
-        self._snapshots = None
-        self._key = None                 # the segments whose pictures are loaded or loading
+        self._layout_stamp = None        # the aligner's current load (rospy.Time), None: none heard
+        self._wanted = None              # (layout stamp, snapshot index) to show
+        self._picture = None             # (layout stamp, index, panorama, reverse) fetched
         self._index, self._heading = -1, 0.0
-        self._root = storage_root
+        self._closed = False
         self._subs = [rospy.Subscriber(IMAGE, Image, self._on_image, queue_size=1, buff_size=2 ** 24),
                       rospy.Subscriber(INFO, OmniCameraInfo, self._on_info, queue_size=1)]
-        self._loader = None
+        self._fetcher = threading.Thread(target=self._fetch_loop, daemon=True)
+        self._fetcher.start()
 
     def _on_image(self, msg):
         with self._lock:
@@ -372,41 +368,43 @@ class _LiveViews:
         with self._lock:
             self._info = msg
 
+    def layout(self, stamp):
+        """The aligner published a layout (a load or an unload) with header stamp ``stamp``."""
+        with self._lock:
+            self._layout_stamp = stamp
+            self._picture = self._wanted = None
+            self._index = -1
+
     def heading(self, index, heading):
+        """The hypothesis: snapshot ``index`` of the loaded plan and the heading to it [rad]."""
         with self._lock:
             self._index, self._heading = index, heading
+            if index >= 0 and self._layout_stamp is not None and self._wanted != (self._layout_stamp, index):
+                self._wanted = (self._layout_stamp, index)
+                self._wake.notify()
 
-    def load(self, segments):
-        """Read a plan's snapshots (MemorySegment messages) as panoramas, in a thread of their own.
-
-        The segments loaded (or loading) already are not read again.
-        """
-        def run():
-            from rosstuhl_nav.image_aligner import PlanLoadError, load_synthetic_memory
-            from rosstuhl_nav.storage import Storage
-            root = self._root or rospy.get_param("image_aligner/storage_root", "") or None
-            try:
-                memory = load_synthetic_memory(Storage(root), [_NsSegment(s) for s in segments], [], _panorama)
-            except (PlanLoadError, OSError, ValueError) as exc:
-                rospy.logwarn("no snapshot pictures for the GUI: %s", exc)
-                return
+    def _fetch_loop(self):
+        proxy = rospy.ServiceProxy(PICTURE, AlignerPicture)
+        while True:
             with self._lock:
-                if self._key == key:       # not a newer plan's meanwhile
-                    self._snapshots = (memory.images, memory.reverse)
-        key = tuple((s.memory, s.start.to_nsec(), s.end.to_nsec(), bool(s.reverse)) for s in segments)
-        with self._lock:
-            if key == self._key:
-                return
-            self._key = key
-            self._snapshots, self._index = None, -1
-        if not segments:
-            return
-        self._loader = threading.Thread(target=run, daemon=True)
-        self._loader.start()
+                while not self._closed and (self._wanted is None or self._picture is not None
+                                            and self._picture[:2] == self._wanted):
+                    self._wake.wait()
+                if self._closed:
+                    return
+                stamp, index = self._wanted
+            picture = _fetch_picture(proxy, index)
+            with self._lock:
+                if picture is None:
+                    self._wanted = None          # asked again at the next change of snapshot
+                elif picture[0] == stamp == self._layout_stamp:
+                    self._picture = (stamp, index) + picture[1:]
+                elif self._wanted == (stamp, index):
+                    self._wanted = None          # the aligner has loaded another plan since
 
     def get(self):
         with self._lock:
-            image, info, snaps, index, heading = self._image, self._info, self._snapshots, self._index, self._heading
+            image, info, picture, index, heading = self._image, self._info, self._picture, self._index, self._heading
         current = snapshot = None
         if image is not None:
             from omnicam.image_msg import from_image_msg
@@ -414,13 +412,35 @@ class _LiveViews:
                 current = _panorama(from_image_msg(image), info)
             except Exception as exc:   # a view we cannot unwrap must not take the GUI down
                 rospy.logwarn_throttle(10, "cannot show the camera image: %s", exc)
-        if snaps is not None and 0 <= index < len(snaps[0]):
-            snapshot, heading = facing_forward(snaps[0][index], heading, bool(snaps[1][index]))
+        if picture is not None and index >= 0:
+            snapshot, heading = facing_forward(picture[2], heading, picture[3])
         return Views(current, snapshot, heading)
 
     def close(self):
+        with self._lock:
+            self._closed = True
+            self._wake.notify()
         for s in self._subs:
             s.unregister()
+
+
+def _fetch_picture(proxy, index):
+    """(layout stamp, panorama (h, w) uint8, reverse) of snapshot ``index`` from the aligner, None when it has none."""
+    from omnicam.image_msg import from_image_msg
+    try:
+        proxy.wait_for_service(timeout=2.0)
+        reply = proxy(index)
+    except (rospy.ServiceException, rospy.ROSException) as exc:
+        rospy.logwarn_throttle(10, "no snapshot picture from the image aligner: %s", exc)
+        return None
+    if not reply.success:
+        rospy.logwarn_throttle(10, "no snapshot picture from the image aligner: %s", reply.message)
+        return None
+    try:
+        return reply.layout_stamp, from_image_msg(reply.picture), bool(reply.reverse)
+    except ValueError as exc:
+        rospy.logwarn_throttle(10, "a bad snapshot picture from the image aligner: %s", exc)
+        return None
 
 
 def facing_forward(snapshot, heading, reverse):
@@ -435,12 +455,6 @@ def facing_forward(snapshot, heading, reverse):
         return snapshot, heading
     a = np.asarray(snapshot)
     return np.roll(a, a.shape[1] // 2, axis=1), math.remainder(heading + math.pi, 2 * math.pi)
-
-
-class _NsSegment:
-    def __init__(self, seg):
-        self.memory, self.reverse = seg.memory, seg.reverse
-        self.start, self.end = seg.start.to_nsec(), seg.end.to_nsec()
 
 
 _UNWRAP = None

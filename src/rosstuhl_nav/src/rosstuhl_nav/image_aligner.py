@@ -74,16 +74,17 @@ STAMP_TOLERANCE_NS = 10 * 10 ** 9   # a segment's range may reach this far past 
 SNAPSHOT_OVERHEAD_BYTES = 73 + 400
 
 
-def plan_bytes(count, image):
+def plan_bytes(count, image, extra=0):
     """[bytes] RAM a loaded memory of ``count`` snapshots like ``image`` (one preprocessed (H, W) snapshot) takes.
 
-    The stack of preprocessed snapshots, their metadata and what a global
+    The stack of preprocessed snapshots, their metadata, what a global
     view allocates per snapshot (:data:`SNAPSHOT_OVERHEAD_BYTES`, the W-value
-    float64 IDF curve).
+    float64 IDF curve) and ``extra`` bytes per snapshot made beside it in the
+    same pass (a runtime cascade's deeper stages, the pictures).
     """
     image = np.asarray(image)
     width = image.shape[-1] if image.ndim else 1
-    return int(count) * (int(image.nbytes) + 8 * width + SNAPSHOT_OVERHEAD_BYTES)
+    return int(count) * (int(image.nbytes) + 8 * width + SNAPSHOT_OVERHEAD_BYTES + int(extra))
 
 
 def available_memory():
@@ -181,7 +182,8 @@ def read_snapshots(path, image_topic=st.IMAGE_TOPIC, info_topic=st.INFO_TOPIC, o
 
 
 def load_synthetic_memory(storage, segments, places, preprocess, cancelled=None,
-                          max_segments=MAX_SEGMENTS, max_snapshots=MAX_SNAPSHOTS, available=available_memory):
+                          max_segments=MAX_SEGMENTS, max_snapshots=MAX_SNAPSHOTS, available=available_memory,
+                          extra_bytes=None):
     """Build the synthetic visual memory of a plan.
 
     Parameters
@@ -203,6 +205,10 @@ def load_synthetic_memory(storage, segments, places, preprocess, cancelled=None,
         checked).  After the first snapshot is preprocessed, a plan whose
         :func:`plan_bytes` exceed it is refused (:class:`PlanLoadError`
         naming the snapshot count and the bytes) before the others are.
+    extra_bytes : callable () -> int or None
+        Asked after the first snapshot: bytes per snapshot that ``preprocess``
+        keeps beside its output (a cascade's stages, pictures), counted in
+        that check.
 
     Where two consecutive segments share their junction snapshot (same
     memory, same stamp) it is kept once.  A segment whose time range lies
@@ -262,7 +268,7 @@ def load_synthetic_memory(storage, segments, places, preprocess, cancelled=None,
         image = np.asarray(preprocess(from_image_msg(msg[0]), msg[1]))
         msgs[k] = None
         if stack is None:
-            stack = _allocate(len(chosen), image, available)
+            stack = _allocate(len(chosen), image, available, extra_bytes() if extra_bytes is not None else 0)
         elif image.shape != stack.shape[1:] or image.dtype != stack.dtype:
             raise PlanLoadError("the pipeline made snapshots of different sizes or types: "
                                 f"{stack.shape[1:]} {stack.dtype} and {image.shape} {image.dtype}")
@@ -276,14 +282,15 @@ def load_synthetic_memory(storage, segments, places, preprocess, cancelled=None,
     return memory
 
 
-def _allocate(count, image, available):
+def _allocate(count, image, available, extra=0):
     """The (count, H, W) stack for snapshots like ``image``, or PlanLoadError when the plan would not fit in RAM."""
-    need = plan_bytes(count, image)
+    need = plan_bytes(count, image, extra)
     free = available() if available is not None else None
     if free is not None and need > free:
+        beside = f", {extra} beside it (cascade stages, pictures)" if extra else ""
         raise PlanLoadError(f"the plan's {count} snapshots need {_mb(need)} of memory ({count} x "
                             f"{need // count} bytes: {image.shape} {image.dtype} preprocessed, its IDF curve "
-                            f"and metadata) but only {_mb(free)} are available")
+                            f"and metadata{beside}) but only {_mb(free)} are available")
     try:
         return np.empty((count,) + image.shape, image.dtype)
     except MemoryError:
@@ -303,6 +310,7 @@ class ImageAlignerNodeParams:
     off_route_half_width_deg: float = 45.0
     max_snapshots: int = MAX_SNAPSHOTS   # > 0: a plan holding more is refused; 0: RAM decides
     cascade_file: str = ""               # a runtime cascade (TVCC) of `omnicam evaluate cascade`; "": one stage
+    picture_width: int = 360             # [px] each snapshot's picture for the front ends; 0: no pictures
 
     def check(self):
         if self.threads < 0:
@@ -313,6 +321,8 @@ class ImageAlignerNodeParams:
             raise ValueError(f"~off_route_half_width_deg must be in (0, 180], got {self.off_route_half_width_deg}")
         if self.max_snapshots < 0:
             raise ValueError(f"~max_snapshots must be >= 0 (0: no limit, RAM decides), got {self.max_snapshots}")
+        if not 0 <= self.picture_width <= 4096:
+            raise ValueError(f"~picture_width must be in 0..4096 px (0: no pictures), got {self.picture_width}")
         return self
 
 
@@ -444,7 +454,8 @@ class AlignerLayout:
     segment_starts: List[int] = field(default_factory=list)
     segment_reverse: List[bool] = field(default_factory=list)
     travel: List[float] = field(default_factory=list)   # [m] along the memory to each snapshot (empty: unknown)
-    ranges: List[MemoryRange] = field(default_factory=list)   # the plan's segments as loaded (tau files, cascade)
+    ranges: List[MemoryRange] = field(default_factory=list)   # the plan's segments as loaded
+    segment_taus: List[float] = field(default_factory=list)   # each segment's memory's own tau (inf: none)
     # (size, 7) odometry x y z qx qy qz qw of each snapshot (NaN rows: unknown), or None; an array, so not compared
     poses: object = field(default=None, compare=False)
 
@@ -466,7 +477,8 @@ def layout_msg(layout):
                        segment_starts=list(layout.segment_starts), segment_reverse=list(layout.segment_reverse),
                        travel=list(layout.travel), segments=[MemorySegment(r.memory, ns_to_time(r.start),
                                                                            ns_to_time(r.end), r.reverse)
-                                                             for r in layout.ranges])
+                                                             for r in layout.ranges],
+                       segment_taus=[float(t) for t in layout.segment_taus])
     if layout.poses is not None:
         from geometry_msgs.msg import Point, Pose, Quaternion
         msg.poses = [Pose(Point(*row[:3]), Quaternion(*row[3:])) for row in np.asarray(layout.poses, dtype=float)]
@@ -525,8 +537,9 @@ class ImageAlignerRunner:
         The stamp of a load (ROS time in the node); passed through, never compared.
     available : callable () -> bytes or None
         RAM a load may take (:func:`available_memory`).
-    log : callable (level, text) -> None, level "info" or "warn"
-        "warn" lines come per view; the node throttles them.
+    log : callable (level, text) -> None, level "info", "notice" or "warn"
+        "notice": a warning said once per load; "warn" lines come per view
+        (the node throttles them).
     max_snapshots : int
         0: no limit on the number (RAM decides, ``available``).
     release : callable () -> None
@@ -535,6 +548,13 @@ class ImageAlignerRunner:
         A runtime cascade: its deeper stages' snapshots are made in the same
         pass over the bags, and each view is compared in them too
         (``publish_result`` then gets the stage results as a third argument).
+    pictures : rosstuhl_nav.aligner_pictures.SnapshotPictures or None
+        Made in the same pass: each snapshot as a picture for the front ends
+        (:meth:`picture`); None: no pictures.
+    memory_taus : callable (list of memory names) -> (taus, notes) or None
+        Each memory's own tau (:func:`rosstuhl_nav.memory_tau.memory_taus`
+        with this storage, pipeline and IDF), put in the layout per segment;
+        the notes are logged.  None: the layout carries no taus.
 
     Each service call may come in its own thread: an unload (or a newer
     load) arriving while a load is in progress makes that load give up at
@@ -544,8 +564,9 @@ class ImageAlignerRunner:
 
     def __init__(self, core, storage, preprocess, publish_result, publish_layout, clock,
                  log=lambda level, text: None, max_snapshots=MAX_SNAPSHOTS, release=release_memory, info_cache=50,
-                 available=available_memory, cascade=None):
+                 available=available_memory, cascade=None, pictures=None, memory_taus=None):
         self.core, self.storage, self.preprocess, self.cascade = core, storage, preprocess, cascade
+        self.pictures, self.memory_taus = pictures, memory_taus
         self.publish_result, self.publish_layout = publish_result, publish_layout
         self.clock, self.log, self.release = clock, log, release
         self.max_snapshots, self.available = max_snapshots, available
@@ -565,17 +586,25 @@ class ImageAlignerRunner:
                 self.core.unload()
                 if self.cascade is not None:
                     self.cascade.unload()
+                if self.pictures is not None:
+                    self.pictures.unload(stamp)
             self.release()
             self.publish_layout(AlignerLayout(stamp))
             return LoadReply(True, "unloaded", 0, [], stamp)
         token = self.gate.begin()
-        preprocess, deeper = self.preprocess, None
-        if self.cascade is not None:   # one pass over the bags for every stage
-            preprocess, deeper = self.cascade.collecting(self.preprocess)
+        # One pass over the bags: every deeper cascade stage and the pictures see each snapshot as it is decoded.
+        preprocess, deeper, pictures = self.preprocess, None, None
+        if self.cascade is not None:
+            preprocess, deeper = self.cascade.collecting(preprocess)
+        if self.pictures is not None:
+            preprocess, pictures = self.pictures.collecting(preprocess)
+
+        def beside():   # bytes per snapshot kept besides stage 0's, from the first snapshot's
+            return sum(int(out[0].nbytes) for out in (deeper or []) + [pictures or []] if out)
         try:
             memory = load_synthetic_memory(self.storage, ranges, list(places), preprocess,
                                            cancelled=self.gate.cancelled(token), max_snapshots=self.max_snapshots,
-                                           available=self.available)
+                                           available=self.available, extra_bytes=beside)
         except LoadAborted as exc:
             self.log("info", f"load {exc}")
             return LoadReply(False, str(exc), 0, [], stamp)
@@ -592,11 +621,33 @@ class ImageAlignerRunner:
                 except NavError as exc:
                     return LoadReply(False, f"runtime cascade: {exc}", 0, [], stamp)
             self.core.load(memory)
+            if self.pictures is not None:
+                self.pictures.install(pictures, memory.reverse, stamp)
         self.publish_layout(AlignerLayout(stamp, memory.size, memory.places, memory.place_indexes,
                                           memory.segment_starts, [bool(r.reverse) for r in ranges],
-                                          list(memory.travel()), list(ranges), memory.poses))
+                                          list(memory.travel()), list(ranges), self._segment_taus(ranges),
+                                          memory.poses))
         self.log("info", f"loaded {memory.size} snapshots from {len(ranges)} segments")
         return LoadReply(True, "", memory.size, memory.place_indexes, stamp)
+
+    def _segment_taus(self, ranges):
+        """Each segment's memory's own tau (empty without ``memory_taus``); says which tau or why none."""
+        if self.memory_taus is None:
+            return []
+        taus, notes = self.memory_taus([r.memory for r in ranges])
+        for line in notes:
+            self.log("info" if " from " in line else "notice", f"tau of memory {line}")
+        return [float(t) for t in taus]
+
+    def picture(self, index):
+        """AlignerPicture: (success, message, layout stamp, reverse, (h, w) uint8 picture or None)."""
+        if self.pictures is None:
+            return False, "pictures are off (~pictures false)", None, False, None
+        try:
+            image, reverse, stamp = self.pictures.get(int(index))
+        except IndexError as exc:
+            return False, str(exc), self.pictures.stamp, False, None
+        return True, "", stamp, reverse, image
 
     def window(self, start, end):
         """AlignerWindow: (success, message, start, end) of the window set."""

@@ -97,7 +97,6 @@ class LocalizerNodeParams:
     default per parameter); ``inf`` is "off" for ``tau``, ``gate`` and
     ``max_advance_per_m``.  Which tau runs is :func:`failure_threshold`'s choice.
     """
-    storage_root: str = ""        # where the memories' tau files and (with a cascade) snapshots are; "": default
     half_window: int = LocalizerParams.half_window
     min_travel: float = LocalizerParams.min_travel
     tau: float = math.inf         # one tau for every memory; inf: not set
