@@ -6,12 +6,17 @@ process of its own, its lines and exit status read back); preflight_node's
 /diagnostics must say the same.  Failures injected (preflight_sim.test):
 storage under a file (not writable), 30 min of bags asked for 10^9 min, the
 dissertation's 1024 x 1024 calibration against the sim's 640 x 640 frames,
-a GPS + IMU port that is not there, and the camera node killed.
+a GPS + IMU port that is not there, the camera node killed, and last the
+CAN bus gone silent: the simulated chair (the other end of the UDP CAN
+link, required by the launch, so not killed) stopped with SIGSTOP for the
+check and continued after it.
 """
 import os
+import signal
 import subprocess
 import time
 import unittest
+import xmlrpc.client
 
 import rosnode
 import rospy
@@ -110,6 +115,32 @@ class PreflightSimTest(unittest.TestCase):
         def camera_fails(msg):
             return any(s.name == "preflight: camera" and s.level == DiagnosticStatus.ERROR for s in msg.status)
         self.diagnostics.wait(camera_fails, 30.0, "/diagnostics camera ERROR")
+
+    def test_8_can_down(self):
+        pid = node_pid("/sim_chair")
+        os.kill(pid, signal.SIGSTOP)
+        try:
+            time.sleep(1.0)
+            rc, lines = preflight()
+        finally:
+            os.kill(pid, signal.SIGCONT)
+        rospy.loginfo("preflight_sim: with the chair's CAN side stopped: %s", lines)
+        self.assertEqual(rc, 1, lines)
+        # xeno_interface says either that no frame came (the socket is up) or that the link is down
+        # (its own keep-alive watchdog), depending on how long the chair has been silent.
+        can = [line for line in lines_of(lines, "fail") if line.startswith("fail can: ")]
+        self.assertEqual(len(can), 1, lines)
+        self.assertRegex(can[0], r"^fail can: (no frames from the chair during the window \(keep-alive not seen\)"
+                                 r"|CAN link down .*) -> check the CAN adapter")
+
+
+def node_pid(name):
+    """The process id of ROS node ``name`` (its XML-RPC getPid)."""
+    uri = rosnode.get_api_uri(rospy.get_master(), name)
+    code, message, pid = xmlrpc.client.ServerProxy(uri).getPid("/preflight_sim_test")
+    if code != 1:
+        raise AssertionError(f"getPid of {name}: {message}")
+    return int(pid)
 
 
 if __name__ == "__main__":
