@@ -217,7 +217,7 @@ def test_report_lines_print_every_place_and_target():
     lines = sim_demo.report_lines(r)
     assert lines[0] == "the route server said success (reached B); it passed 2/2 of the itinerary's places"
     assert lines[1] == "  reached A (1/2) at 0 s, 1.50 m from the place"
-    assert lines[2] == "  MISSED  B (2/2) at 20 s, 1.50 m from the place"
+    assert lines[2] == "  MISSED  B (2/2) at 19 s, 1.50 m from the place"    # within 5 cm of 1.50 m at x = 9.6 m
     assert "  MISSED every place reached in order, within 0.5 m" in lines
     assert "  ok     the route server reported success" in lines
 
