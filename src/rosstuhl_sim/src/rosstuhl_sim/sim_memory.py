@@ -2,9 +2,10 @@
 
     sim_memory render  (--poses CSV | --route "X,Y X,Y ...") [options] DIR
                        a route rendered into a visual memory folder (render_memory.py)
-    sim_memory offsets OUT --calib FILE [options]
-                       memory folders on and beside a straight route, for the evaluation
-                       toolbox (``omnicam evaluate ...``; evaluation_memories.py)
+    sim_memory offsets OUT --calib FILE [--depth] [--min-obstacle-distance M] [options]
+                       (alias ``sim_memory simulate``) memory folders on and beside a straight
+                       route, for the evaluation toolbox (``omnicam evaluate ...``;
+                       evaluation_memories.py), optionally with depth images (depth_images.py)
 
 A user's mistake is one line on stderr and exit status 2 (no traceback).
 """
@@ -108,7 +109,8 @@ def _render(args):
 
 
 def _add_offsets_parser(sub):
-    s = sub.add_parser("offsets", help="render memory folders on and beside a straight route (for omnicam evaluate)")
+    s = sub.add_parser("offsets", aliases=["simulate"],
+                       help="render memory folders on and beside a straight route (for omnicam evaluate)")
     s.add_argument("output", help="folder for the memory folders (route, left0.2, right0.2, ...)")
     s.add_argument("--calib", required=True, help="camera YAML (e.g. rosstuhl_sim's config/sim_fisheye.yaml)")
     s.add_argument("--offset", type=finite_float, action="append", help="lateral offset magnitude [m] "
@@ -119,6 +121,12 @@ def _add_offsets_parser(sub):
     s.add_argument("--sky", default="city", help="sky photograph (rosstuhl_sim.sim_render.sky_names())")
     s.add_argument("--repeat-sky", help="also render a route repeat under this sky")
     s.add_argument("--yaw-noise", type=finite_float, default=0.0, help="turn each view by up to +-this [deg]")
+    s.add_argument("--depth", action="store_true", help="also write a depth image beside each view "
+                   "(NNNNNN.depth.npy: float32 metres along the ray, inf = sky, NaN = outside the ring) and depth.csv")
+    s.add_argument("--depth-fill-sky-blobs", action="store_true", help="correct the depth images as dissertation "
+                   "5.5.1 did: small blobs at infinity get the median depth around them")
+    s.add_argument("--min-obstacle-distance", type=finite_float, metavar="M", help="leave out every view whose "
+                   "nearest object in the camera's field of view is closer than M metres (dropped_views.csv)")
     s.add_argument("-q", "--quiet", action="store_true")
     s.set_defaults(func=_offsets)
 
@@ -129,6 +137,7 @@ def _offsets(args):
     out = evaluation_memories.render_memories(
         args.output, args.calib, offsets=args.offset or (0.2, 0.4, 0.8), length=args.length, spacing=args.spacing,
         seed=args.seed, sky=args.sky, repeat_sky=args.repeat_sky, yaw_noise_deg=args.yaw_noise,
-        progress=not args.quiet)
+        progress=not args.quiet, depth=args.depth, fill_sky_blobs=args.depth_fill_sky_blobs,
+        min_obstacle_distance=args.min_obstacle_distance, log=lambda line: print(line, file=sys.stderr))
     print(json.dumps(out))
     return 0

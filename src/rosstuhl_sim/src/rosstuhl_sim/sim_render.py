@@ -17,6 +17,13 @@ the EGL backend on Mesa's llvmpipe (no X server, no GPU).  Each frame:
 3. the image is read back: (model.height, model.width, 3) uint8 BGR, black
    outside the valid ring.
 
+:meth:`OmniRenderer.render_depth` also returns the depth image: the cube
+pass writes, beside each fragment's colour, its Euclidean distance from the
+camera centre (and whether it belongs to an object or to the ground), and a
+second lens pass looks that up per pixel, so the depth is the metric range
+along the pixel's own ray for any camera model (float32 metres; ``inf`` for
+the sky, NaN outside the valid ring).
+
 The sky (far field) is one of Blender's CC0 equirectangular photographs
 (Debian ``blender-data``, ``studiolights/world/*.exr``, by Greg Zaal,
 HDRI Haven), tone-mapped once; its brightest direction is the sun that
@@ -192,11 +199,12 @@ in float in_lit;
 out vec3 v_normal;
 out vec2 v_uv;
 out vec3 v_tint;
+out vec3 v_pos;
 flat out float v_layer;
 flat out float v_lit;
 void main() {
     gl_Position = mvp * vec4(in_pos, 1.0);
-    v_normal = in_normal; v_uv = in_uv; v_tint = in_tint; v_layer = in_layer; v_lit = in_lit;
+    v_normal = in_normal; v_uv = in_uv; v_tint = in_tint; v_layer = in_layer; v_lit = in_lit; v_pos = in_pos;
 }
 """
 
@@ -206,13 +214,18 @@ uniform sampler2DArray textures;
 uniform vec3 sun;
 uniform vec3 sun_rgb;
 uniform vec3 ambient_rgb;
+uniform vec3 eye;            // camera centre, world frame [m]
+uniform float is_object;     // 1 while objects are drawn, 0 for the ground and the paths
 in vec3 v_normal;
 in vec2 v_uv;
 in vec3 v_tint;
+in vec3 v_pos;
 flat in float v_layer;
 flat in float v_lit;
-out vec4 f_color;
+layout(location = 0) out vec4 f_color;
+layout(location = 1) out vec2 f_range;  // metric distance from the camera centre [m], is_object
 void main() {
+    f_range = vec2(distance(v_pos, eye), is_object);
     vec3 c = texture(textures, vec3(v_uv, v_layer)).rgb * v_tint;
     if (v_lit > 0.5) {
         // Two-sided: walls and crowns are lit from whichever side the sun is.
@@ -264,6 +277,21 @@ void main() {
         rgb += sigma * vec3(r1 * cos(2.0 * PI * u2), r1 * sin(2.0 * PI * u2), r2 * cos(2.0 * PI * u4));
     }
     f_color = vec4(rgb.bgr, 1.0);  // OpenCV's channel order
+}
+"""
+
+
+# The depth lens pass: per image pixel the range the cube faces hold in that pixel's direction.  Sampled
+# NEAREST: interpolating would invent ranges between a near edge and the far background behind it.
+_DEPTH_FS = """
+#version 330
+uniform sampler2D lut;
+uniform sampler2D cube_range;  // per cube texel: (distance [m], is_object); 0 distance = nothing drawn
+out vec2 f_range;
+void main() {
+    vec4 l = texelFetch(lut, ivec2(gl_FragCoord.xy), 0);
+    if (l.x < 0.0) { f_range = vec2(-1.0, 0.0); return; }  // outside the valid ring
+    f_range = texture(cube_range, l.xy).rg;
 }
 """
 
@@ -420,8 +448,9 @@ class OmniRenderer:
         self._cube = ctx.texture((6 * S, S), 4)
         self._cube.filter = (moderngl.LINEAR, moderngl.LINEAR)
         self._cube.repeat_x = self._cube.repeat_y = False
-        self._cube_fbo = ctx.framebuffer(color_attachments=[self._cube],
-                                         depth_attachment=ctx.depth_renderbuffer((6 * S, S)))
+        self._cube_depth = ctx.depth_renderbuffer((6 * S, S))
+        self._cube_fbo = ctx.framebuffer(color_attachments=[self._cube], depth_attachment=self._cube_depth)
+        self._range = None  # the depth passes' textures, made by the first render_depth()
         lut = lookup_table(model, S)
         self._lut = ctx.texture((model.width, model.height), 4, lut.tobytes(), dtype="f4")
         self._lut.filter = (moderngl.NEAREST, moderngl.NEAREST)
@@ -543,6 +572,7 @@ class OmniRenderer:
         self._cube_fbo.use()
         self._cube_fbo.clear(0.0, 0.0, 0.0, 0.0, depth=1.0)
         eye = np.array([x, y, z], dtype=np.float64)
+        self._geo["eye"].value = tuple(float(v) for v in eye)
         c, s = math.cos(yaw), math.sin(yaw)
         turn = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
         for i, (r, u, f) in enumerate(self._bases):
@@ -556,6 +586,7 @@ class OmniRenderer:
             for (vao, _), chunks, depth in zip(self._vaos, self._chunks, (False, True)):
                 if vao is None:
                     continue
+                self._geo["is_object"].value = 1.0 if depth else 0.0
                 if depth:
                     ctx.enable(moderngl.DEPTH_TEST)
                 else:
@@ -592,6 +623,59 @@ class OmniRenderer:
         data = self._out_fbo.read(components=3, alignment=1)
         # Framebuffer row 0 is drawn from lookup-table row 0, i.e. image row 0: no flip.
         return np.frombuffer(data, np.uint8).reshape(self.model.height, self.model.width, 3).copy()
+
+    def _enable_depth(self):
+        """Make the range textures and passes (once): afterwards every cube pass also writes ranges."""
+        if self._range is not None:
+            return
+        import moderngl
+        ctx, S, m = self.ctx, self.cube_size, self.model
+        cube_range = ctx.texture((6 * S, S), 2, dtype="f4")
+        cube_range.filter = (moderngl.NEAREST, moderngl.NEAREST)
+        cube_range.repeat_x = cube_range.repeat_y = False
+        self._cube_fbo.release()
+        self._cube_fbo = ctx.framebuffer(color_attachments=[self._cube, cube_range],
+                                         depth_attachment=self._cube_depth)
+        out = ctx.texture((m.width, m.height), 2, dtype="f4")
+        program = ctx.program(vertex_shader=_LENS_VS, fragment_shader=_DEPTH_FS)
+        program["lut"].value = 0
+        program["cube_range"].value = 1
+        quad = ctx.buffer(np.array([-1, -1, 3, -1, -1, 3], dtype="f4").tobytes())
+        self._range = dict(cube=cube_range, out=out, fbo=ctx.framebuffer(color_attachments=[out]),
+                           vao=ctx.vertex_array(program, [(quad, "2f", "in_xy")]))
+
+    def render_depth(self, x, y, yaw):
+        """The camera image and its depth image at chair pose (x, y, yaw) [m, m, rad].
+
+        The depth is the metric distance along each pixel's viewing ray from
+        the camera centre to the surface it sees (not a cube face's z: the
+        faces store the fragment's Euclidean distance from the eye, and the
+        lens pass looks it up in the pixel's own direction, nearest texel).
+
+        Returns
+        -------
+        image : (H, W, 3) uint8 BGR, as :meth:`render`
+        depth : (H, W) float32 [m]; ``inf`` where the sky shows (nothing within ``far``),
+            NaN outside the camera's valid ring
+        obstacle : (H, W) bool, True where the pixel sees an object (not the ground or a paved path)
+        """
+        if self.ctx is None:
+            raise RendererUnavailable("render_depth: this renderer was closed")
+        self._enable_depth()
+        image = self.render(x, y, yaw)
+        r = self._range
+        r["fbo"].use()
+        self.ctx.viewport = (0, 0, self.model.width, self.model.height)
+        self._lut.use(0)
+        r["cube"].use(1)
+        r["vao"].render()
+        data = np.frombuffer(r["fbo"].read(components=2, dtype="f4", alignment=1), np.float32)
+        data = data.reshape(self.model.height, self.model.width, 2)
+        depth = data[..., 0].copy()
+        obstacle = (data[..., 1] > 0.5) & (depth > 0)
+        depth[depth == 0] = np.inf
+        depth[depth < 0] = np.nan
+        return image, depth, obstacle
 
     def close(self):
         """Release the GL context (the renderer cannot be used afterwards)."""
