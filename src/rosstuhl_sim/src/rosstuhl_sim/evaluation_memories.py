@@ -6,7 +6,11 @@ the recorder takes them), rendered by :class:`rosstuhl_sim.sim_render.OmniRender
 on the route and at each lateral offset (REP 103: > 0 left of the route),
 optionally in a second appearance (another sky / light) as a repeat.  Each
 memory is a folder in the toolbox format (docs/navigation.md): PNGs,
-``odometry.csv`` with the simulator's true poses, ``camera.yaml``.
+``odometry.csv`` with the simulator's true poses, ``camera.yaml``; with
+``depth`` also a depth image beside each snapshot (``NNNNNN.depth.npy``,
+format in :mod:`omnicam.memory_folder`) and ``depth.csv``, and with
+``min_obstacle_distance`` the views too near an object left out
+(``dropped_views.csv``; docs/evaluation.md, "Depth images of rendered memories").
 """
 
 import os
