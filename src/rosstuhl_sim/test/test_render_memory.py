@@ -35,16 +35,38 @@ def poses_csv(tmp_path_factory):
 
 @pytest.fixture(scope="module")
 def rendered(tmp_path_factory, calib, poses_csv):
-    """The same route on the route and 0.4 m to its left, same world (seed 5)."""
+    """The same route on the route and 0.4 m to its left (with depth images), same world (seed 5)."""
     root = tmp_path_factory.mktemp("mem")
     out = {}
     for name, offset in (("on", 0.0), ("left", 0.4)):
         folder = str(root / name)
         rc = main(["render", "--poses", poses_csv, "--calib", calib, "--seed", "5", "--offset", str(offset),
-                   "--cube-size", "96", "--quiet", folder])
+                   "--cube-size", "96", "--quiet", folder] + (["--depth"] if name == "left" else []))
         assert rc == 0
         out[name] = folder
     return out
+
+
+def test_depth_images_beside_the_snapshots_only_with_depth(rendered):
+    from omnicam.memory_folder import load_depth, snapshot_files
+    left = snapshot_files(rendered["left"])
+    assert len(left) == 7 and all(load_depth(s) is None for s in snapshot_files(rendered["on"]))
+    rows = read_rows(os.path.join(rendered["left"], "depth.csv"))
+    assert [r["file"] for r in rows] == [os.path.basename(s) for s in left]
+    from rosstuhl_sim.sim_render import direction_table
+    table = direction_table(models.load_calibration(os.path.join(rendered["left"], "camera.yaml")))
+    down = (table[..., 3] > 0.5) & (table[..., 2] < -0.1)     # rays that meet the ground 1.3 m below
+    dz = -np.where(down, table[..., 2], -1.0)
+    ground = 1.3 / dz
+    # The nearest cube texel (96 px faces) moves a ray's hit on the ground by up to range * tan(incidence) * ~0.7 texel.
+    slack = 0.01 + ground * np.sqrt(1 - dz ** 2) / dz * (math.pi / 2 / 96) * 0.75
+    for s, row in zip(left, rows):
+        depth = load_depth(s, shape=(160, 160))
+        assert np.isposinf(depth).any() and np.isnan(depth).any()
+        # Most downward rays see the ground at its distance; none sees anything beyond it.
+        assert (np.abs(depth - ground)[down] < 0.05 * ground[down]).mean() > 0.5
+        assert (depth[down] <= (ground + slack)[down]).all()
+        assert 1.0 < float(row["nearest_obstacle_m"]) < 100
 
 
 def read_rows(path):

@@ -9,7 +9,10 @@ offsets or lighting see one and the same world.
 
 Folder format: :mod:`rosstuhl_nav.visual_memory_folder` (PNG snapshots,
 ``odometry.csv`` with the camera's true pose, ``places.csv``,
-``camera.yaml``), plus ``render.yaml``: the options it was rendered with.
+``camera.yaml``), plus ``render.yaml``: the options it was rendered with;
+with ``RenderOptions.depth`` also a depth image beside each snapshot
+(``NNNNNN.depth.npy``, format in :mod:`omnicam.memory_folder`) and
+``depth.csv`` (each snapshot's nearest object in view [m]).
 """
 import csv
 import dataclasses
@@ -36,6 +39,7 @@ class RenderOptions:
     camera_height: float = 1.3   # [m]
     cube_size: int = 256         # [px]
     grey: bool = False           # store 8-bit grey PNGs instead of BGR
+    depth: bool = False          # also NNNNNN.depth.npy beside each snapshot and depth.csv (omnicam.memory_folder)
     period: float = 0.5          # [s] between snapshot stamps
     t0: float = 1000.0           # [s] stamp of the first snapshot
 
@@ -138,6 +142,8 @@ def render_memory(folder, poses, options=None, appearance=None, places=None, wor
     import cv2
     import yaml
     from omnicam import models
+    from omnicam.memory_folder import depth_file
+    from rosstuhl_sim.depth_images import nearest_obstacle
     from rosstuhl_sim.sim_render import Appearance, OmniRenderer, load_sky
     from rosstuhl_sim.sim_world import SimWorld
     options = options or RenderOptions()
@@ -162,22 +168,30 @@ def render_memory(folder, poses, options=None, appearance=None, places=None, wor
     stamps = [int(round((options.t0 + k * options.period) * 1e9)) for k in range(len(poses))]
     renderer = OmniRenderer(world, model, camera_height=options.camera_height, cube_size=options.cube_size,
                             appearance=appearance)
-    names = []
+    names, nearest = [], []
     try:
         it = range(len(shifted))
         if progress:
             from tqdm import tqdm
             it = tqdm(it, desc=f"rendering {os.path.basename(os.path.normpath(folder))}", unit="snapshot")
         for k in it:
-            img = renderer.render(*shifted[k])
+            name = vmf.snapshot_name(k)
+            if options.depth:
+                img, depth, obstacle = renderer.render_depth(*shifted[k])
+                np.save(depth_file(os.path.join(folder, name)), depth)
+                nearest.append(nearest_obstacle(depth, obstacle))
+            else:
+                img = renderer.render(*shifted[k])
             if options.grey:
                 img = cv2.cvtColor(img, cv2.COLOR_BGR2GRAY)
-            name = vmf.snapshot_name(k)
             if not cv2.imwrite(os.path.join(folder, name), img):
                 raise vmf.FolderError(f"could not write {name} into {folder}")
             names.append(name)
     finally:
         renderer.close()
+    if options.depth:
+        with open(os.path.join(folder, "depth.csv"), "w") as f:
+            f.write("file,nearest_obstacle_m\n" + "".join(f"{n},{d:.4f}\n" for n, d in zip(names, nearest)))
     with open(os.path.join(folder, "odometry.csv"), "w", newline="") as f:
         w = csv.writer(f)
         w.writerow(vmf.ODOMETRY_COLUMNS)

@@ -54,6 +54,8 @@ def _add_render_parser(sub):
     p.add_argument("--camera-height", type=float, default=d.camera_height, help="[m] (%(default)s)")
     p.add_argument("--cube-size", type=int, default=d.cube_size, help="cube-map face [px] (%(default)s)")
     p.add_argument("--grey", action="store_true", help="store 8-bit grey PNGs")
+    p.add_argument("--depth", action="store_true", help="also write a depth image beside each snapshot "
+                   "(NNNNNN.depth.npy: float32 metres along the ray, inf = sky, NaN = outside the ring) and depth.csv")
     p.add_argument("--sky", default="city", help="sky photograph (city, forest, night, sunrise, sunset, ...)")
     p.add_argument("--sky-yaw", type=float, default=0.0, help="turn the sky and sun [deg]")
     p.add_argument("--gain", type=float, default=1.0)
@@ -96,7 +98,8 @@ def _render(args):
         world_paths = [rm.read_poses_csv(args.world_route)[0][:, :2]] if args.world_route else None
         options = rm.RenderOptions(calibration=args.calib, seed=args.seed, clearance=args.clearance,
                                    offset=args.offset, yaw_offset_deg=args.yaw_offset,
-                                   camera_height=args.camera_height, cube_size=args.cube_size, grey=args.grey)
+                                   camera_height=args.camera_height, cube_size=args.cube_size, grey=args.grey,
+                                   depth=args.depth)
         appearance = Appearance(sky=args.sky, sky_yaw_deg=args.sky_yaw, gain=args.gain, gamma=args.gamma,
                                 noise_sigma=args.noise, seed=args.appearance_seed, moved_fraction=args.moved,
                                 removed_fraction=args.removed, move_distance=args.move_distance)
