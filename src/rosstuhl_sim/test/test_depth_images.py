@@ -145,7 +145,7 @@ def with_depth(tmp_path_factory, small_calib):
     with pytest.MonkeyPatch.context() as mp:
         import io
         mp.setattr(sys, "stdout", io.StringIO())
-        rc = main(["offsets", out, "--calib", small_calib, "--depth", *ROUTE])
+        rc = main(["offsets", out, "--calib", small_calib, "--depth", "--depth-fill-sky-blobs", *ROUTE])
         stdout = sys.stdout.getvalue()
     assert rc == 0
     return json.loads(stdout)
@@ -156,7 +156,7 @@ def read_csv(path):
         return list(csv.DictReader(f))
 
 
-def test_offsets_depth_writes_a_depth_image_beside_each_view(with_depth, small_calib):
+def test_offsets_depth_writes_a_corrected_depth_image_beside_each_view(with_depth, small_calib):
     assert sorted(with_depth) == ["left0.4", "right0.4", "route"]
     size = small_fisheye(k=5).height
     for folder in with_depth.values():
@@ -167,6 +167,8 @@ def test_offsets_depth_writes_a_depth_image_beside_each_view(with_depth, small_c
         for s, row in zip(snaps, rows):
             depth = load_depth(s, shape=(size, size))
             assert np.isnan(depth).any() and np.isposinf(depth).any() and (depth[np.isfinite(depth)] > 0).all()
+            # Unfilled, each of these views has 120-190 small-blob pixels (measured); filled, none is left.
+            assert not fill_sky_blobs(depth)[1].any()
             assert float(row["nearest_obstacle_m"]) >= float(np.nanmin(depth[np.isfinite(depth)])) - 1e-3
             assert 0.5 < float(row["nearest_obstacle_m"]) < 100   # the objects keep >= 1.2 m from the path
 
