@@ -11,6 +11,9 @@
   <arg name="velocity_controller" default="true" doc="start velocity_controller (tests start their own)"/>
   <arg name="xeno_interface" default="true" doc="start xeno_interface (the safety trials start their own)"/>
   <arg name="profile" default="$(find xenocan)/config/xeno.yaml" doc="chair profile (CAN ids, layouts, timings)"/>
+  <arg name="motor_gain" default="1.0" doc="wheel speed per commanded speed (another chair's motors, base tuning)"/>
+  <arg name="motor_time_constant" default="0.0" doc="first-order lag of each wheel [s] (0: none)"/>
+  <arg name="asymmetry" default="0.0" doc="left wheel gain x (1 + a), right x (1 - a)"/>
 
   <node pkg="rosstuhl_sim" type="sim_chair_node" name="sim_chair" required="true">
     <param name="autonomous_at_start" value="$(arg autonomous)"/>
@@ -20,6 +23,9 @@
     <param name="encoder_link" value="$(arg encoder_link)"/>
     <param name="gps_imu_link" value="$(arg gps_imu_link)"/>
     <param name="profile" value="$(arg profile)"/>
+    <param name="motor_gain" value="$(arg motor_gain)"/>
+    <param name="motor_time_constant" value="$(arg motor_time_constant)"/>
+    <param name="asymmetry" value="$(arg asymmetry)"/>
   </node>
   <!-- The sim binds a free UDP port; xeno_interface reads where from sim_chair/peer_url. -->
   <node if="$(arg xeno_interface)" pkg="rosstuhl_base" type="xeno_interface_node" name="xeno_interface">

@@ -114,3 +114,52 @@ def test_place_puts_the_chair_down_at_rest_and_refuses_non_finite_poses():
     assert (m.x, m.y, m.theta, m.linear, m.angular, m.wheel_speed) == (3.0, -2.0, 1.5, 0.0, 0.0, [0.0, 0.0])
     with pytest.raises(ValueError, match="finite"):
         m.place(float("nan"), 0.0, 0.0)
+
+
+def _drive_record(dynamics=None):
+    model = ChairModel(dynamics, seed=7)
+    for i in range(300):
+        model.step(DT, (30, 45) if i < 150 else ((-20, 70) if i < 250 else None), 2)
+    return model
+
+
+def test_default_dynamics_drive_exactly_as_before_the_motor_parameters():
+    # Pinned from the model before motor_gain, motor_time_constant and asymmetry existed (same seed, same
+    # drive): the defaults must not change one bit of what every other test and trial saw.
+    for model in (_drive_record(), _drive_record(ChairDynamics(motor_gain=1.0, motor_time_constant=0.0))):
+        assert (model.x, model.y, model.theta) == (1.4006146696802972, 0.40117546606445115, 0.21065240482041017)
+        assert tuple(model.ticks) == (649.3689869646588, 698.2944488900785)
+
+
+@pytest.mark.parametrize("gain, asymmetry", [(0.6, 0.0), (1.0, 0.1), (0.6, -0.1)])
+def test_motor_gain_and_asymmetry_scale_the_wheels(gain, asymmetry):
+    # Half deflection in gear 2 asks 0.555 m/s of both wheels; the left gets gain * (1 + a) of it,
+    # the right gain * (1 - a): a > 0 turns right (negative angular) on a straight command.
+    dynamics = ChairDynamics(motor_gain=gain, asymmetry=asymmetry)
+    model = ChairModel(dynamics, seed=4)
+    drive(model, (0, 50), 2, 2.0)
+    speeds = []
+    for _ in range(100):   # 1 s mean: the per-step wheel noise averages out
+        model.step(DT, (0, 50), 2)
+        speeds.append((model.linear, model.angular))
+    linear, angular = (sum(v) / len(v) for v in zip(*speeds))
+    left, right = 0.555 * gain * (1 + asymmetry), 0.555 * gain * (1 - asymmetry)
+    assert linear == pytest.approx(0.5 * (left + right) * 0.99, rel=0.02)     # 1 % slip
+    assert angular == pytest.approx((right - left) / dynamics.geometry.wheel_separation * 0.99, rel=0.05, abs=0.005)
+
+
+def test_motor_time_constant_is_a_first_order_lag():
+    # A small step (below the acceleration limit's reach) follows 1 - exp(-t / tau): 63 % at tau.
+    tau = 0.5
+    model = ChairModel(ChairDynamics(motor_time_constant=tau, speed_noise=0.0, slip=0.0, accel_slip=0.0), seed=1)
+    drive(model, (0, 20), 2, tau)
+    assert model.linear == pytest.approx(0.222 * (1 - math.exp(-1.0)), rel=0.03)
+    drive(model, (0, 20), 2, 5 * tau)
+    assert model.linear == pytest.approx(0.222, rel=0.03)
+
+
+@pytest.mark.parametrize("field, value", [("motor_gain", 0.0), ("motor_gain", float("nan")),
+                                          ("motor_time_constant", -0.1), ("asymmetry", 0.7)])
+def test_dynamics_out_of_range_are_refused(field, value):
+    with pytest.raises(ValueError, match=f"^sim chair dynamics: {field} must be in"):
+        ChairDynamics(**{field: value})

@@ -7,6 +7,13 @@ under an acceleration limit.  The wheels roll a little differently from the
 nominal (a fixed per-wheel radius error and per-step noise, seeded), and the
 ground takes a little less than the wheels turn (slip, more when
 accelerating), so odometry drifts from the ground truth as on a real chair.
+
+A chair other than the one the shipped gains were tuned on (base tuning,
+docs/base.md) is made with ``motor_gain`` (wheel speed per commanded speed),
+``motor_time_constant`` (a first-order lag of each wheel towards its target,
+on top of the acceleration limit) and ``asymmetry`` (the left wheel's gain
+``1 + asymmetry``, the right's ``1 - asymmetry`` times ``motor_gain``); their
+defaults (1, 0, 0) are the chair as before, step for step.
 """
 import math
 import random
@@ -33,7 +40,26 @@ class ChairDynamics:
     speed_noise: float = 0.01       # std of per-step wheel speed noise (fraction)
     slip: float = 0.01              # fraction of wheel travel lost on the ground
     accel_slip: float = 0.02        # extra slip fraction at full acceleration
+    motor_gain: float = 1.0         # wheel speed reached per commanded wheel speed
+    motor_time_constant: float = 0.0  # [s] first-order lag of each wheel (0: none, the accel limit only)
+    asymmetry: float = 0.0          # left wheel gain x (1 + a), right x (1 - a); + = pulls to the right
     geometry: WheelGeometry = field(default_factory=WheelGeometry)
+
+    def __post_init__(self):
+        for name, low, high in (("motor_gain", 0.05, 5.0), ("motor_time_constant", 0.0, 10.0),
+                                ("asymmetry", -0.5, 0.5)):
+            value = getattr(self, name)
+            if not (isinstance(value, (int, float)) and math.isfinite(value) and low <= value <= high):
+                raise ValueError(f"sim chair dynamics: {name} must be in [{low}, {high}], got {value!r}")
+
+    def wheel_gains(self):
+        """(left, right) wheel speed per commanded wheel speed."""
+        return self.motor_gain * (1.0 + self.asymmetry), self.motor_gain * (1.0 - self.asymmetry)
+
+    def lag_fraction(self, dt):
+        """The fraction of the way to its target a wheel goes in ``dt`` before the accel limit (1: no lag)."""
+        tau = self.motor_time_constant
+        return 1.0 if tau == 0.0 else 1.0 - math.exp(-dt / tau)
 
 
 def joystick_to_body(angular, linear, gear, dynamics):
@@ -70,14 +96,16 @@ class ChairModel:
         d = self.dynamics
         g = d.geometry
         linear, angular = (0.0, 0.0) if joystick is None else joystick_to_body(*joystick, gear, d)
-        targets = wheels_from_body(linear, angular, g.wheel_separation)
+        # x 1.0 and x 1.0 (the defaults) change no bit: the default chair drives exactly as before.
+        targets = [t * k for t, k in zip(wheels_from_body(linear, angular, g.wheel_separation), d.wheel_gains())]
+        lag = d.lag_fraction(dt)
         travel = [0.0, 0.0]
         accel_fraction = 0.0
         for i, target in enumerate(targets):
             speed = self.wheel_speed[i]
             speeding_up = abs(target) > abs(speed) and target * speed >= 0.0
             limit = (d.wheel_accel if speeding_up else d.wheel_decel) * dt
-            change = max(-limit, min(limit, target - speed))
+            change = max(-limit, min(limit, (target - speed) * lag))
             self.wheel_speed[i] = speed + change
             accel_fraction = max(accel_fraction, abs(change) / (d.wheel_accel * dt))
             noisy = self.wheel_speed[i] * (1.0 + self.rng.gauss(0.0, d.speed_noise))
