@@ -64,6 +64,11 @@ MISTAKES = {
         (["window_s:=-1"], r"^preflight: window_s: -1.0 is not a number > 0$"),
         (["profile:=/nonexistent/chair.yaml"], r"^preflight: /nonexistent/chair.yaml: cannot read the profile"),
     ],
+    "rosstuhl_base/nodes/tune": [
+        (["space"], r"^tune: 'space' is not NAME:=VALUE$"),
+        (["space:=-1"], r"^tune: space must be > 0, got -1.0$"),
+        (["profile:=/nonexistent/chair.yaml"], r"^tune: /nonexistent/chair.yaml: cannot read the profile"),
+    ],
     "rosstuhl_sim/scripts/safety_table": [
         (["--trials", "0"], r"^safety_table: error: argument --trials: must be in 1..1000, got 0$"),
     ],

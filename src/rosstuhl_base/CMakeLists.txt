@@ -19,6 +19,6 @@ catkin_package(CATKIN_DEPENDS
 catkin_install_python(PROGRAMS
   nodes/stop_multiplexer_node nodes/velocity_controller_node nodes/wheel_odometry_node
   nodes/xeno_interface_node nodes/teleop_key_node nodes/emergency_button_node
-  nodes/gps_imu_node
+  nodes/gps_imu_node nodes/tune
   DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 install(DIRECTORY launch config DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})

@@ -22,6 +22,7 @@
   <exec_depend>python3-nmea2</exec_depend>
   <exec_depend>python3-can</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
+  <exec_depend>python3-rospkg</exec_depend>    <!-- tune chair:=NAME finds rosstuhl_bringup's profiles -->
   <exec_depend>python3-tf2-ros</exec_depend>
   <test_depend>rostest</test_depend>
   <test_depend>python3-pytest</test_depend>
