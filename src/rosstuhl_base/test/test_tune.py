@@ -14,7 +14,7 @@ import yaml
 
 from rosstuhl_base.profile_gains import ProfileGainsError, set_base_gains, write_gains, yaml_float
 from rosstuhl_base.tune import (GAIN_NAMES, AxisModel, Segment, StepMetrics, TuneError, TuneParams, build_plan,
-                                choose_gains, fit_axis, plan_seconds, simc, simulate, step_metrics)
+                                choose_gains, fit_axis, plan_seconds, predict_step, simc, simulate, step_metrics)
 from rosstuhl_base.tune_cli import parse_args, report_lines
 from rosstuhl_base.tune_runner import SafetyWatch, TuneAborted, TuneRefused, tune
 from rosstuhl_base.velocity_controller import ControllerParams, VelocityController
@@ -215,8 +215,11 @@ def test_chosen_gains_meet_the_targets_on_the_model_and_stay_in_bounds(gain, tau
     assert gains["ff_linear"] == pytest.approx(0.98 / gain)
     assert gains["kd_linear"] == gains["kd_angular"] == 0.0
     assert all(bounds[n][0] <= v <= bounds[n][1] for n, v in gains.items())
-    for axis, m in predicted.items():
-        assert m.meets(TuneParams().targets, axis), (axis, m)
+    for axis, worst in predicted.items():    # the worst over the levels and the model's neighbours
+        assert worst.rise_s <= 1.0 and worst.ss_error <= 0.03 and worst.overshoot_pct < 11.0, (axis, worst)
+        for level in TuneParams().levels(axis):  # on the model itself: every target met
+            m = predict_step(models[axis], replace(ControllerParams(), **gains), axis, level, TuneParams())
+            assert m.meets(TuneParams().targets, axis), (axis, level, m)
 
 
 def test_gains_are_clamped_to_the_bounds():

@@ -156,6 +156,8 @@ def test_motor_time_constant_is_a_first_order_lag():
     assert model.linear == pytest.approx(0.222 * (1 - math.exp(-1.0)), rel=0.03)
     drive(model, (0, 20), 2, 5 * tau)
     assert model.linear == pytest.approx(0.222, rel=0.03)
+    drive(model, None, 2, 0.1)      # braking is the power module's, at wheel_decel: no lag
+    assert model.linear == 0.0 and model.wheel_speed == [0.0, 0.0]
 
 
 @pytest.mark.parametrize("field, value", [("motor_gain", 0.0), ("motor_gain", float("nan")),

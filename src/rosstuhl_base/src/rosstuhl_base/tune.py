@@ -16,9 +16,9 @@ runs a plan through injected I/O).  The pieces:
 * **gains** (:func:`choose_gains`): feedforward ``ff = ff_fraction / gain``
   and PI by the SIMC rule (Skogestad 2003) ``kp = tau / (gain * (tau_c + delay))``,
   ``ki = kp / min(tau, 4 * (tau_c + delay))``, ``kd = 0`` (a first-order plant
-  needs none); ``tau_c`` is the slowest candidate whose step, predicted by the
+  needs none); ``tau_c`` is the slowest candidate whose steps, predicted by the
   real :class:`~rosstuhl_base.velocity_controller.VelocityController` on the
-  fitted model, meets the targets with margin;
+  fitted model and on a few neighbours of it, meet the targets with margin;
 * **metrics** (:func:`step_metrics`): 10-90 % rise time against the
   commanded level, overshoot in % of it, steady-state error over the last
   ``ss_window`` s of the hold.
@@ -69,6 +69,9 @@ class TuneParams:
     ff_fraction: float = 0.98            # ff = this / gain: a fit 2 % high cannot lift the speed cap
     tau_c: tuple = (3.0, 2.0, 1.5, 1.0, 0.7, 0.5, 0.4, 0.3, 0.25, 0.2, 0.15, 0.1)   # [s] candidates, slow first
     margin: float = 0.7                  # a candidate's predicted figures must be within this x the targets
+    # ... on the fitted model and on these neighbours of it, (gain x, tau x, delay + s): a fit a little off,
+    # or a loaded machine's later odometry, must not turn a prediction that meets into a run that misses.
+    neighbours: tuple = ((1.0, 1.0, 0.0), (1.0, 1.0, 0.04), (1.04, 0.85, 0.0))
     targets: Targets = Targets()
 
     def check(self):
@@ -325,15 +328,18 @@ def clamp_to(name, value, bounds):
 
 
 def axis_gains(model, shipped, axis, tune, bounds):
-    """{ff_, kp_, ki_, kd_ + axis: value} and the predicted StepMetrics (the worst of the axis' levels), for the
-    slowest tau_c that meets the targets with ``tune.margin`` (else the candidate predicted best)."""
+    """{ff_, kp_, ki_, kd_ + axis: value} and the predicted StepMetrics (the worst of the axis' levels on the
+    model and its neighbours), for the slowest tau_c that meets the targets with ``tune.margin`` (else the
+    candidate predicted best)."""
     scored = []
     for tau_c in tune.tau_c:
         kp, ki = simc(model, tau_c)
         gains = {f"ff_{axis}": tune.ff_fraction / model.gain, f"kp_{axis}": kp, f"ki_{axis}": ki, f"kd_{axis}": 0.0}
         gains = {k: clamp_to(k, v, bounds) for k, v in gains.items()}
         tuned = replace(shipped, **gains)
-        steps = [predict_step(model, tuned, axis, level, tune) for level in tune.levels(axis)]
+        steps = [predict_step(AxisModel(model.gain * g, model.tau * t, model.delay + d, model.rms), tuned, axis,
+                              level, tune)
+                 for g, t, d in tune.neighbours for level in tune.levels(axis)]
         predicted = StepMetrics(max(p.rise_s for p in steps), max(p.overshoot_pct for p in steps),
                                 max(p.ss_error for p in steps))
         if predicted.meets(tune.targets, axis, tune.margin):

@@ -10,8 +10,9 @@ accelerating), so odometry drifts from the ground truth as on a real chair.
 
 A chair other than the one the shipped gains were tuned on (base tuning,
 docs/base.md) is made with ``motor_gain`` (wheel speed per commanded speed),
-``motor_time_constant`` (a first-order lag of each wheel towards its target,
-on top of the acceleration limit) and ``asymmetry`` (the left wheel's gain
+``motor_time_constant`` (a first-order lag of each wheel speeding up towards
+its target, on top of the acceleration limit; braking stays at
+``wheel_decel``, as the power module brakes actively) and ``asymmetry`` (the left wheel's gain
 ``1 + asymmetry``, the right's ``1 - asymmetry`` times ``motor_gain``); their
 defaults (1, 0, 0) are the chair as before, step for step.
 """
@@ -41,7 +42,7 @@ class ChairDynamics:
     slip: float = 0.01              # fraction of wheel travel lost on the ground
     accel_slip: float = 0.02        # extra slip fraction at full acceleration
     motor_gain: float = 1.0         # wheel speed reached per commanded wheel speed
-    motor_time_constant: float = 0.0  # [s] first-order lag of each wheel (0: none, the accel limit only)
+    motor_time_constant: float = 0.0  # [s] first-order lag of a wheel speeding up (0: none, the accel limit only)
     asymmetry: float = 0.0          # left wheel gain x (1 + a), right x (1 - a); + = pulls to the right
     geometry: WheelGeometry = field(default_factory=WheelGeometry)
 
@@ -105,7 +106,9 @@ class ChairModel:
             speed = self.wheel_speed[i]
             speeding_up = abs(target) > abs(speed) and target * speed >= 0.0
             limit = (d.wheel_accel if speeding_up else d.wheel_decel) * dt
-            change = max(-limit, min(limit, (target - speed) * lag))
+            # The lag is the drive's answer to more speed; braking stays the power module's own
+            # (at wheel_decel), so every stop path keeps its standstill time.
+            change = max(-limit, min(limit, (target - speed) * (lag if speeding_up else 1.0)))
             self.wheel_speed[i] = speed + change
             accel_fraction = max(accel_fraction, abs(change) / (d.wheel_accel * dt))
             noisy = self.wheel_speed[i] * (1.0 + self.rng.gauss(0.0, d.speed_noise))
