@@ -402,6 +402,10 @@ def test_arguments(tmp_path):
     assert (args.profile, args.write, args.require) == (str(path), False, ("a", "b"))
     assert (args.params.space, args.params.linear_levels, args.params.targets.rise_s) == (7.0, (0.2, 0.3), 0.8)
     assert parse_args([], None).profile == ""
+    assert parse_args([], None).require == ()
+    button = tmp_path / "button.yaml"
+    button.write_text("serial:\n  emergency_button: /dev/ttyUSB2\n")
+    assert parse_args([f"profile:={button}", "require:=user_stop"], None).require == ("user_stop", "emergency_button")
 
 
 @pytest.mark.parametrize("argv, message", [

@@ -8,7 +8,9 @@ PARAM is a field of :class:`rosstuhl_base.tune.TuneParams` (``space:=6``,
 :class:`~rosstuhl_base.tune.Targets` (``rise_s:=0.8``).  ``chair:=NAME`` is
 rosstuhl_bringup's ``config/profiles/NAME.yaml``; the tuned gains are written
 into the profile (the old one kept as ``.bak``) or into ``out:=FILE``, and
-only when every tuned step meets the targets.  Exit status: 0 tuned (and
+only when every tuned step meets the targets.  A profile with an emergency
+button (``serial.emergency_button``) makes ``stop/emergency_button`` a
+required live source.  Exit status: 0 tuned (and
 written), 1 tuned gains miss a target (nothing written), 2 a bad argument or
 profile, 3 refused (the chain is not fit to drive), 4 aborted while driving.
 """
@@ -90,13 +92,16 @@ def parse_args(argv, find_profile):
     if own.get("stale_s", 0.5) <= 0:
         raise TuneError(f"tune: stale_s: {own['stale_s']} is not > 0")
     profile = find_profile(own["chair"]) if own.get("chair") else own.get("profile", "")
+    require = tuple(s for s in own.get("require", "").split(",") if s)
     if profile:
         try:
-            read_profile_text(profile)
+            _, data = read_profile_text(profile)
         except ProfileGainsError as exc:
             raise TuneError(f"tune: {exc}") from None
-    return TuneArgs(profile=profile, out=own.get("out", ""), write=own.get("write", True),
-                    require=tuple(s for s in own.get("require", "").split(",") if s),
+        serial = data.get("serial") if isinstance(data.get("serial"), dict) else {}
+        if serial.get("emergency_button") and "emergency_button" not in require:
+            require += ("emergency_button",)     # a chair with a button: it must be live
+    return TuneArgs(profile=profile, out=own.get("out", ""), write=own.get("write", True), require=require,
                     stale_s=own.get("stale_s", 0.5), params=params)
 
 
