@@ -361,6 +361,15 @@ def test_gains_go_into_the_base_section_keeping_the_rest(text, gains, expected_l
     assert data["base"] == dict(old.get("base") or {}, **{k: float(yaml_float(v)) for k, v in gains.items()})
 
 
+def test_the_note_is_one_comment_line_first_in_the_section():
+    once = set_base_gains(PROFILE, {"kp_linear": 1.0}, note="2026-12-23")
+    twice = set_base_gains(once, {"kp_linear": 2.0}, note="2026-12-24")
+    lines = twice.splitlines()
+    assert lines[lines.index("base:") + 1] == "  # gains tuned by rosstuhl_base tune 2026-12-24"
+    assert sum("gains tuned by" in ln for ln in lines) == 1 and "  # gains" in lines
+    assert yaml.safe_load(twice)["base"]["kp_linear"] == 2.0
+
+
 @pytest.mark.parametrize("value, text", [(1.0, "1.0"), (0.00001, "0.0"), (1.48456, "1.4846"), (12.0, "12.0")])
 def test_yaml_floats(value, text):
     assert yaml_float(value) == text and isinstance(yaml.safe_load(text), float)

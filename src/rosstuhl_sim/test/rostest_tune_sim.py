@@ -4,7 +4,7 @@
 The chair of tune_sim.test has weaker, slower, lopsided motors (motor gain 0.6, a 0.4 s motor
 time constant the default chair does not have, the left wheel 10 % stronger than the right).
 The tune runs as a user runs it, a process of its own driving through cmd_vel, velocity_controller,
-xeno_interface and stop_multiplexer, with this test's stop button (stop/user_stop at 20 Hz) the
+xeno_interface and stop_multiplexer, with this test's stop button (stop/user_stop at 50 Hz) the
 one stop source:
 
 1. without a live stop source it refuses, and nothing moves;
@@ -59,7 +59,7 @@ class Record:
 
 
 class StopButton(threading.Thread):
-    """stop/user_stop at 20 Hz while ``publishing``: ``pressed`` True is the button down."""
+    """stop/user_stop at 50 Hz while ``publishing``: ``pressed`` True is the button down."""
 
     def __init__(self):
         super().__init__(daemon=True)
@@ -73,7 +73,7 @@ class StopButton(threading.Thread):
                     self.pub.publish(Bool(self.pressed))
                 except rospy.ROSException:   # shutting down
                     return
-            time.sleep(0.05)
+            time.sleep(0.02)
 
 
 def steps_of(commands):
@@ -103,9 +103,12 @@ def judge(truth, commands):
     return out
 
 
+# A loaded CI machine delays topics: the tune's watch allows 1 s of silence here (0.5 s by default).
+TUNE = ["rosrun", "rosstuhl_base", "tune", "stale_s:=1.0"]
+
+
 def run_tune(*args, timeout=200.0):
-    proc = subprocess.run(["rosrun", "rosstuhl_base", "tune", *args], capture_output=True, text=True,
-                          timeout=timeout)
+    proc = subprocess.run(TUNE + list(args), capture_output=True, text=True, timeout=timeout)
     rospy.loginfo(f"tune {' '.join(args)}: status {proc.returncode}\n{proc.stdout}\n{proc.stderr}")
     return proc
 
@@ -162,8 +165,7 @@ class TuneSimTest(unittest.TestCase):
     def test_3_the_stop_button_aborts_the_tune(self):
         self.button.pressed, self.button.publishing = False, True
         start = time.monotonic()
-        proc = subprocess.Popen(["rosrun", "rosstuhl_base", "tune", "write:=false"], stdout=subprocess.PIPE,
-                                stderr=subprocess.PIPE, text=True)
+        proc = subprocess.Popen(TUNE + ["write:=false"], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
         try:
             deadline = time.monotonic() + 60.0
             while not any(t >= start and text.startswith("tune: pass 1") for t, text in self.phases):

@@ -66,10 +66,15 @@ def _section_span(lines):
     return None
 
 
-def set_base_gains(text, gains, path="profile"):
+NOTE_PREFIX = "# gains tuned by rosstuhl_base tune"
+
+
+def set_base_gains(text, gains, path="profile", note=""):
     """``text`` with ``base.<name>: value`` for each of ``gains`` ({name: float}); comments kept.
 
-    ProfileGainsError (naming ``path``) when ``base:`` is there but not as a block (``base: {...}``)."""
+    ``note``: one line said as a comment ``NOTE_PREFIX note`` first in the section (an older such
+    line is replaced, so tuning twice leaves one).  ProfileGainsError (naming ``path``) when
+    ``base:`` is there but not as a block (``base: {...}``)."""
     lines = text.splitlines(keepends=True)
     if lines and not lines[-1].endswith("\n"):
         lines[-1] += "\n"
@@ -94,6 +99,12 @@ def set_base_gains(text, gains, path="profile"):
         else:
             added.append(f"{indent}{name}: {yaml_float(value)}\n")
     lines[end:end] = added
+    if note:
+        line = f"{indent}{NOTE_PREFIX} {note}\n"
+        if first < len(lines) and lines[first].strip().startswith(NOTE_PREFIX):
+            lines[first] = line
+        else:
+            lines.insert(first, line)
     return "".join(lines)
 
 
@@ -107,14 +118,15 @@ def check_written(path, old, new_text, gains):
                                 f"set {', '.join(sorted(gains))} by hand")
 
 
-def write_gains(path, gains, out=None):
-    """Write ``gains`` into the profile ``path`` (or into ``out``, a copy with them); returns (written, backup).
+def write_gains(path, gains, out=None, note=""):
+    """Write ``gains`` (and the comment ``note``) into the profile ``path`` (or into ``out``, a copy with them);
+    returns (written, backup).
 
     In place, the old file is first copied to ``path + ".bak"`` (backup None when ``out`` is given).
     The new text goes to a temporary file that replaces the target, so a crash leaves one of the two.
     """
     text, old = read_profile_text(path)
-    new_text = set_base_gains(text, gains, path)
+    new_text = set_base_gains(text, gains, path, note)
     check_written(path, old, new_text, gains)
     target, backup = out or path, None
     if out is None:
