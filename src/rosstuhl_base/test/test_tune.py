@@ -117,6 +117,7 @@ def test_the_default_plan_stays_within_limits_and_space():
     (TuneParams(angular_levels=(0.0,)), (0.5, 0.5), r"^tune: angular levels must be non-zero"),
     (TuneParams(hold=0.0), (0.5, 0.5), r"^tune: hold must be > 0"),
     (TuneParams(ss_window=5.0), (0.5, 0.5), r"^tune: ss_window 5.0 s must be shorter than hold"),
+    (TuneParams(tau_c=(0.5, 0.0)), (0.5, 0.5), r"^tune: tau_c must be a list of times > 0 s"),
 ])
 def test_plans_out_of_bounds_are_refused(params, limits, message):
     with pytest.raises(TuneError, match=message):
@@ -426,6 +427,7 @@ def test_arguments(tmp_path):
     (["write:=maybe"], r"^tune: write: 'maybe' is not true or false$"),
     (["rise_s:=0"], r"^tune: targets must be > 0"),
     (["stale_s:=0"], r"^tune: stale_s: 0.0 is not > 0$"),
+    (["neighbours:=[1]"], r"^tune: neighbours: unknown argument"),
     (["profile:=/nonexistent/chair.yaml"], r"^tune: /nonexistent/chair.yaml: cannot read the profile"),
 ])
 def test_argument_mistakes_are_one_line(argv, message):

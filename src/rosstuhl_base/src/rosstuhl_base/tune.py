@@ -86,6 +86,8 @@ class TuneParams:
             raise TuneError(f"tune: linear levels must be > 0 m/s (no reverse), got {list(self.linear_levels)}")
         if not self.angular_levels or any(not (v != 0 and math.isfinite(v)) for v in self.angular_levels):
             raise TuneError(f"tune: angular levels must be non-zero rad/s, got {list(self.angular_levels)}")
+        if not self.tau_c or any(not (v > 0 and math.isfinite(v)) for v in self.tau_c):
+            raise TuneError(f"tune: tau_c must be a list of times > 0 s, got {list(self.tau_c)}")
         return self
 
     def levels(self, axis):

@@ -22,7 +22,7 @@ import yaml
 from .profile_gains import ProfileGainsError, read_profile_text
 from .tune import GAIN_NAMES, Targets, TuneError, TuneParams
 
-TUNE_FIELDS = {f.name for f in fields(TuneParams)} - {"targets"}
+TUNE_FIELDS = {f.name for f in fields(TuneParams)} - {"targets", "neighbours"}
 TARGET_FIELDS = {f.name for f in fields(Targets)}
 OWN = ("chair", "profile", "out", "write", "require", "stale_s")
 
