@@ -106,18 +106,20 @@ def test_the_default_plan_stays_within_limits_and_space():
         ("linear", "step", 0.2), ("linear", "step", 0.4), ("linear", "ramp", 0.4),
         ("angular", "step", 0.3), ("angular", "step", -0.3), ("angular", "ramp", 0.3)]
     assert plan_seconds(plan) == pytest.approx(4 * 6 + 2 * 5)
-    assert 2 * sum(s.travel() for s in plan if s.axis == "linear") == pytest.approx(6.0)
+    assert 3 * sum(s.travel() for s in plan if s.axis == "linear") == pytest.approx(9.0)   # with a retry
 
 
 @pytest.mark.parametrize("params, limits, message", [
     (TuneParams(), (0.3, 0.5), r"^tune: linear level 0.4 m/s is above the controller's limit 0.3 m/s$"),
     (TuneParams(), (0.5, 0.2), r"^tune: angular level 0.3 rad/s is above"),
-    (TuneParams(space=5.0), (0.5, 0.5), r"^tune: the run drives 6.0 m straight, more than the 5 m of space"),
+    (TuneParams(space=8.0), (0.5, 0.5), r"^tune: the run drives 9.0 m straight, more than the 8 m of space"),
+    (TuneParams(space=5.0, retries=0), (0.5, 0.5), r"^tune: the run drives 6.0 m straight, more than the 5 m"),
     (TuneParams(linear_levels=(-0.2,)), (0.5, 0.5), r"no reverse"),
     (TuneParams(angular_levels=(0.0,)), (0.5, 0.5), r"^tune: angular levels must be non-zero"),
     (TuneParams(hold=0.0), (0.5, 0.5), r"^tune: hold must be > 0"),
     (TuneParams(ss_window=5.0), (0.5, 0.5), r"^tune: ss_window 5.0 s must be shorter than hold"),
     (TuneParams(tau_c=(0.5, 0.0)), (0.5, 0.5), r"^tune: tau_c must be a list of times > 0 s"),
+    (TuneParams(retries=0.5), (0.5, 0.5), r"^tune: retries must be a whole number >= 0, got 0.5$"),
 ])
 def test_plans_out_of_bounds_are_refused(params, limits, message):
     with pytest.raises(TuneError, match=message):
@@ -252,6 +254,29 @@ def test_tune_on_a_weak_slow_chair_meets_the_targets_the_shipped_gains_miss():
     table = report_lines(result, SMALL.targets)
     assert any(line.startswith("step linear 0.3") and "shipped" in line and line.endswith("misses") for line in table)
     assert any(line.startswith("step linear 0.3") and "tuned" in line and line.endswith("meets") for line in table)
+
+
+@pytest.mark.parametrize("retries, meets", [(0, False), (1, True)])
+def test_a_spoilt_tuned_pass_is_driven_again(retries, meets):
+    # A bump in the first tuned pass: the linear motors give half for 1 s in the middle of its first step.
+    watch = SafetyWatch()
+    chair = PlantChair(watch=watch)
+    params = replace(SMALL, retries=retries)
+    plan = build_plan(params, 0.5, 0.5)
+    bump = plan_seconds(plan) + 1.5
+
+    def weak(_watch, _now):
+        chair.gain = (0.33, 0.72)
+
+    def back(_watch, _now):
+        chair.gain = (0.67, 0.72)
+    chair.events = {bump: weak, bump + 1.0: back}
+    feed(watch, 0.0)
+    lines = []
+    result = tune(chair, watch, plan, ControllerParams(), params, log=lines.append)
+    assert result.meets(params.targets) is meets
+    assert sum(line.startswith("tune: pass 2") for line in lines) == 1 + retries
+    assert any(line == "tune: tuned gains missed on linear 0.3" for line in lines)
 
 
 def stop_at(t):

@@ -127,7 +127,8 @@ class TuneSimTest(unittest.TestCase):
         Latest("global_stop", Bool).wait(lambda m: True, 30.0, "stop_multiplexer")
 
     def phase_time(self, prefix, after=0.0):
-        return next(t for t, text in self.phases if text.startswith(prefix) and t >= after)
+        """When the last phase starting with ``prefix`` came (after ``after``)."""
+        return [t for t, text in self.phases if text.startswith(prefix) and t >= after][-1]
 
     def test_1_no_live_stop_source_no_tune(self):
         start = time.monotonic()
@@ -144,8 +145,11 @@ class TuneSimTest(unittest.TestCase):
         start = time.monotonic()
         proc = run_tune(f"profile:={profile}")
         self.assertEqual(proc.returncode, 0, proc.stderr)
+        # The shipped gains' pass ends where the first tuned pass begins; the verdict is the last tuned pass's
+        # (a pass the machine spoilt is driven once more, the tune's retries).
+        first_tuned = [t for t, text in self.phases if text.startswith("tune: pass 2") and t >= start][0]
         second = self.phase_time("tune: pass 2", start)
-        shipped = judge(self.truth, self.commands.between(start, second))
+        shipped = judge(self.truth, self.commands.between(start, first_tuned))
         tuned = judge(self.truth, self.commands.between(second, time.monotonic()))
         rows = [f"{axis} {level:+.1f}: shipped {a} | tuned {b}" for (axis, level, a), (_, _, b) in zip(shipped, tuned)]
         rospy.loginfo("tune_sim: ground truth\n" + "\n".join(rows))

@@ -62,10 +62,11 @@ class TuneParams:
     hold: float = 4.0                    # [s] each step's duration
     rest: float = 2.0                    # [s] zero command after each segment (the chair stops)
     ramp_time: float = 3.0               # [s] each ramp, up to the axis' largest level and down again
-    space: float = 10.0                  # [m] straight travel the whole run (two plans) may use
+    space: float = 10.0                  # [m] straight travel the whole run (2 + retries passes) may use
     rate: float = 50.0                   # [Hz] command and recording rate
     ss_window: float = 1.0               # [s] end of the hold the steady-state error is averaged over
     envelope: float = 1.3                # abort when |measured| > envelope * largest level + 0.05
+    retries: float = 1                   # a tuned pass that misses is driven again this often (whole number)
     ff_fraction: float = 0.98            # ff = this / gain: a fit 2 % high cannot lift the speed cap
     tau_c: tuple = (3.0, 2.0, 1.5, 1.0, 0.7, 0.5, 0.4, 0.3, 0.25, 0.2, 0.15, 0.1)   # [s] candidates, slow first
     margin: float = 0.7                  # a candidate's predicted figures must be within this x the targets
@@ -86,6 +87,8 @@ class TuneParams:
             raise TuneError(f"tune: linear levels must be > 0 m/s (no reverse), got {list(self.linear_levels)}")
         if not self.angular_levels or any(not (v != 0 and math.isfinite(v)) for v in self.angular_levels):
             raise TuneError(f"tune: angular levels must be non-zero rad/s, got {list(self.angular_levels)}")
+        if not (isinstance(self.retries, (int, float)) and self.retries >= 0 and float(self.retries).is_integer()):
+            raise TuneError(f"tune: retries must be a whole number >= 0, got {self.retries!r}")
         if not self.tau_c or any(not (v > 0 and math.isfinite(v)) for v in self.tau_c):
             raise TuneError(f"tune: tau_c must be a list of times > 0 s, got {list(self.tau_c)}")
         return self
@@ -132,7 +135,7 @@ def build_plan(params, max_linear, max_angular):
 
     ``max_linear`` [m/s] and ``max_angular`` [rad/s] are the velocity controller's limits: no
     level may exceed them (the controller would clip it and the fit would see a different step).
-    The straight travel of two passes (before and after) must fit in ``params.space``.
+    The straight travel of every pass (before, after and its retries) must fit in ``params.space``.
     """
     params.check()
     plan = []
@@ -143,10 +146,10 @@ def build_plan(params, max_linear, max_angular):
             raise TuneError(f"tune: {axis} level {top} {unit} is above the controller's limit {limit} {unit}")
         plan += [Segment(axis, "step", v, params.hold, params.rest) for v in levels]
         plan.append(Segment(axis, "ramp", top, params.ramp_time, params.rest))
-    straight = 2 * sum(s.travel() for s in plan if s.axis == "linear")
+    straight = (2 + int(params.retries)) * sum(s.travel() for s in plan if s.axis == "linear")
     if straight > params.space:
         raise TuneError(f"tune: the run drives {straight:.1f} m straight, more than the {params.space:g} m of "
-                        f"space: lower the hold, the ramp time or the linear levels (or give more space)")
+                        f"space: lower the hold, the ramp time, the linear levels or the retries (or give more space)")
     return plan
 
 

@@ -195,11 +195,23 @@ def tune(io, watch, plan, shipped, tune_params, bounds=None, log=lambda line: No
     gains, predicted = choose_gains(models, shipped, tune_params, bounds)
     io.apply(gains)
     try:
-        log("tune: pass 2, the tuned gains")
-        second = run_plan(io, watch, plan, tune_params, log)
+        after = _tuned_passes(io, watch, plan, tune_params, log)
     except TuneError:
         io.send(0.0, 0.0)
         io.apply(old)
         raise
-    return TuneResult(old, gains, models, predicted, tracking(first, plan, tune_params),
-                      tracking(second, plan, tune_params))
+    return TuneResult(old, gains, models, predicted, tracking(first, plan, tune_params), after)
+
+
+def _tuned_passes(io, watch, plan, tune_params, log):
+    """The tuned gains' pass, driven again up to ``tune_params.retries`` times while a step misses (a bump,
+    a slipping wheel, a stalled machine spoil one pass); the last pass's Tracks."""
+    for attempt in range(int(tune_params.retries) + 1):
+        log("tune: pass 2, the tuned gains" + (f" (again, {attempt} of {int(tune_params.retries)})" if attempt else ""))
+        after = tracking(run_plan(io, watch, plan, tune_params, log), plan, tune_params)
+        targets = tune_params.targets
+        missed = [t for t in after if t.metrics is not None and not t.metrics.meets(targets, t.segment.axis)]
+        if not missed:
+            break
+        log("tune: tuned gains missed on " + ", ".join(f"{t.segment.axis} {t.segment.level:g}" for t in missed))
+    return after
