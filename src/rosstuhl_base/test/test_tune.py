@@ -192,6 +192,15 @@ def test_fit_recovers_a_first_order_plus_delay_plant_under_noise(gain, tau, dela
     assert m.rms < 0.008
 
 
+def test_a_chair_stronger_one_way_gets_the_feedforward_of_its_stronger_side():
+    u = [0.4 if k > 3 else 0.0 for k in range(200)]
+    windows = [(u, simulate(u, 0.6, 0.3, 5, DT)), ([-v for v in u], simulate([-v for v in u], 0.7, 0.3, 5, DT))]
+    m = fit_axis(windows, DT)
+    assert m.gain == pytest.approx(0.65, rel=0.02) and m.gain_max == pytest.approx(0.7, rel=0.01)
+    gains, _ = choose_gains({"linear": m, "angular": m}, ControllerParams(), TuneParams())
+    assert gains["ff_angular"] == pytest.approx(0.98 / 0.7, rel=0.01)     # never beyond the reference by itself
+
+
 def test_fit_refuses_a_chair_that_never_moved_its_joystick_or_does_not_follow():
     with pytest.raises(TuneError, match="the joystick never moved"):
         fit_axis([([0.0] * 50, [0.0] * 50)], DT)

@@ -13,7 +13,8 @@ runs a plan through injected I/O).  The pieces:
   ``xeno/joy``) to the measured speed ``y`` (wheel odometry):
   ``tau * dy/dt = gain * u(t - delay) - y``, the gain in m/s (rad/s) per unit
   deflection.  Closed-loop data serve, since ``u`` is measured, not assumed;
-* **gains** (:func:`choose_gains`): feedforward ``ff = ff_fraction / gain``
+* **gains** (:func:`choose_gains`): feedforward ``ff = ff_fraction / gain`` (the
+  gain of the strongest step)
   and PI by the SIMC rule (Skogestad 2003) ``kp = tau / (gain * (tau_c + delay))``,
   ``ki = kp / min(tau, 4 * (tau_c + delay))``, ``kd = 0`` (a first-order plant
   needs none); ``tau_c`` is the slowest candidate whose steps, predicted by the
@@ -228,12 +229,18 @@ def ramp_rms(values_ref, values):
 @dataclass(frozen=True)
 class AxisModel:
     """First order plus delay, joystick deflection -> speed: gain [m/s or rad/s per deflection], tau and delay [s],
-    rms [m/s or rad/s] of the fit."""
+    rms [m/s or rad/s] of the fit; ``gain_max`` the largest gain of a single step (a chair can be stronger in
+    one direction, or at one speed, than the fit over all steps says)."""
 
     gain: float
     tau: float
     delay: float
     rms: float
+    gain_max: float = 0.0
+
+    @property
+    def strongest(self):
+        return max(self.gain, self.gain_max)
 
 
 def resample(times, values, dt):
@@ -283,7 +290,13 @@ def fit_axis(windows, dt=0.02, max_delay=0.4):
     n = sum(len(y) for _, y in windows)
     if not gain > 0.0:
         raise TuneError(f"tune: fitted gain {gain:.3f} is not > 0: the chair does not follow the joystick")
-    return AxisModel(gain=gain, tau=tau, delay=delay, rms=math.sqrt(sse / n))
+    each = []
+    for u, y in windows:     # each step's own gain, with the common tau and delay
+        z = simulate(u, 1.0, tau, int(round(delay / dt)), dt)
+        zz = sum(v * v for v in z)
+        if zz > 0.0:
+            each.append(sum(a * b for a, b in zip(z, y)) / zz)
+    return AxisModel(gain=gain, tau=tau, delay=delay, rms=math.sqrt(sse / n), gain_max=max(each, default=gain))
 
 
 def fit_windows(samples, plan, axis, dt=0.02):
@@ -339,12 +352,14 @@ def axis_gains(model, shipped, axis, tune, bounds):
     scored = []
     for tau_c in tune.tau_c:
         kp, ki = simc(model, tau_c)
-        gains = {f"ff_{axis}": tune.ff_fraction / model.gain, f"kp_{axis}": kp, f"ki_{axis}": ki, f"kd_{axis}": 0.0}
+        # The feedforward of the strongest step: in no direction does it drive beyond the reference by itself.
+        gains = {f"ff_{axis}": tune.ff_fraction / model.strongest, f"kp_{axis}": kp, f"ki_{axis}": ki,
+                 f"kd_{axis}": 0.0}
         gains = {k: clamp_to(k, v, bounds) for k, v in gains.items()}
         tuned = replace(shipped, **gains)
-        steps = [predict_step(AxisModel(model.gain * g, model.tau * t, model.delay + d, model.rms), tuned, axis,
-                              level, tune)
-                 for g, t, d in tune.neighbours for level in tune.levels(axis)]
+        plants = [AxisModel(k * g, model.tau * t, model.delay + d, model.rms)
+                  for k in sorted({model.gain, model.strongest}) for g, t, d in tune.neighbours]
+        steps = [predict_step(plant, tuned, axis, level, tune) for plant in plants for level in tune.levels(axis)]
         predicted = StepMetrics(max(p.rise_s for p in steps), max(p.overshoot_pct for p in steps),
                                 max(p.ss_error for p in steps))
         if predicted.meets(tune.targets, axis, tune.margin):
