@@ -192,7 +192,8 @@ class TuneSimTest(unittest.TestCase):
                        if lin == 0.0 and ang == 0.0), None)
         self.assertIsNotNone(halted, "no standstill within 2 s of the stop button")
         rospy.loginfo(f"tune_sim: stop button -> standstill {halted - pressed:.3f} s (ground truth)")
-        self.assertIn("tune aborted: global stop (user_stop)", err)
+        # global_stop/sources (who) may come a moment after global_stop itself: then "a stop source".
+        self.assertRegex(err, r"tune aborted: global stop \((user_stop|a stop source)\)")
         self.assertLessEqual(halted - pressed, TARGET_S)
         self.assertLess(exited - pressed, 3.0)   # the process, rospy's shutdown included
         self.button.pressed = False
