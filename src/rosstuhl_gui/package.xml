@@ -15,6 +15,7 @@
   <depend>std_msgs</depend>
   <depend>geometry_msgs</depend>
   <depend>nav_msgs</depend>
+  <exec_depend>diagnostic_msgs</exec_depend>
   <depend>rosstuhl_nav</depend>
   <depend>rosstuhl_base</depend>
   <exec_depend>message_runtime</exec_depend>

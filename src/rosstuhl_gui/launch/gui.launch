@@ -18,6 +18,7 @@
     <param name="keepalive_timeout" value="$(arg keepalive_timeout)"/>
   </node>
   <node if="$(arg gui)" pkg="rosstuhl_gui" type="gui_node" name="gui" respawn="false">
+    <rosparam command="load" file="$(find rosstuhl_gui)/config/gui.yaml"/>
     <param name="fullscreen" value="$(arg fullscreen)"/>
   </node>
   <node pkg="rosstuhl_gui" type="route_views_node" name="route_views" respawn="true"/>

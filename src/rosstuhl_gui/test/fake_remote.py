@@ -31,6 +31,7 @@ class FakeRemote(Remote):
         self._thread = None
         self.foreign = None           # a Progress: a route another remote started
         self.notices = []
+        self.preflight_ = None        # a Preflight report, None: no preflight running
 
     def _check(self, op):
         self.calls.append(op)
@@ -54,7 +55,7 @@ class FakeRemote(Remote):
                 for a, b in zip(itinerary, itinerary[1:])]
         return plan_preview(itinerary, itinerary, legs)
 
-    def start_follow(self, itinerary, on_progress=None, on_done=None, timeout=None):
+    def _start_follow(self, itinerary, on_progress=None, on_done=None, timeout=None):
         self.calls.append(("follow", tuple(itinerary)))
         if "follow" in self.fail:
             raise RemoteError("follow", self.fail["follow"])
@@ -102,6 +103,9 @@ class FakeRemote(Remote):
     def abort(self, reason):
         reached = self.progress_.places_reached if self.progress_ else ()
         self._end(FollowResult(False, reason, tuple(reached)))
+
+    def preflight(self):
+        return self.preflight_
 
     def take_notices(self):
         out, self.notices = self.notices, []

@@ -46,10 +46,25 @@ def test_repeat_picks_places_shows_plan_and_starts(session):
     _, checks, calls = session
     assert checks["places"] == ["bench", "door", "pond"]
     assert checks["status_bar"] == ["battery 87 %", "AUTONOMOUS", "CAN ok"]
+    assert checks["preflight_ok"] == "preflight: all ok"
     assert checks["route"] == "door  ->  bench  ->  pond"
     assert checks["plan"] == "2 leg(s), about 6 m, 13 snapshots"
     assert ["follow", ["door", "bench", "pond"]] in calls
     assert checks["after_start"] == "following"
+
+
+def test_the_first_screen_shows_the_preflight_and_a_failing_check_refuses_the_repeat(session):
+    _, checks, calls = session
+    assert checks["no_preflight"] == ["no preflight running: repeat allowed, nothing checked", "warn"]
+    badge, message, screen = checks["refused"]
+    assert badge == "preflight: 1 failing: camera: nothing on sensors/omnicamera/image_raw in 4 s (no frames)"
+    assert message == ("follow: repeat refused: preflight check camera fails: camera: nothing on "
+                       "sensors/omnicamera/image_raw in 4 s (no frames) -> start the node that publishes "
+                       "sensors/omnicamera/image_raw")
+    assert screen == "repeat"
+    # the refused start sent nothing: the one follow call is the start once the preflight was ok
+    assert [c for c in calls if c[0] == "follow"][:1] == [["follow", ["door", "bench", "pond"]]]
+    assert sum(1 for c in calls if c[0] == "follow" and c[1] == ["door", "bench", "pond"]) == 1
 
 
 def test_following_shows_progress_and_stop_cancels(session):
@@ -62,11 +77,20 @@ def test_following_shows_progress_and_stop_cancels(session):
 def test_teach_walks_through_the_places(session):
     _, checks, calls = session
     assert checks["teach_reached"] == "Reached gate"
-    assert checks["teach_after_mark"] == "Reached pond"
+    assert checks["teach_after_mark"] == "Reached pond\n(last: ends teaching)"
     teach = [c for c in calls[calls.index("start_teach"):] if c != "status"][:5]
     assert teach == ["start_teach", ["mark", "gate"], ["mark", "pond"], "stop_teach", "memories"]
     assert checks["teach_done"] == "taught session_2026-12-16-06-00-00: 8 snapshots, places gate pond"
     assert checks["places_after_teach"] == ["bench", "door", "gate", "pond"]
+
+
+def test_the_last_place_ends_teaching_after_an_undo_window(session):
+    _, checks, _ = session
+    assert checks["teach_hold"][1:] == ["Undo", False]
+    assert checks["teach_hold"][0] in ("pond: the last place\nsaving in 1 s\n(Undo: not there yet)",
+                                       "pond: the last place\nsaving in 0 s\n(Undo: not there yet)")
+    assert checks["teach_undone"] == ["Reached pond\n(last: ends teaching)",
+                                      "undone: pond not marked, teaching goes on", True, False]
 
 
 def test_errors_are_messages_not_crashes(session):
@@ -90,7 +114,7 @@ def test_the_driver_taking_over_is_shown(session):
 
 def test_a_screenshot_of_every_section(session):
     out, _, _ = session
-    for name in ("repeat", "following", "teach", "error"):
+    for name in ("repeat", "preflight_fail", "following", "teach", "teach_undo", "error"):
         path = os.path.join(out, f"{name}.png")
         assert os.path.getsize(path) > 5000, path
         with open(path, "rb") as f:

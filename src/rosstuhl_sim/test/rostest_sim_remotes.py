@@ -386,8 +386,14 @@ class SimRemotesTest(unittest.TestCase):
 
         def mark(place):
             reply = gui.send("reach")
-            self.assertEqual(reply["pressed"], f"Reached {place}", reply)     # the button walks the list
-            self.assertEqual(reply["message"], f"marked {place}", reply)
+            last = place == self.places["gui"][-1]
+            self.assertEqual(reply["pressed"], f"Reached {place}" + ("\n(last: ends teaching)" if last else ""),
+                             reply)                                            # the button walks the list
+            if last:                                                           # and the last one ends it
+                self.assertFalse(reply["recording"], reply)
+                self.assertTrue(reply["message"].startswith("taught "), reply)
+            else:
+                self.assertEqual(reply["message"], f"marked {place}", reply)
 
         def stop():
             reply = gui.send("finish", timeout=120)

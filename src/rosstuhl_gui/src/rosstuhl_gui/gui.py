@@ -4,14 +4,22 @@ For a seated person outdoors: white and yellow on black, large touch
 targets, one section at a time (a ``ScreenManager``) under a status bar
 that is always visible (battery, gear, autonomous mode, CAN link):
 
-- **Repeat**: pick places in order from the known ones; the planned route
-  (legs, reversed legs, length) is shown before Start.
+- **Repeat** (the first screen): the preflight's verdict as a badge (all ok /
+  N failing: the first fail / no preflight running) and the chair's battery
+  above the places; pick places in order from the known ones; the planned
+  route (legs, reversed legs, length) is shown before Start.  The Remote
+  refuses a repeat while a preflight check fails (the message bar says which).
 - **Following**: shown while a goal runs: places reached of the total, the
   place driven to, the current panorama above the matched snapshot with the
   heading as an arrow, and a large STOP button (cancels the goal).
-- **Teach**: type or pick place names, Start recording, one big
-  "Reached <place>" button that walks through the list, Finish -> the
-  snapshot count.
+- **Teach**: type or pick place names (up front, or more while driving),
+  Start recording, one big "Reached <place>" button that walks through the
+  list; tapping the last chosen place ends teaching by itself (after
+  ``teach_undo_s`` seconds in which Undo takes the tap back); Finish ends it
+  early.
+- **Single-switch scanning** (``scanning`` auto / step): a yellow frame walks
+  through the big buttons of the screen; a long press selects
+  (:mod:`rosstuhl_gui.switch_scan`); while a route runs any press is STOP.
 - Errors appear as a readable message bar, never as a crash.
 
 The app holds an injected :class:`rosstuhl_gui.remote.Remote`; every call
@@ -23,6 +31,7 @@ before importing this module.
 import math
 import queue
 import threading
+import time
 
 import numpy as np
 from kivy.app import App
@@ -39,7 +48,9 @@ from kivy.uix.scrollview import ScrollView
 from kivy.uix.textinput import TextInput
 from kivy.uix.widget import Widget
 
-from .remote import RemoteError
+from .gui_params import GuiNodeParams
+from .remote import RemoteError, TeachResult
+from .switch_scan import SELECT, STEP, SwitchScanner
 
 __all__ = ["RosstuhlApp"]
 
@@ -129,10 +140,37 @@ class MessageBar(Filled):
         super().__init__(rgba=BLACK, size_hint_y=None, height=dp(56), padding=dp(8), **kw)
         self.text = label("", halign="left", valign="middle")
         self.add_widget(self.text)
+        # A long message (a refusal with what to do) takes the lines it needs, in a smaller font.
+        self.text.bind(texture_size=lambda w, size: setattr(self, "height", max(dp(56), size[1] + dp(16))))
 
     def show(self, text, error=False):
+        self.text.font_size = FONT if len(text) < 70 else sp(20)
         self.text.text = text
         self.set_color(RED if error else BLACK)
+
+
+class PreflightBadge(Filled):
+    """The preflight's verdict in one line: green all ok, yellow a warning or none running, red failing."""
+
+    def __init__(self, **kw):
+        super().__init__(rgba=GREY, size_hint_y=None, height=dp(48), padding=(dp(10), dp(4)), **kw)
+        self.text = label("preflight ?", font=sp(22), halign="left", valign="middle", bold=True)
+        self.add_widget(self.text)
+        self.level = None
+
+    def show(self, gate, preflight):
+        """``gate``: the Remote's repeat_gate(); ``preflight``: its preflight() (None: none heard)."""
+        if gate is None:
+            text, level = "preflight: cannot ask the Remote", "warn"
+        elif preflight is None:
+            text, level = "no preflight running: repeat allowed, nothing checked", "warn"
+        elif gate.level == "ok":
+            text, level = preflight.summary(), "ok"
+        else:
+            text, level = (preflight.summary() if gate.level == "fail" else gate.text), gate.level
+        self.text.text, self.level = text, level
+        self.set_color({"ok": GREEN, "warn": YELLOW, "fail": RED}[level])
+        self.text.color = BLACK if level == "warn" else WHITE
 
 
 class Picture(Widget):
@@ -193,14 +231,18 @@ class RepeatScreen(Screen):
         self.app = app
         self.itinerary = []
         self.preview = None
-        root = BoxLayout(orientation="horizontal", padding=dp(10), spacing=dp(14))
+        outer = BoxLayout(orientation="vertical", padding=(dp(10), dp(6), dp(10), 0), spacing=dp(4))
+        self.badge = PreflightBadge()
+        outer.add_widget(self.badge)
+        root = BoxLayout(orientation="horizontal", spacing=dp(14))
+        outer.add_widget(root)
         left = BoxLayout(orientation="vertical", spacing=dp(8), size_hint_x=0.58)
         left.add_widget(label("Tap the places in order", color=YELLOW, size_hint_y=None, height=dp(40)))
         self.grid = GridLayout(cols=2, spacing=dp(10), size_hint_y=None)
         self.grid.bind(minimum_height=self.grid.setter("height"))
-        scroll = ScrollView()
-        scroll.add_widget(self.grid)
-        left.add_widget(scroll)
+        self.scroll = ScrollView()
+        self.scroll.add_widget(self.grid)
+        left.add_widget(self.scroll)
         root.add_widget(left)
         right = BoxLayout(orientation="vertical", spacing=dp(10), size_hint_x=0.42)
         self.route = label("no places chosen", valign="top")
@@ -221,8 +263,12 @@ class RepeatScreen(Screen):
         right.add_widget(row)
         right.add_widget(self.start)
         root.add_widget(right)
-        self.add_widget(root)
+        self.add_widget(outer)
         self.place_buttons = {}
+
+    def scan_targets(self):
+        """The big buttons in reading order, for single-switch scanning."""
+        return list(self.place_buttons.values()) + [self.undo, self.clear, self.refresh, self.start]
 
     def show_places(self, places):
         self.place_buttons = fill_place_grid(self.grid, places, self.add_place)
@@ -276,6 +322,9 @@ class FollowingScreen(Screen):
         root.add_widget(right)
         self.add_widget(root)
 
+    def scan_targets(self):
+        return [self.stop]
+
     def start(self, places):
         self.count.text = f"0 of {len(places)} places reached"
         self.target.text = f"driving to {places[0]}" if places else "starting ..."
@@ -291,12 +340,23 @@ class FollowingScreen(Screen):
 
 
 class TeachScreen(Screen):
+    """Choose places, start, drive, tap at each; the last chosen place ends teaching (dissertation 3.2.2).
+
+    The places may all be chosen before Start or added while driving (the
+    list grows beyond the marked ones); each change goes to the Remote
+    (``choose_places``), which ends the demonstration when its last chosen
+    place is marked.  Tapping the last place first holds the mark for
+    ``teach_undo_s`` seconds ("saving at C in 3 s"), in which Undo takes the
+    tap back and teaching goes on.
+    """
+
     def __init__(self, app, **kw):
         super().__init__(name="teach", **kw)
         self.app = app
         self.places = []
         self.next = 0
         self.recording = False
+        self.pending = None              # (place, monotonic deadline) of a held last mark
         root = BoxLayout(orientation="horizontal", padding=dp(10), spacing=dp(14))
         left = BoxLayout(orientation="vertical", spacing=dp(8), size_hint_x=0.55)
         left.add_widget(label("Name the places, start, drive, tap at each", color=YELLOW,
@@ -312,29 +372,36 @@ class TeachScreen(Screen):
         left.add_widget(row)
         self.known = GridLayout(cols=3, spacing=dp(8), size_hint_y=None)
         self.known.bind(minimum_height=self.known.setter("height"))
-        scroll = ScrollView()
-        scroll.add_widget(self.known)
-        left.add_widget(scroll)
+        self.scroll = ScrollView()
+        self.scroll.add_widget(self.known)
+        left.add_widget(self.scroll)
         self.list = label("places: none yet", size_hint_y=None, height=dp(50), font=sp(22))
         left.add_widget(self.list)
         root.add_widget(left)
         right = BoxLayout(orientation="vertical", spacing=dp(10), size_hint_x=0.45)
-        self.reached = big_button("Reached ...", color=GREEN, font=sp(34), size_hint_y=1, disabled=True)
+        self.reached = big_button("Reached ...", color=GREEN, font=sp(34), size_hint_y=1, disabled=True,
+                                  halign="center")
+        self.reached.bind(width=lambda w, v: setattr(w, "text_size", (v - dp(16), None)))
         self.reached.bind(on_release=lambda *_: self.mark())
         right.add_widget(self.reached)
-        row = BoxLayout(size_hint_y=None, height=TARGET, spacing=dp(10))
+        row = BoxLayout(size_hint_y=None, height=TARGET, spacing=dp(8))
+        self.undo = big_button("Undo", disabled=True)
+        self.undo.bind(on_release=lambda *_: self.undo_last())
         self.clear = big_button("Clear")
         self.clear.bind(on_release=lambda *_: self.set_places([]))
         self.start = big_button("Start", color=GREEN, disabled=True)
         self.start.bind(on_release=lambda *_: app.start_teach())
         self.finish = big_button("Finish", color=RED, disabled=True)
         self.finish.bind(on_release=lambda *_: app.finish_teach())
-        for b in (self.clear, self.start, self.finish):
+        for b in (self.undo, self.clear, self.start, self.finish):
             row.add_widget(b)
         right.add_widget(row)
         root.add_widget(right)
         self.add_widget(root)
         self.known_buttons = {}
+
+    def scan_targets(self):
+        return list(self.known_buttons.values()) + [self.reached, self.undo, self.clear, self.start, self.finish]
 
     def show_known(self, places):
         self.known_buttons = fill_place_grid(self.known, places, self.add_place, height=dp(70), font=sp(22))
@@ -346,18 +413,26 @@ class TeachScreen(Screen):
         self.entry.text = ""
 
     def add_place(self, place):
-        if self.recording and self.next >= len(self.places):
-            self.places.append(place)
-            self.refresh()
+        if self.pending is not None:
+            return                       # the last tap is held: Undo first, then choose more
+        if self.recording:
+            if self.places[self.next:][-1:] != [place]:
+                self.set_places(self.places + [place])
             return
-        if place not in self.places[self.next:] or self.recording:
+        if place not in self.places:
             self.set_places(self.places + [place])
 
     def set_places(self, places):
         if self.recording:
-            places = self.places[:self.next] + [p for p in places[self.next:]]
+            places = self.places[:self.next] + list(places[self.next:])
+            self.app.choose_places(places[self.next:])
         self.places = list(places)
         self.refresh()
+
+    @property
+    def next_is_last(self):
+        """Marking the next place ends teaching (the Remote's rule: the last of two or more chosen)."""
+        return self.next == len(self.places) - 1 and len(self.places) >= 2
 
     def refresh(self):
         done = [f"[{p}]" for p in self.places[:self.next]]
@@ -365,16 +440,63 @@ class TeachScreen(Screen):
         self.start.disabled = self.recording or not self.places
         self.finish.disabled = not self.recording
         self.clear.disabled = self.recording
+        self.undo.disabled = self.pending is None
+        held = self.pending is not None
+        self.undo.background_color, self.undo.color = (YELLOW, BLACK) if held else (GREY, WHITE)
+        self.reached.background_color, self.reached.color = (YELLOW, BLACK) if held else (GREEN, WHITE)
+        if held:                         # enabled to look like what it is, a tap does nothing now
+            place, deadline = self.pending
+            self.reached.text = (f"{place}: the last place\nsaving in {max(0.0, deadline - time.monotonic()):.0f}"
+                                 " s\n(Undo: not there yet)")
+            self.reached.disabled = False
+            return
         if self.recording and self.next < len(self.places):
-            self.reached.text = f"Reached {self.places[self.next]}"
+            last = "\n(last: ends teaching)" if self.next_is_last else ""
+            self.reached.text = f"Reached {self.places[self.next]}{last}"
             self.reached.disabled = False
         else:
-            self.reached.text = "Reached ..." if not self.recording else "all places marked: Finish"
+            self.reached.text = "Reached ..." if not self.recording else "add the next place, or Finish"
             self.reached.disabled = True
 
     def mark(self):
-        if self.recording and self.next < len(self.places):
-            self.app.mark_place(self.places[self.next])
+        if not self.recording or self.next >= len(self.places) or self.pending is not None:
+            return
+        place = self.places[self.next]
+        hold = self.app.params.teach_undo_s
+        if self.next_is_last and hold > 0:
+            self.pending = (place, time.monotonic() + hold)
+            self._tick = Clock.schedule_interval(lambda dt: self._countdown(), 0.2)
+            self.refresh()
+            return
+        self.app.mark_place(place)
+
+    def _countdown(self):
+        if self.pending is None:
+            return False
+        place, deadline = self.pending
+        if time.monotonic() < deadline:
+            self.refresh()
+            return True
+        self.pending = None
+        self.refresh()
+        self.reached.disabled = True
+        self.app.mark_place(place)
+        return False
+
+    def undo_last(self):
+        """Take back the held tap on the last place: teaching goes on."""
+        if self.pending is None:
+            return
+        place = self.pending[0]
+        self.pending = None
+        self._tick.cancel()
+        self.refresh()
+        self.app.info(f"undone: {place} not marked, teaching goes on")
+
+    def cancel_pending(self):
+        if self.pending is not None:
+            self.pending = None
+            self._tick.cancel()
 
     def marked(self, place):
         if self.next < len(self.places) and self.places[self.next] == place:
@@ -383,9 +505,90 @@ class TeachScreen(Screen):
 
     def set_recording(self, on):
         self.recording = on
+        self.cancel_pending()
         if not on:
             self.next = 0
         self.refresh()
+
+
+class ScanFocus:
+    """Single-switch scanning over the app: the switch's events, the highlight, the selection.
+
+    The highlight is a thick yellow frame drawn over the root, around one of
+    the current screen's ``scan_targets()`` (the tabs first), skipping
+    disabled and hidden buttons.  Selecting dispatches the button's
+    ``on_release``, as a tap does.  While a route runs, any press is STOP at
+    once (a rider in trouble must not wait for the highlight).
+    """
+
+    def __init__(self, app, params):
+        self.app = app
+        self.scanner = SwitchScanner(params.scanning, params.scan_dwell, params.long_press, time.monotonic())
+        self.index = 0
+        self.screen = None
+        self.target = None
+        with app.root.canvas.after:
+            self._color = Color(*YELLOW)
+            self._frame = Line(rectangle=(0, 0, 0, 0), width=dp(5))
+            Color(1, 1, 1, 1)
+        self._event = Clock.schedule_interval(lambda dt: self.tick(), 0.05)
+
+    def targets(self):
+        screen = self.app.screens.current_screen
+        tabs = [] if self.app.screens.current == "following" else [self.app.tab_repeat, self.app.tab_teach]
+        return [w for w in tabs + screen.scan_targets()
+                if not w.disabled and w.opacity > 0 and w.height > 1 and w.get_root_window() is not None]
+
+    def switch(self, pressed):
+        """The switch went down (True) or up (False)."""
+        now = time.monotonic()
+        if pressed and self.app.screens.current == "following" and not self.app.following.stop.disabled:
+            self.app.cancel()                # any press while driving: STOP
+            self.scanner.press(now)
+            return
+        self._do(self.scanner.press(now) if pressed else self.scanner.release(now))
+
+    def tick(self):
+        if self.app.screens.current != self.screen:        # a new screen: from its first button
+            self.screen, self.index = self.app.screens.current, 0
+            self.scanner.restart(time.monotonic())
+        self._do(self.scanner.tick(time.monotonic()))
+        self.draw()
+
+    def _do(self, actions):
+        for action in actions:
+            targets = self.targets()
+            if not targets:
+                continue
+            if action == STEP:
+                cur = targets.index(self.target) if self.target in targets else -1
+                self.index = (cur + 1) % len(targets)
+                self.target = targets[self.index]
+                self._scroll_to(self.target)
+            elif action == SELECT and self.target in targets:
+                self.target.dispatch("on_release")
+        self.draw()
+
+    def _scroll_to(self, widget):
+        parent = widget.parent
+        while parent is not None and not isinstance(parent, ScrollView):
+            parent = parent.parent
+        if parent is not None:
+            parent.scroll_to(widget, padding=dp(10), animate=False)
+
+    def draw(self):
+        targets = self.targets()
+        if self.target not in targets:
+            self.target = targets[min(self.index, len(targets) - 1)] if targets else None
+        if self.target is None:
+            self._frame.rectangle = (0, 0, 0, 0)
+            return
+        x, y = self.target.to_window(self.target.x, self.target.y)
+        pad = dp(3)
+        self._frame.rectangle = (x - pad, y - pad, self.target.width + 2 * pad, self.target.height + 2 * pad)
+
+    def stop(self):
+        self._event.cancel()
 
 
 class RosstuhlApp(App):
@@ -398,13 +601,17 @@ class RosstuhlApp(App):
         How often the status bar asks the Remote [s].
     picture_period : float
         Refresh of the live picture while following [s].
+    params : GuiNodeParams or None
+        Scanning, the switch key, the teach undo time (None: the defaults).
     """
 
     title = "ROSStuhl"
 
-    def __init__(self, remote, status_period=1.0, picture_period=0.2, **kw):
+    def __init__(self, remote, status_period=1.0, picture_period=0.2, params=None, **kw):
         super().__init__(**kw)
         self.remote = remote
+        self.params = params if params is not None else GuiNodeParams()
+        self.scan = None
         self.status_period, self.picture_period = status_period, picture_period
         self._closing = threading.Event()
         self._picture_event = None
@@ -439,7 +646,31 @@ class RosstuhlApp(App):
         self.message = MessageBar()
         root.add_widget(self.message)
         self.show("repeat")
+        self.root = root
+        if self.params.scanning != "off":
+            self.scan = ScanFocus(self, self.params)
+        Window.bind(on_key_down=self._key_down, on_key_up=self._key_up)
         return root
+
+    def _typing(self):
+        return self.teach.entry.focus
+
+    def _key_down(self, window, key, *_):
+        if self.scan is None or key != self.params.switch_key or self._typing():
+            return False
+        self.scan.switch(True)
+        return True
+
+    def _key_up(self, window, key, *_):
+        if self.scan is None or key != self.params.switch_key or self._typing():
+            return False
+        self.scan.switch(False)
+        return True
+
+    def switch(self, pressed):
+        """A switch other than the keyboard (gui/switch): down (True) or up (False); on the main thread."""
+        if self.scan is not None:
+            self.scan.switch(bool(pressed))
 
     def on_start(self):
         self.load_places()
@@ -448,6 +679,8 @@ class RosstuhlApp(App):
             self.show("following")
 
     def on_stop(self):
+        if self.scan is not None:
+            self.scan.stop()
         self._closing.set()
         self._calls.put(None)
 
@@ -520,11 +753,16 @@ class RosstuhlApp(App):
                 notices = self.remote.take_notices()
             except Exception:
                 notices = []
-            Clock.schedule_once(lambda dt, s=status, r=route, n=notices: self._tick(s, r, n))
+            try:
+                preflight = (self.remote.repeat_gate(), self.remote.preflight())
+            except Exception:
+                preflight = (None, None)
+            Clock.schedule_once(lambda dt, s=status, r=route, n=notices, p=preflight: self._tick(s, r, n, p))
             self._closing.wait(self.status_period)
 
-    def _tick(self, status, route, notices=()):
+    def _tick(self, status, route, notices=(), preflight=(None, None)):
         self.status_bar.show(status)
+        self.repeat.badge.show(*preflight)
         self.observe(route)
         for text in notices:
             self.message.show(text, error=text.startswith("the driver took over"))
@@ -612,30 +850,50 @@ class RosstuhlApp(App):
         self.following.picture.show(views)
 
     def start_teach(self):
+        places = list(self.teach.places)
+
         def done(session):
             self.teach.set_recording(True)
             self.show("teach")
-            self.info(f"recording {session}: drive to {self.teach.places[0]}")
-        self.run_async("teach", lambda: self.remote.start_teach(), done)
+            self.info(f"recording {session}: drive to {places[0]}")
+        self.run_async("teach", lambda: self.remote.start_teach(places=places), done)
+
+    def choose_places(self, places):
+        """The places still to mark (the teach screen's list beyond the marked ones) go to the Remote."""
+        places = list(places)
+        self.run_async("choose places", lambda: self.remote.choose_places(places))
 
     def mark_place(self, place):
         self.teach.reached.disabled = True
 
-        def done(_):
+        def done(result):
             self.teach.marked(place)
-            self.info(f"marked {place}")
-        self.run_async("mark", lambda: self.remote.mark_place(place), done)
+            if isinstance(result, TeachResult):        # the last chosen place: teaching has ended
+                self.taught(result)
+            else:
+                self.info(f"marked {place}")
+
+        def fn():
+            try:
+                return self.remote.mark_place(place)
+            except RemoteError:
+                Clock.schedule_once(lambda dt: self.teach.refresh())
+                raise
+        if self.teach.next_is_last:
+            self.info(f"marked {place}, the last place: filtering the recording into snapshots ...")
+        self.run_async("mark", fn, done)
+
+    def taught(self, result):
+        self.teach.set_recording(False)
+        self.show("teach")
+        self.info(f"taught {result.session}: {result.snapshot_count} snapshots, "
+                  f"places {' '.join(result.places) or '-'}")
+        self.load_places(rescan=True)        # the indexer has not seen the new bags yet
 
     def finish_teach(self):
+        self.teach.cancel_pending()
         self.teach.finish.disabled = True
         self.info("finishing: filtering the recording into snapshots ...")
-
-        def done(result):
-            self.teach.set_recording(False)
-            self.show("teach")
-            self.info(f"taught {result.session}: {result.snapshot_count} snapshots, "
-                      f"places {' '.join(result.places) or '-'}")
-            self.load_places(rescan=True)        # the indexer has not seen the new bags yet
 
         def fn():
             try:
@@ -643,4 +901,4 @@ class RosstuhlApp(App):
             except RemoteError:
                 Clock.schedule_once(lambda dt: self.teach.refresh())
                 raise
-        self.run_async("finish", fn, done)
+        self.run_async("finish", fn, self.taught)

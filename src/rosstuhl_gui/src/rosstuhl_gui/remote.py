@@ -17,9 +17,11 @@ from dataclasses import dataclass
 from typing import Callable, List, Optional, Tuple
 
 from .errors import RosstuhlGuiError
+from .preflight_gate import Gate, Preflight, PreflightCheck, repeat_gate
 
 __all__ = ["RemoteError", "MemorySummary", "Leg", "PlanPreview", "Progress", "FollowResult",
-           "ChairStatus", "TeachResult", "Views", "Remote", "SNAPSHOT_DISTANCE_M"]
+           "ChairStatus", "TeachResult", "TeachState", "Views", "Remote", "SNAPSHOT_DISTANCE_M",
+           "Preflight", "PreflightCheck", "Gate"]
 
 #: The recorder keeps a snapshot every 0.5 m of travel and also after every
 #: 15 deg of turning (docs/navigation.md), so snapshots lie at most 0.5 m
@@ -118,6 +120,34 @@ class TeachResult:
 
 
 @dataclass(frozen=True)
+class TeachState:
+    """A running demonstration: its session, the places chosen for it and those marked so far.
+
+    The driver chooses the places up front or as they go (dissertation 3.2.2);
+    marking the last chosen place ends the demonstration (:meth:`Remote.mark_place`).
+    """
+    session: str
+    chosen: Tuple[str, ...]           # every chosen place in route order, the marked ones first
+    marked: Tuple[str, ...]
+    ends_at_last: bool = True         # places were chosen: the last one's mark ends it (else stop_teach)
+
+    @property
+    def remaining(self):
+        return self.chosen[len(self.marked):]
+
+    @property
+    def next_place(self):
+        """The place driven to now (None: none chosen beyond the marked ones)."""
+        rest = self.remaining
+        return rest[0] if rest else None
+
+    @property
+    def next_is_last(self):
+        """Marking the next place ends the demonstration (the last of two or more chosen)."""
+        return self.ends_at_last and len(self.remaining) == 1 and len(self.chosen) >= 2
+
+
+@dataclass(frozen=True)
 class Views:
     """The live picture: the current panorama and the matched snapshot (grey uint8 arrays or None)."""
     current: object = None
@@ -136,7 +166,7 @@ class Remote(abc.ABC):
 
     def __init__(self, timeout=10.0):
         self.timeout = float(timeout)
-        self._teach_places: List[str] = []
+        self._teach: Optional[TeachState] = None
 
     def _timeout(self, timeout):
         return self.timeout if timeout is None else float(timeout)
@@ -155,14 +185,31 @@ class Remote(abc.ABC):
         """Plan ``itinerary`` (place names in order) without moving; RemoteError with the planner's message."""
 
     # --- following ------------------------------------------------------------
-    @abc.abstractmethod
     def start_follow(self, itinerary, on_progress: Optional[Callable[[Progress], None]] = None,
                      on_done: Optional[Callable[[FollowResult], None]] = None, timeout=None) -> PlanPreview:
         """Start following ``itinerary``; returns once the goal is accepted (with its plan).
 
-        Raises RemoteError when the server is missing, the plan fails or a goal
+        Raises RemoteError when a preflight check fails (:meth:`repeat_gate`,
+        nothing is sent then), the server is missing, the plan fails or a goal
         of this Remote is already running.
         """
+        gate = self.repeat_gate()
+        if not gate.allowed:
+            raise RemoteError("follow", gate.text)
+        return self._start_follow(itinerary, on_progress, on_done, timeout)
+
+    @abc.abstractmethod
+    def _start_follow(self, itinerary, on_progress, on_done, timeout) -> PlanPreview:
+        """start_follow once the preflight allows it."""
+
+    # --- preflight ------------------------------------------------------------
+    def preflight(self) -> Optional[Preflight]:
+        """The latest preflight report (None: no preflight heard, or a Remote that cannot hear one)."""
+        return None
+
+    def repeat_gate(self) -> Gate:
+        """Whether a repeat may start now, and why (rosstuhl_gui.preflight_gate.repeat_gate)."""
+        return repeat_gate(self.preflight())
 
     @abc.abstractmethod
     def cancel(self, timeout=None) -> Optional[FollowResult]:
@@ -223,41 +270,88 @@ class Remote(abc.ABC):
     def _stop_recording(self, timeout) -> Tuple[str, int]:
         """Stop the session; returns (session, snapshot count)."""
 
-    def start_teach(self, prefix="", timeout=None) -> str:
-        """Start a demonstration session; returns its name."""
+    def start_teach(self, prefix="", places=(), timeout=None) -> str:
+        """Start a demonstration session; returns its name.
+
+        ``places``: the places chosen up front, in route order (more may be
+        chosen as the chair goes: :meth:`choose_places`).  Without any, the
+        demonstration runs until :meth:`stop_teach`.
+        """
+        places = self._clean(places)
         name = self._start_recording(prefix, self._timeout(timeout))
-        self._teach_places = []
+        self._teach = TeachState(name, places, (), bool(places))
         return name
 
-    def mark_place(self, place, timeout=None):
-        """The chair is at ``place`` now."""
+    @staticmethod
+    def _clean(places):
+        out = tuple(str(p).strip() for p in places)
+        if any(not p for p in out):
+            raise RemoteError("choose places", "empty place name")
+        return out
+
+    def teach_state(self) -> Optional[TeachState]:
+        """The running demonstration (None when none runs)."""
+        return self._teach
+
+    def choose_places(self, places):
+        """Replace the places not yet marked by ``places`` (in route order); the marked ones stay."""
+        t = self._teach
+        if t is None:
+            raise RemoteError("choose places", "not teaching: start a demonstration first")
+        self._teach = TeachState(t.session, t.marked + self._clean(places), t.marked, True)
+
+    def mark_place(self, place=None, timeout=None) -> Optional[TeachResult]:
+        """The chair is at ``place`` now (None: the next chosen place).
+
+        A place that is not the next chosen one is marked and inserted before
+        it.  When the last chosen place is marked the demonstration ends by
+        itself (dissertation 3.2.2): the session is stopped and its
+        TeachResult returned; otherwise None.
+        """
+        t = self._teach
+        if place is None:
+            place = t.next_place if t is not None else None
+            if place is None:
+                raise RemoteError("mark place", "no place chosen to mark next")
         place = str(place).strip()
         if not place:
             raise RemoteError("mark place", "empty place name")
         self._mark_place(place, self._timeout(timeout))
-        self._teach_places.append(place)
+        if t is None:                        # a session this Remote did not start (e.g. the CLI restarted)
+            return None
+        last = t.next_is_last and t.next_place == place
+        rest = t.remaining[1:] if t.next_place == place else t.remaining
+        self._teach = TeachState(t.session, t.marked + (place,) + rest, t.marked + (place,), t.ends_at_last)
+        if not last:                         # one chosen place is where the route starts, not a route
+            return None
+        return self.stop_teach(max(self._timeout(timeout), 60.0))
 
     def stop_teach(self, timeout=None) -> TeachResult:
         """Stop the session: the recorder filters it into snapshots."""
         session, count = self._stop_recording(self._timeout(timeout))
-        places, self._teach_places = tuple(self._teach_places), []
+        places = self._teach.marked if self._teach is not None else ()
+        self._teach = None
         return TeachResult(session, count, places)
 
     def teach(self, places, prefix="", at_place: Callable[[str], bool] = lambda place: True,
               timeout=None) -> TeachResult:
         """A whole demonstration: start, ``at_place(p)`` returns when the chair is at p, mark, ..., stop.
 
-        ``at_place`` returning False ends the demonstration early (it is still
-        stopped and kept).  The session is stopped whatever happens.
+        It ends at the last place by itself; ``at_place`` returning False ends
+        it early (it is still stopped and kept).  The session is stopped
+        whatever happens.
         """
-        self.start_teach(prefix, timeout)
+        places = list(places)
+        self.start_teach(prefix, places, timeout)
+        result = None
         try:
             for p in places:
                 if not at_place(p):
                     break
-                self.mark_place(p, timeout)
+                result = self.mark_place(p, timeout)
         finally:
-            result = self.stop_teach(timeout)
+            if result is None:
+                result = self.stop_teach(timeout)
         return result
 
     # --- the chair --------------------------------------------------------------

@@ -3,7 +3,8 @@
 Uses (docs/navigation.md, docs/base.md): the ``visual_navigation/follow_route``
 action, the ``visual_navigation/{index,plan}`` and
 ``visual_navigation/recorder/{start,stop,mark_place}`` services,
-``xeno/status``, ``odom`` (a cancel returns once the wheels stand), the
+``xeno/status``, ``/diagnostics`` (preflight_node's checks: a repeat is
+refused while one fails, :mod:`rosstuhl_gui.preflight_gate`), ``odom`` (a cancel returns once the wheels stand), the
 image aligner's latched layout ``visual_navigation/aligner/memory`` (the
 loaded plan's places, for goals of other remotes too: nothing is planned
 twice), and for the live picture ``sensors/omnicamera/image_raw``
@@ -17,6 +18,7 @@ import time
 import actionlib
 import rospy
 from actionlib_msgs.msg import GoalStatus, GoalStatusArray
+from diagnostic_msgs.msg import DiagnosticArray
 from nav_msgs.msg import Odometry
 
 from rosstuhl_base.msg import PanelEvent, XenoStatus
@@ -24,6 +26,7 @@ from rosstuhl_nav.msg import (FollowRouteAction, FollowRouteActionFeedback, Foll
                               MemoryLayout)
 from rosstuhl_nav.srv import Index, MarkPlace, Plan, StartRecording, StopRecording
 
+from .preflight_gate import PREFIX, Preflight, preflight_from_statuses
 from .remote import (ChairStatus, FollowResult, Leg, MemorySummary, Progress, Remote, RemoteError,
                      ResultBox, Views, plan_preview)
 
@@ -39,6 +42,8 @@ ODOM = "odom"
 STANDSTILL = (0.01, 0.02)
 IMAGE = "sensors/omnicamera/image_raw"
 INFO = "sensors/omnicamera/omni_info"
+#: preflight_node's report (rosstuhl_bringup, docs/bringup.md): absolute, as diagnostics are by convention
+DIAGNOSTICS = "/diagnostics"
 
 
 class RosRemote(Remote):
@@ -68,6 +73,8 @@ class RosRemote(Remote):
         self._panel_sub = rospy.Subscriber(PANEL, PanelEvent, self._on_panel, queue_size=10)
         self._motion = None              # (monotonic time, |linear| [m/s], |angular| [rad/s]) of odom
         self._odom_sub = rospy.Subscriber(ODOM, Odometry, self._on_odom, queue_size=1)
+        self._preflight = None           # (monotonic time heard, Preflight with age 0)
+        self._diag_sub = rospy.Subscriber(DIAGNOSTICS, DiagnosticArray, self._on_diagnostics, queue_size=5)
         self._box = None
         self._progress = None
         self._preview = None
@@ -103,6 +110,24 @@ class RosRemote(Remote):
         with self._lock:
             self._status, self._status_time = msg, time.monotonic()
         self._status_event.set()
+
+    def _on_diagnostics(self, msg):
+        # Other nodes publish on /diagnostics too: only arrays that carry the preflight's statuses count.
+        if not any(st.name.startswith(PREFIX) for st in msg.status):
+            return
+        report = preflight_from_statuses(
+            (st.name, st.level, st.message, next((kv.value for kv in st.values if kv.key == "action"), ""))
+            for st in msg.status)
+        with self._lock:
+            self._preflight = (time.monotonic(), report)
+
+    def preflight(self):
+        with self._lock:
+            heard = self._preflight
+        if heard is None:
+            return None
+        t, p = heard
+        return Preflight(p.checks, p.safe, time.monotonic() - t)
 
     def _on_odom(self, msg):
         t = msg.twist.twist
@@ -214,7 +239,7 @@ class RosRemote(Remote):
         return plan_preview(itinerary, answer.places, legs), list(answer.segments)
 
     # --- following ------------------------------------------------------------
-    def start_follow(self, itinerary, on_progress=None, on_done=None, timeout=None):
+    def _start_follow(self, itinerary, on_progress=None, on_done=None, timeout=None):
         timeout = self._timeout(timeout)
         with self._lock:
             if self._box is not None and not self._box.done:
@@ -337,6 +362,7 @@ class RosRemote(Remote):
         self._status_sub.unregister()
         self._panel_sub.unregister()
         self._odom_sub.unregister()
+        self._diag_sub.unregister()
         for s in self._watch_subs:
             s.unregister()
         if self._views is not None:

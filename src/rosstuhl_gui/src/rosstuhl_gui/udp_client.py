@@ -169,7 +169,7 @@ class UdpRemote(Remote):
     def plan(self, itinerary, timeout=None):
         return _plan(self.client.call("plan", timeout=self._timeout(timeout), itinerary=list(itinerary)))
 
-    def start_follow(self, itinerary, on_progress=None, on_done=None, timeout=None):
+    def _start_follow(self, itinerary, on_progress=None, on_done=None, timeout=None):
         if self.is_following():
             raise RemoteError("follow", "a route is already being followed: cancel it first")
         preview = _plan(self.client.call("follow", timeout=self._timeout(timeout), itinerary=list(itinerary),
