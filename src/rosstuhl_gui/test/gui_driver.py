@@ -190,7 +190,7 @@ def scan_steps(app, remote):
         order.append(app.scan.target.text)
         yield from switch_press(0.1)
     checks["scan_order"] = order
-    long = app.params.long_press + 0.3
+    long = app.params.long_press + 0.4
     for place in ("door", "pond"):
         yield from scan_to(app, app.repeat.place_buttons[place])
         yield from switch_press(long)
@@ -198,6 +198,7 @@ def scan_steps(app, remote):
     checks["scan_route"] = app.repeat.route.text
     yield from scan_to(app, app.repeat.start)
     shot(app, "scan")
+    yield 0.2               # Kivy times the next step from this frame's start, before the slow screenshot
     yield from switch_press(long)
     yield from until(lambda: app.screens.current == "following")
     checks["scan_started"] = app.screens.current
@@ -377,7 +378,7 @@ def main():
         from fake_remote import FakeRemote
         remote = FakeRemote()
         steps_fn = scan_steps if scan else fake_steps
-        params = GuiNodeParams(scanning="step", long_press=0.5) if scan else GuiNodeParams(teach_undo_s=1.0)
+        params = GuiNodeParams(scanning="step", long_press=1.5) if scan else GuiNodeParams(teach_undo_s=1.0)
     app = gui.RosstuhlApp(remote, status_period=0.2, picture_period=0.1, params=params)
     steps = None
     failure = []

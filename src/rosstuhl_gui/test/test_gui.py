@@ -25,13 +25,12 @@ def kivy_env(tmp_path):
     return env
 
 
-@pytest.fixture(scope="module")
-def session(tmp_path_factory):
-    tmp = tmp_path_factory.mktemp("gui")
-    out = os.path.join(os.environ.get("ROSSTUHL_TEST_SCRATCH", str(tmp)), "gui")
+def run_driver(tmp_path_factory, folder, *args):
+    tmp = tmp_path_factory.mktemp(folder)
+    out = os.path.join(os.environ.get("ROSSTUHL_TEST_SCRATCH", str(tmp)), folder)
     shutil.rmtree(out, ignore_errors=True)
     proc = subprocess.run(["xvfb-run", "-a", "-s", "-screen 0 1280x800x24", sys.executable,
-                           os.path.join(HERE, "gui_driver.py"), out], env=kivy_env(tmp), capture_output=True,
+                           os.path.join(HERE, "gui_driver.py"), out, *args], env=kivy_env(tmp), capture_output=True,
                           text=True, timeout=120)
     result_file = os.path.join(out, "result.json")
     assert os.path.exists(result_file), proc.stdout[-3000:] + proc.stderr[-3000:]
@@ -40,6 +39,17 @@ def session(tmp_path_factory):
     assert not result["failure"], result["failure"]
     assert proc.returncode == 0, proc.stderr[-3000:]
     return out, result["checks"], result["calls"]
+
+
+@pytest.fixture(scope="module")
+def session(tmp_path_factory):
+    return run_driver(tmp_path_factory, "gui")
+
+
+@pytest.fixture(scope="module")
+def scanning(tmp_path_factory):
+    """The GUI in step-scan mode, driven by the space bar alone (Window key events)."""
+    return run_driver(tmp_path_factory, "gui_scan", "--scan")
 
 
 def test_repeat_picks_places_shows_plan_and_starts(session):
@@ -119,6 +129,22 @@ def test_a_screenshot_of_every_section(session):
         assert os.path.getsize(path) > 5000, path
         with open(path, "rb") as f:
             assert f.read(8) == b"\x89PNG\r\n\x1a\n"
+
+
+def test_step_scanning_walks_the_big_buttons_in_reading_order(scanning):
+    _, checks, _ = scanning
+    # tabs, the places (sorted), then the route buttons; START is disabled (no route yet) and skipped
+    assert checks["scan_order"] == ["Repeat", "Teach", "bench", "door", "pond", "Undo", "Clear", "Refresh"]
+
+
+def test_one_switch_chooses_a_route_starts_it_and_stops_it(scanning):
+    out, checks, calls = scanning
+    assert checks["scan_route"] == "door  ->  pond"
+    assert ["follow", ["door", "pond"]] in calls
+    assert checks["scan_started"] == "following"
+    assert checks["scan_stopped"] == ["repeat", "route ended: cancelled"] and "cancel" in calls
+    assert checks["scan_typing"] is True          # space while typing a place name is a space
+    assert os.path.getsize(os.path.join(out, "scan.png")) > 5000
 
 
 def test_missing_display_is_one_line(tmp_path):

@@ -571,9 +571,10 @@ class ScanFocus:
 
     def _scroll_to(self, widget):
         parent = widget.parent
-        while parent is not None and not isinstance(parent, ScrollView):
+        while parent is not None and parent is not self.app.root and not isinstance(parent, ScrollView):
             parent = parent.parent
-        if parent is not None:
+        # Only a list taller than its view scrolls (scroll_to would shift a short one inside the view).
+        if isinstance(parent, ScrollView) and parent.children and parent.children[0].height > parent.height:
             parent.scroll_to(widget, padding=dp(10), animate=False)
 
     def draw(self):
