@@ -92,6 +92,7 @@ def fake_steps(app, remote):
     yield from until(lambda: app.repeat.badge.level == "ok")
     checks["preflight_ok"] = app.repeat.badge.text.text
     app.info("")
+    yield 0.3                                   # a frame redraws the message bar
     shot(app, "repeat")
     press(app.repeat.start)
     yield from until(lambda: app.screens.current == "following")
