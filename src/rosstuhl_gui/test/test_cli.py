@@ -74,6 +74,17 @@ def test_follow_reports_places_and_succeeds():
     assert "reached door" in out and "(3/3)" in out and "done: reached pond" in out
 
 
+def test_follow_refused_while_a_preflight_check_fails():
+    from rosstuhl_gui.preflight_gate import preflight_from_statuses
+    remote = FakeRemote(auto_step=0.001)
+    remote.preflight_ = preflight_from_statuses([("preflight: can", 2, "CAN link down", "check the CAN adapter")])
+    code, _, err, _ = run(["follow", "door", "pond"], remote)
+    assert code == 1
+    assert err == ("remote: follow: repeat refused: preflight check can fails: can: CAN link down -> "
+                   "check the CAN adapter\n")
+    assert not [c for c in remote.calls if c[0] == "follow"]
+
+
 def test_follow_abort_exit_1():
     remote = FakeRemote()
     t = threading.Timer(0.2, remote.abort, args=("localization failure: best IDF 30 > tau 12",))
