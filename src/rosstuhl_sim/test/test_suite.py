@@ -5,7 +5,6 @@ The runs here are a small Python program that answers as the demo does (its
 resuming and the Dask path are checked in seconds; ``suite_smoke`` in
 test_suite_cluster.py runs the real demo through the same code.
 """
-import json
 import os
 import sys
 import textwrap
