@@ -64,6 +64,10 @@ MISTAKES = {
         (["window_s:=-1"], r"^preflight: window_s: -1.0 is not a number > 0$"),
         (["profile:=/nonexistent/chair.yaml"], r"^preflight: /nonexistent/chair.yaml: cannot read the profile"),
     ],
+    "rosstuhl_sim/scripts/bad_inputs": [
+        (["--sample", "0"], r"^bad_inputs: error: argument --sample: must be in 1..1000, got 0$"),
+        (["no such format"], r"^bad_inputs: error: unknown format 'no such format'; known: "),
+    ],
     "rosstuhl_sim/scripts/safety_table": [
         (["--trials", "0"], r"^safety_table: error: argument --trials: must be in 1..1000, got 0$"),
     ],

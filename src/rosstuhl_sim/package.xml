@@ -32,7 +32,7 @@
   <exec_depend>python3-glcontext</exec_depend>
   <exec_depend>python3-matplotlib</exec_depend>  <!-- the demo's result.png -->
   <exec_depend>python3-tqdm</exec_depend>        <!-- progress of sim_memory -->
-  <test_depend>rosstuhl_bringup</test_depend>   <!-- bringup_sim.test: chair.launch chair:=sim -->
+  <depend>rosstuhl_bringup</depend>   <!-- bringup_sim.test (chair.launch chair:=sim); the bad-input table reads its profiles -->
   <test_depend>rostest</test_depend>
   <test_depend>python3-pytest</test_depend>
   <test_depend>python3-scipy</test_depend>       <!-- test_sim_world's nearest-neighbour check -->

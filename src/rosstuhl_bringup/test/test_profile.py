@@ -138,7 +138,7 @@ def test_a_calibration_without_a_size_is_refused(tmp_path):
 
 
 @pytest.mark.parametrize("text, what", [
-    ("camera: [unclosed", "not YAML"), ("- a list\n", "not a mapping of sections"),
+    ("camera: [unclosed", "not valid YAML"), ("- a list\n", "not a mapping of sections"),
     ("camera: 3\n", "camera: not a mapping"),
 ])
 def test_malformed_files_are_one_line(tmp_path, text, what):

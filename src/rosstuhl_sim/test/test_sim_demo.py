@@ -67,11 +67,11 @@ def test_unreadable_and_non_yaml_files(tmp_path):
         load_scenario(str(tmp_path / "missing.yaml"))
     bad = tmp_path / "bad.yaml"
     bad.write_text("route: [")
-    with pytest.raises(ScenarioError, match="not YAML"):
+    with pytest.raises(ScenarioError, match="not valid YAML"):
         load_scenario(str(bad))
     deep = tmp_path / "deep.yaml"
     deep.write_text("route: " + "[" * 100000 + "]" * 100000)      # nesting beyond the parser's recursion
-    with pytest.raises(ScenarioError, match="not YAML"):
+    with pytest.raises(ScenarioError, match="not valid YAML"):
         load_scenario(str(deep))
     huge = tmp_path / "huge.yaml"
     huge.write_text("name: x\n" + "# padding\n" * 200000)

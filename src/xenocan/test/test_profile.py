@@ -64,6 +64,6 @@ def test_bad_files_raise_naming_the_key(tmp_path, text, message):
     assert str(path) in str(info.value)
 
 
-def test_missing_file_raises_oserror(tmp_path):
-    with pytest.raises(OSError):
+def test_a_missing_file_is_one_line_naming_it(tmp_path):
+    with pytest.raises(ProfileError, match=r"absent.yaml: cannot read \(No such file"):
         xenocan.Profile.load(tmp_path / "absent.yaml")

@@ -25,10 +25,10 @@ import os
 from typing import Callable
 
 import numpy as np
-import yaml
 
 from omnicam import vca
 from omnicam.errors import OmnicamError
+from omnicam.text_files import load_yaml, short
 
 __all__ = ["Stage", "CascadeResult", "Cascade", "load_tau_file", "load_stages", "TauFileError"]
 
@@ -137,24 +137,21 @@ class Cascade:
 
 
 #: Keys of a tau file and of one of its stages (anything else is refused: a typo must not pass silently).
+MAX_TAU_BYTES = 1 << 20     # a tau file is a few lines; more is a mistake
 TAU_KEYS = frozenset({"format", "format_version", "memory", "memory_digest", "pipeline", "idf", "tau", "epsilon",
                       "exclude", "margin", "source", "recall", "cases", "created_utc", "stages"})
 STAGE_KEYS = frozenset({"name", "pipeline", "idf", "tau", "epsilon", "margin", "source", "recall", "cases"})
 
 
 def _read(path):
-    if not os.path.isfile(path):
+    if not os.path.exists(path):
         raise TauFileError(f"{path}: no such tau file")
-    try:
-        with open(path) as f:
-            data = yaml.safe_load(f)
-    except (OSError, UnicodeDecodeError, yaml.YAMLError) as e:
-        raise TauFileError(f"{path}: not valid YAML ({str(e).splitlines()[0]})") from None
+    data = load_yaml(path, MAX_TAU_BYTES, TauFileError, "tau file")
     if not isinstance(data, dict) or data.get("format") != "rosstuhl-tau":
         raise TauFileError(f"{path}: not a tau file (format must be 'rosstuhl-tau'; "
                            "write one with `omnicam evaluate calibrate`)")
     if data.get("format_version") != 1:
-        raise TauFileError(f"{path}: tau file version {data.get('format_version')!r} (this omnicam reads 1)")
+        raise TauFileError(f"{path}: format_version: {short(data.get('format_version'))} (this omnicam reads 1)")
     _check_keys(path, "", data, TAU_KEYS)
     return data
 
@@ -180,11 +177,11 @@ def _check_stage(path, where, spec):
     except (PipelineError, TypeError, ValueError, AttributeError) as e:
         raise TauFileError(f"{path}: {where}.pipeline: {e}") from None
     if spec["idf"] not in vca.IDFS:
-        raise TauFileError(f"{path}: {where}.idf: unknown IDF {spec['idf']!r} (one of {', '.join(vca.IDFS)})")
+        raise TauFileError(f"{path}: {where}.idf: unknown IDF {short(spec['idf'])} (one of {', '.join(vca.IDFS)})")
     tau = spec["tau"]
     if isinstance(tau, bool) or not isinstance(tau, (int, float)) or not math.isfinite(tau) or tau <= 0:
         # tau 0 accepts no view at all: every goal would abort after failure_time
-        raise TauFileError(f"{path}: {where}: tau must be a finite number > 0, got {tau!r}")
+        raise TauFileError(f"{path}: {where}: tau must be a finite number > 0, got {short(tau)}")
 
 
 def load_stages(path, pipeline=None, idf=None):
@@ -210,6 +207,9 @@ def load_stages(path, pipeline=None, idf=None):
     out = []
     for k, s in enumerate(specs):
         _check_stage(path, f"stages[{k}]", s)
+        if not isinstance(s.get("name", ""), str) or len(s.get("name", "")) > 200:
+            raise TauFileError(f"{path}: stages[{k}].name: must be a string of at most 200 characters, "
+                               f"got {short(s['name'])}")
         out.append(dict(name=str(s.get("name", f"stage{k}")), pipeline=list(s["pipeline"] or []), idf=s["idf"],
                         tau=float(s["tau"])))
     if _canon(out[0]["pipeline"]) != _canon(data["pipeline"]) or out[0]["idf"] != data["idf"]:

@@ -46,9 +46,9 @@ import os
 from abc import ABC, abstractmethod
 
 import numpy as np
-import yaml
 
 from omnicam.errors import OmnicamError
+from omnicam.text_files import load_yaml, one_line, read_text, short
 
 __all__ = ["CalibrationError", "CameraModel", "NaiveModel", "ScaramuzzaModel", "PanoramaModel",
            "load_calibration", "load_ocamcalib", "from_dict", "from_msg", "common_view", "CommonView"]
@@ -59,6 +59,7 @@ class CalibrationError(OmnicamError, ValueError):
 
 
 ORIENTATIONS = ("upward", "downward")
+MAX_CALIBRATION_BYTES = 1 << 20     # a calibration is a few lines; more is a mistake
 
 
 @dataclasses.dataclass(frozen=True)
@@ -373,14 +374,21 @@ def _integer(value, name):
     """An integer field (640 or 640.0): ``true`` or 640.5 is refused, not read as 1 or 640."""
     if isinstance(value, bool) or not isinstance(value, numbers.Real) \
             or not math.isfinite(value) or value != int(value):
-        raise ValueError(f"field {name!r} must be an integer, got {value!r}")
+        raise ValueError(f"field {name!r} must be an integer, got {short(value)}")
     return int(value)
+
+
+def _text(value, name):
+    """A text field (model, version, ...): a string (or a number, as YAML reads ``version: 2``), not a list."""
+    if isinstance(value, bool) or not isinstance(value, (str, numbers.Real)) or len(str(value)) > 1000:
+        raise ValueError(f"field {name!r} must be a string of at most 1000 characters, got {short(value)}")
+    return str(value)
 
 
 def _number(value, name):
     """A finite number field (NaN, inf, ``true`` and strings are refused)."""
     if isinstance(value, bool) or not isinstance(value, numbers.Real) or not math.isfinite(value):
-        raise ValueError(f"field {name!r} must be a finite number, got {value!r}")
+        raise ValueError(f"field {name!r} must be a finite number, got {short(value)}")
     return float(value)
 
 
@@ -390,11 +398,13 @@ def from_dict(d, source="calibration"):
         raise CalibrationError(f"{source}: expected a mapping of calibration fields, got {type(d).__name__}")
     projection = d.get("projection", "naive")
     try:
-        common = dict(width=_integer(d["width"], "width"), height=_integer(d["height"], "height"),
-                      pole=tuple(_number(v, "pole") for v in d["pole"]))
+        common = dict(width=_integer(d["width"], "width"), height=_integer(d["height"], "height"))
+        if not isinstance(d["pole"], (list, tuple)) or len(d["pole"]) != 2:
+            raise ValueError(f"field 'pole' must be [x, y] in px, got {short(d['pole'])}")
+        common["pole"] = tuple(_number(v, "pole") for v in d["pole"])
         for k in _COMMON:
             if k in d and d[k] is not None:
-                common[k] = _number(d[k], k) if k.endswith("_deg") else str(d[k])
+                common[k] = _number(d[k], k) if k.endswith("_deg") else _text(d[k], k)
         if projection == "naive":
             return NaiveModel(radius=_number(d["radius"], "radius"),
                               border_radius=_number(d["border_radius"], "border_radius"),
@@ -415,8 +425,9 @@ def from_dict(d, source="calibration"):
     except (TypeError, ValueError) as e:
         if isinstance(e, CalibrationError):
             raise CalibrationError(f"{source}: {e}") from None
-        raise CalibrationError(f"{source}: bad field value ({e})") from None
-    raise CalibrationError(f"{source}: unknown projection {projection!r} (expected 'naive' or 'scaramuzza')")
+        raise CalibrationError(f"{source}: bad field value ({one_line(e)})") from None
+    raise CalibrationError(f"{source}: projection: unknown projection {short(projection)} "
+                           "(expected 'naive' or 'scaramuzza')")
 
 
 def from_msg(msg):
@@ -438,11 +449,8 @@ def load_ocamcalib(path):
     (count, coefficients), the inverse polynomial, the centre "row column"
     (0-based), the affine "c d e", the image size "height width".
     """
-    try:
-        with open(path) as f:
-            lines = [ln.split() for ln in f if ln.strip() and not ln.lstrip().startswith("#")]
-    except UnicodeDecodeError:
-        raise CalibrationError(f"{path}: not a text file") from None
+    text = read_text(path, MAX_CALIBRATION_BYTES, CalibrationError, "calibration")
+    lines = [ln.split() for ln in text.splitlines() if ln.strip() and not ln.lstrip().startswith("#")]
     names = ("polynomial", "inverse polynomial", "centre", "affine parameters", "image size")
     if len(lines) != 5:
         raise CalibrationError(f"{path}: expected 5 data lines ({', '.join(names)}), found {len(lines)}")
@@ -475,12 +483,7 @@ def load_calibration(path):
     if not os.path.isfile(path):
         raise CalibrationError(f"{path}: no such calibration file")
     if path.endswith((".yaml", ".yml")):
-        try:
-            with open(path) as f:
-                data = yaml.safe_load(f)
-        except (yaml.YAMLError, UnicodeDecodeError) as e:
-            raise CalibrationError(f"{path}: not valid YAML ({e})") from None
-        return from_dict(data, path)
+        return from_dict(load_yaml(path, MAX_CALIBRATION_BYTES, CalibrationError, "calibration"), path)
     return load_ocamcalib(path)
 
 

@@ -25,17 +25,18 @@ import numbers
 
 import cv2
 import numpy as np
-import yaml
 
 from omnicam import lbp as lbp_mod
 from omnicam.models import CameraModel
 from omnicam.unwrap import MAX_PANORAMA_PIXELS, MAX_PANORAMA_SIDE, unwrap
 from omnicam.errors import OmnicamError
+from omnicam.text_files import load_yaml, one_line, short
 
 __all__ = ["PipelineError", "Pipeline", "ELEMENTS", "to_gray"]
 
 
 MAX_PIPELINE_BYTES = 1 << 20   # a pipeline file is a few lines; more is a mistake
+MAX_ELEMENTS = 64              # the longest shipped pipeline has 6
 
 
 class PipelineError(OmnicamError, ValueError):
@@ -75,7 +76,7 @@ class Element:
         if params is None:
             params = {}
         if not isinstance(params, dict):
-            self.fail(None, f"parameters must be a mapping or None, got {params!r}")
+            self.fail(None, f"parameters must be a mapping or None, got {short(params)}")
         for key in params:
             if key not in self.schema:
                 self.fail(key, f"unknown parameter (known: {', '.join(self.schema) or 'none'})")
@@ -88,11 +89,11 @@ class Element:
             value = params[key]
             if kind is float and (isinstance(value, bool) or not isinstance(value, numbers.Real)
                                   or not np.isfinite(value)):
-                self.fail(key, f"must be a number, got {value!r}")
+                self.fail(key, f"must be a number, got {short(value)}")
             if kind is int and (isinstance(value, bool) or not isinstance(value, numbers.Integral)):
-                self.fail(key, f"must be an integer, got {value!r}")
+                self.fail(key, f"must be an integer, got {short(value)}")
             if kind is str and not isinstance(value, str):
-                self.fail(key, f"must be a string, got {value!r}")
+                self.fail(key, f"must be a string, got {short(value)}")
             values[key] = kind(value)
         return values
 
@@ -144,7 +145,7 @@ class Grayscale(Element):
 
     def check(self, stage):
         if self.params["order"] not in ("bgr", "rgb"):
-            self.fail("order", f"must be 'bgr' or 'rgb', got {self.params['order']!r}")
+            self.fail("order", f"must be 'bgr' or 'rgb', got {short(self.params['order'])}")
         stage.gray = True
 
     def apply(self, image, model):
@@ -388,6 +389,8 @@ class Pipeline:
     def _build(definition):
         if not isinstance(definition, (list, tuple)):
             raise PipelineError(f"a pipeline is a list of one-key mappings, got {type(definition).__name__}")
+        if len(definition) > MAX_ELEMENTS:
+            raise PipelineError(f"a pipeline of {len(definition)} elements: more than {MAX_ELEMENTS} is a mistake")
         stage = _Stage()
         elements = []
         for i, item in enumerate(definition):
@@ -395,10 +398,10 @@ class Pipeline:
                 item = {item: None}
             if not isinstance(item, dict) or len(item) != 1:
                 raise PipelineError(f"pipeline element {i}: must be a one-key mapping "
-                                    f"{{ElementName: parameters}}, got {item!r}")
+                                    f"{{ElementName: parameters}}, got {short(item)}")
             (name, params), = item.items()
             if name not in ELEMENTS:
-                raise PipelineError(f"pipeline element {i} ({name}): unknown element "
+                raise PipelineError(f"pipeline element {i} ({one_line(name)}): unknown element "
                                     f"(known: {', '.join(ELEMENTS)})")
             if params == "None":
                 params = None
@@ -413,22 +416,14 @@ class Pipeline:
     @classmethod
     def from_yaml(cls, path):
         """Build from a YAML file holding the list (or a mapping with key ``pipeline``)."""
-        try:
-            with open(path, "rb") as f:
-                raw = f.read(MAX_PIPELINE_BYTES + 1)
-            if len(raw) > MAX_PIPELINE_BYTES:
-                raise PipelineError(f"{path}: larger than {MAX_PIPELINE_BYTES} bytes: not a pipeline")
-            data = yaml.safe_load(raw.decode("utf-8"))
-        except OSError as e:
-            raise PipelineError(f"{path}: cannot read ({e.strerror})") from None
-        except UnicodeDecodeError:
-            raise PipelineError(f"{path}: not a text file (a binary file?)") from None
-        except yaml.YAMLError as e:
-            raise PipelineError(f"{path}: not valid YAML ({' '.join(str(e).split())})") from None
-        except RecursionError:
-            raise PipelineError(f"{path}: nested too deeply to be a pipeline") from None
-        if isinstance(data, dict) and "pipeline" in data:
-            data = data["pipeline"]
+        data = load_yaml(path, MAX_PIPELINE_BYTES, PipelineError, "pipeline")
+        if isinstance(data, dict):
+            unknown = sorted(str(k) for k in data if k not in ("pipeline", "idf"))
+            if unknown:
+                raise PipelineError(f"{path}: {one_line(unknown[0])}: unknown key (known: idf, pipeline)")
+            if not isinstance(data.get("idf", ""), str):
+                raise PipelineError(f"{path}: idf: must be the name of an IDF, got {short(data['idf'])}")
+            data = data.get("pipeline")
         try:
             return cls.from_list(data)
         except PipelineError as e:

@@ -104,16 +104,18 @@ class ImuProfile:
     angle_step_tolerance: float = 5.0       # [deg]
 
     def __post_init__(self):
-        if self.angle_unit not in ANGLE_UNITS:
-            raise ImuProfileError(f"angle_unit must be one of {', '.join(ANGLE_UNITS)}, got {self.angle_unit!r}")
-        if self.accel_unit not in ACCEL_UNITS:
-            raise ImuProfileError(f"accel_unit must be one of {', '.join(ACCEL_UNITS)}, got {self.accel_unit!r}")
+        if not isinstance(self.angle_unit, str) or self.angle_unit not in ANGLE_UNITS:
+            raise ImuProfileError(f"angle_unit must be one of {', '.join(ANGLE_UNITS)}, "
+                                  f"got {repr(self.angle_unit)[:200]}")
+        if not isinstance(self.accel_unit, str) or self.accel_unit not in ACCEL_UNITS:
+            raise ImuProfileError(f"accel_unit must be one of {', '.join(ACCEL_UNITS)}, "
+                                  f"got {repr(self.accel_unit)[:200]}")
         for name in ("gps_accuracy", "vertical_factor", "orientation_variance", "accel_variance", "accel_range",
                      "gyro_range", "angle_step_tolerance"):
             value = getattr(self, name)
             if isinstance(value, bool) or not isinstance(value, (int, float)) or not value > 0 \
                     or not math.isfinite(value):
-                raise ImuProfileError(f"{name} must be a positive number, got {value!r}")
+                raise ImuProfileError(f"{name} must be a positive number, got {repr(value)[:200]}")
 
     @property
     def accel_limit(self):
@@ -145,12 +147,17 @@ class ImuProfile:
     def load(cls, path):
         """The profile in YAML file ``path``; ImuProfileError naming the file and key when it is wrong."""
         try:
-            with open(path) as f:
-                values = yaml.safe_load(f)
+            if os.path.exists(path) and not os.path.isfile(path):   # a FIFO would block the open, a device never end
+                raise ImuProfileError(f"{path}: cannot read: not a regular file")
+            with open(path, "rb") as f:
+                text = f.read(1 << 20)
+            if len(text) >= 1 << 20:
+                raise ImuProfileError(f"{path}: 1 MB or more: not a gps_imu profile")
+            values = yaml.safe_load(text.decode("utf-8"))
         except OSError as exc:
             raise ImuProfileError(f"{path}: cannot read: {exc.strerror}") from None
-        except yaml.YAMLError as exc:
-            raise ImuProfileError(f"{path}: not YAML: {exc}") from None
+        except (yaml.YAMLError, RecursionError, UnicodeDecodeError) as exc:
+            raise ImuProfileError(f"{path}: not YAML: {' '.join(str(exc).split())[:200]}") from None
         return cls.from_dict(values or {}, source=path)
 
 

@@ -38,6 +38,7 @@ from dataclasses import dataclass, field, fields, replace
 import yaml
 
 from rosstuhl_base.velocity_controller import ControllerParams
+from omnicam.text_files import load_yaml, one_line, short
 from rosstuhl_bringup.errors import RosstuhlBringupError
 
 #: velocity_controller's bounds (cfg/VelocityController.cfg; a unit test holds them equal): name -> (min, max).
@@ -139,7 +140,7 @@ class ChairProfile:
     files: dict = field(default_factory=dict)
 
     def error(self, key, text):
-        return ProfileError(f"{self.path}: {key}: {text}")
+        return ProfileError(f"{self.path}: {key}: {one_line(text, 400)}")
 
     def check(self, find):
         """Raise ProfileError on anything that must not start; return a copy with every file resolved
@@ -226,11 +227,11 @@ class ChairProfile:
     def _check_calibration_size(self):
         path = self.files["camera.calibration"]
         try:
-            with open(path) as f:
-                cal = yaml.safe_load(f)
+            cal = load_yaml(path, 1 << 20, ValueError, "calibration")
             size = [int(cal["width"]), int(cal["height"])]
-        except (OSError, yaml.YAMLError, TypeError, KeyError, ValueError) as exc:
-            raise self.error("camera.calibration", f"{path}: not a calibration with width and height ({exc})") from None
+        except (TypeError, KeyError, ValueError, OverflowError) as exc:
+            raise self.error("camera.calibration",
+                             f"{path}: not a calibration with width and height ({one_line(exc)})") from None
         if size != list(self.camera.size):
             raise self.error("camera.calibration", f"{path} is for {size[0]}x{size[1]} frames, camera.size is "
                                                    f"{self.camera.size[0]}x{self.camera.size[1]}")
@@ -257,6 +258,9 @@ class ChairProfile:
             raise self.error(key, f"package {package!r} not found (is the workspace sourced?)") from None
 
 
+MAX_STRING = 4096      # the longest string value (paths, URLs, names) [characters]
+
+
 def _is_int(value):
     return isinstance(value, int) and not isinstance(value, bool)
 
@@ -271,11 +275,12 @@ def _typed(path, key, value, default):
     elif expected is int:
         ok = _is_int(value)
     elif expected is str:
-        ok = isinstance(value, str) or value is None
+        ok = value is None or (isinstance(value, str) and len(value) <= MAX_STRING and "\x00" not in value)
     else:
         ok = isinstance(value, expected)
     if not ok:
-        raise ProfileError(f"{path}: {key}: {value!r} is not a {expected.__name__}")
+        what = f"string of at most {MAX_STRING} characters without NUL" if expected is str else expected.__name__
+        raise ProfileError(f"{path}: {key}: {short(value)} is not a {what}")
     if expected is str and value is None:
         return ""
     return expected(value)
@@ -311,23 +316,20 @@ def parse_profile(path, data):
 
 def load_profile(path, find, overrides=()):
     """Read, override (``"section.key=YAML value"`` strings) and check the profile at ``path``."""
-    try:
-        with open(path) as f:
-            data = yaml.safe_load(f)
-    except OSError as exc:
-        raise ProfileError(f"{path}: cannot read the profile ({exc.strerror})") from None
-    except yaml.YAMLError as exc:
-        raise ProfileError(f"{path}: not YAML ({' '.join(str(exc).split())})") from None
+    data = load_yaml(path, 1 << 20, ProfileError, "profile")
     data = {} if data is None else data
     for item in overrides:
         key, eq, text = item.partition("=")
         section, dot, name = key.partition(".")
         if not (eq and dot and section and name):
-            raise ProfileError(f"{path}: override {item!r} is not SECTION.KEY=VALUE")
+            raise ProfileError(f"{path}: override {short(item)} is not SECTION.KEY=VALUE")
         if isinstance(data, dict):
             if not isinstance(data.get(section), dict):
                 data[section] = {}
-            data[section][name] = yaml.safe_load(text) if text else ""
+            try:
+                data[section][name] = yaml.safe_load(text) if text else ""
+            except (yaml.YAMLError, RecursionError) as exc:
+                raise ProfileError(f"{path}: override {short(key)}: not a YAML value ({one_line(exc)})") from None
     return parse_profile(path, data).check(find)
 
 

@@ -111,8 +111,12 @@ def main(argv=None):
         print(f"profile: {exc}", file=sys.stderr)
         return 2
     remove_stale(args.out)
-    with open(args.out, "w") as f:
-        f.write(text)
+    try:
+        with open(args.out, "w") as f:
+            f.write(text)
+    except OSError as exc:
+        print(f"profile: {args.out}: cannot write the launch file ({exc.strerror})", file=sys.stderr)
+        return 2
     data = {name: asdict(getattr(profile, name)) for name in ("can", "serial", "camera", "base", "navigation",
                                                               "storage", "gui", "proxy")}
     print(yaml.safe_dump({"path": os.path.abspath(profile.path), "files": profile.files, **data},

@@ -43,23 +43,29 @@ class MemoryTauError(NavError):
     """A memory whose tau cannot be calibrated (too few snapshots, no precision 1); names the session."""
 
 
+class PipelineFileError(NavError, ValueError):
+    """A pipeline file (``memory calibrate --pipeline``) that cannot be read; names the file and key."""
+
+
 def read_pipeline_file(path):
-    """(pipeline list, idf) of a pipeline YAML as navigation.launch loads it; ValueError naming file and key."""
-    import yaml
+    """(pipeline list, idf) of a pipeline YAML as navigation.launch loads it; PipelineFileError (a ValueError)
+    naming file and key."""
     from omnicam import vca
-    try:
-        with open(path) as f:
-            data = yaml.safe_load(f)
-    except (OSError, yaml.YAMLError) as exc:
-        raise ValueError(f"{path}: cannot read the pipeline file ({str(exc).splitlines()[0]})") from None
+    from omnicam.pipeline import Pipeline, PipelineError
+    from omnicam.text_files import load_yaml, short
+    data = load_yaml(path, 1 << 20, PipelineFileError, "pipeline file")
     if not isinstance(data, dict) or not isinstance(data.get("pipeline", []), list):
-        raise ValueError(f"{path}: expected a mapping with pipeline (a list) and idf")
-    unknown = sorted(set(data) - {"pipeline", "idf"})
+        raise PipelineFileError(f"{path}: expected a mapping with pipeline (a list) and idf")
+    unknown = sorted(str(k) for k in set(data) - {"pipeline", "idf"})
     if unknown:
-        raise ValueError(f"{path}: unknown key {unknown[0]!r} (pipeline, idf)")
+        raise PipelineFileError(f"{path}: unknown key {short(unknown[0])} (pipeline, idf)")
     idf = data.get("idf", "sad")
-    if idf not in vca.IDFS:
-        raise ValueError(f"{path}: idf: unknown IDF {idf!r} (one of {', '.join(vca.IDFS)})")
+    if not isinstance(idf, str) or idf not in vca.IDFS:
+        raise PipelineFileError(f"{path}: idf: unknown IDF {short(idf)} (one of {', '.join(vca.IDFS)})")
+    try:
+        Pipeline.from_list(data.get("pipeline") or [])
+    except PipelineError as exc:
+        raise PipelineFileError(f"{path}: pipeline: {exc}") from None
     return data.get("pipeline") or [], idf
 
 

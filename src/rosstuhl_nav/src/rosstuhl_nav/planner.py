@@ -10,6 +10,7 @@ from dataclasses import dataclass, field
 from typing import List
 
 import networkx as nx
+from omnicam.text_files import one_line, short
 
 from .errors import NavError
 
@@ -96,14 +97,15 @@ def plan(graph, itinerary, max_places=MAX_PLACES, max_snapshots=MAX_SNAPSHOTS):
     if len(itinerary) == 0:
         raise PlanningError("empty itinerary: give at least two places")
     if len(itinerary) == 1:
-        raise PlanningError(f"itinerary has only one place ({itinerary[0]!r}): give at least two")
+        raise PlanningError(f"itinerary has only one place ({short(itinerary[0])}): give at least two")
     unknown = [p for p in itinerary if p not in graph]
     if unknown:
-        known = ", ".join(sorted(graph.nodes)) or "none"
-        raise PlanningError(f"unknown place(s): {', '.join(map(repr, unknown))} (known: {known})")
+        # Cut: a place name comes from a goal and the message goes back into its status (1 MB names were echoed).
+        known = one_line(", ".join(sorted(graph.nodes)) or "none")
+        raise PlanningError(f"unknown place(s): {one_line(', '.join(map(repr, unknown)))} (known: {known})")
     for a, b in zip(itinerary, itinerary[1:]):
         if a == b:
-            raise PlanningError(f"place {a!r} is repeated back to back in the itinerary")
+            raise PlanningError(f"place {short(a)} is repeated back to back in the itinerary")
     result = Plan(places=[itinerary[0]])
     for a, b in zip(itinerary, itinerary[1:]):
         try:

@@ -19,6 +19,7 @@ converging law is the heading law.
 import math
 from dataclasses import dataclass
 
+from omnicam.text_files import short
 from rosstuhl_base.cmd_vel_gate import CommandGate
 
 LAWS = ("converging", "heading")
@@ -56,7 +57,7 @@ class RouteFollowingControllerParams:
 
     def check(self):
         if self.law not in LAWS:
-            raise ValueError(f"controller parameter law must be one of {', '.join(LAWS)}, got {self.law!r}")
+            raise ValueError(f"controller parameter law must be one of {', '.join(LAWS)}, got {short(self.law)}")
         for name in ("rotate_threshold_deg", "max_linear", "full_speed_heading_deg", "angular_gain", "max_angular",
                      "rotate_speed", "timeout", "max_correction_deg", "offset_scale", "rate"):
             value = getattr(self, name)

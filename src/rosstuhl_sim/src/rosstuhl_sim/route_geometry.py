@@ -16,6 +16,7 @@ from dataclasses import dataclass, field
 from typing import List, Tuple
 
 import numpy as np
+from omnicam.text_files import short
 
 from .errors import SimError
 
@@ -93,7 +94,7 @@ class Polyline:
         return float(s_all[i]), float(lateral), float(math.atan2(self._seg[i, 1], self._seg[i, 0]))
 
 
-def build_route(spec, step=0.05, source="route"):
+def build_route(spec, step=0.05, source="route", max_length=10000.0, max_legs=2000):
     """A :class:`Polyline` from a route description (see the module docstring).
 
     Parameters
@@ -103,14 +104,21 @@ def build_route(spec, step=0.05, source="route"):
         Sampling distance [m].
     source : str
         Named in errors (e.g. the scenario file).
+    max_length, max_legs : float, int
+        Longest route [m] and most legs: refused before a point is sampled
+        (a ``straight: 1e9`` would otherwise sample 2e10 points).
     """
     if not isinstance(spec, dict) or not isinstance(spec.get("legs"), list):
         raise RouteError(f"{source}: needs 'legs', a list of straight/arc/place entries")
+    unknown = sorted(str(k) for k in set(spec) - {"start", "legs"})
+    if unknown:
+        raise RouteError(f"{source}: {short(unknown[0])}: unknown key (known: legs, start)")
+    if len(spec["legs"]) > max_legs:
+        raise RouteError(f"{source}: legs: {len(spec['legs'])} legs; at most {max_legs} legs")
     start = spec.get("start", [0.0, 0.0, 0.0])
-    try:
-        x, y, yaw_deg = (float(v) for v in start)
-    except (TypeError, ValueError):
-        raise RouteError(f"{source}: start must be [x, y, yaw_deg], got {start!r}") from None
+    if not isinstance(start, (list, tuple)) or len(start) != 3:
+        raise RouteError(f"{source}: start must be [x, y, yaw_deg], got {short(start)}")
+    x, y, yaw_deg = (_finite(v, f"{source}: start") for v in start)
     yaw = math.radians(yaw_deg)
     points = [(x, y)]
     s = 0.0
@@ -119,17 +127,17 @@ def build_route(spec, step=0.05, source="route"):
         where = f"{source}: leg {k + 1}"
         if not isinstance(leg, dict) or len(leg) != 1:
             raise RouteError(f"{where}: each leg is one of {{straight: L}}, {{arc: {{radius, angle}}}}, "
-                             f"{{place: NAME}}, got {leg!r}")
+                             f"{{place: NAME}}, got {short(leg)}")
         (kind, value), = leg.items()
         if kind == "place":
             if not isinstance(value, str) or not value.strip():
-                raise RouteError(f"{where}: a place needs a name, got {value!r}")
+                raise RouteError(f"{where}: a place needs a name, got {short(value)}")
             if any(n == value for n, _ in places):
-                raise RouteError(f"{where}: place {value!r} appears twice")
+                raise RouteError(f"{where}: place {short(value)} appears twice")
             places.append((value, s))
             continue
         if kind == "straight":
-            length = _positive(value, f"{where}: straight")
+            length = _within(s, _positive(value, f"{where}: straight"), max_length, f"{where}: straight")
             n = max(1, int(math.ceil(length / step)))
             for i in range(1, n + 1):
                 d = length * i / n
@@ -138,14 +146,14 @@ def build_route(spec, step=0.05, source="route"):
             s += length
         elif kind == "arc":
             if not isinstance(value, dict) or set(value) != {"radius", "angle"}:
-                raise RouteError(f"{where}: arc needs exactly radius [m] and angle [deg], got {value!r}")
+                raise RouteError(f"{where}: arc needs exactly radius [m] and angle [deg], got {short(value)}")
             radius = _positive(value["radius"], f"{where}: arc radius")
             angle = math.radians(_finite(value["angle"], f"{where}: arc angle"))
             if angle == 0:
                 raise RouteError(f"{where}: arc angle must not be 0")
             sign = 1.0 if angle > 0 else -1.0
             cx, cy = x - sign * radius * math.sin(yaw), y + sign * radius * math.cos(yaw)
-            length = radius * abs(angle)
+            length = _within(s, radius * abs(angle), max_length, f"{where}: arc radius x angle")
             n = max(1, int(math.ceil(length / step)))
             for i in range(1, n + 1):
                 a = yaw + angle * i / n
@@ -154,22 +162,29 @@ def build_route(spec, step=0.05, source="route"):
             yaw += angle
             s += length
         else:
-            raise RouteError(f"{where}: unknown leg kind {kind!r} (straight, arc, place)")
+            raise RouteError(f"{where}: unknown leg kind {short(kind)} (straight, arc, place)")
     if len(points) < 2:
         raise RouteError(f"{source}: the route has no length")
     return Polyline(np.asarray(points), places)
 
 
+def _within(s, length, max_length, where):
+    """``length`` [m] of a leg starting at ``s`` [m], or RouteError when the route would pass ``max_length``."""
+    if s + length > max_length:
+        raise RouteError(f"{where}: the route would be {s + length:.3g} m long, at most {max_length:.0f} m")
+    return length
+
+
 def _finite(value, what):
     if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
-        raise RouteError(f"{what} must be a finite number, got {value!r}")
+        raise RouteError(f"{what} must be a finite number, got {short(value)}")
     return float(value)
 
 
 def _positive(value, what):
     value = _finite(value, what)
     if value <= 0:
-        raise RouteError(f"{what} must be > 0, got {value!r}")
+        raise RouteError(f"{what} must be > 0, got {short(value)}")
     return value
 
 

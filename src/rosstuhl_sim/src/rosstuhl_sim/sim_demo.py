@@ -26,7 +26,8 @@ import time
 from dataclasses import asdict, dataclass, field
 from typing import Dict, List
 
-from omnicam.cli_args import OneLineParser
+from omnicam.cli_args import OneLineParser, int_in
+from omnicam.text_files import one_line, short
 
 from .sim_scenario import Scenario, ScenarioError, check_appearance
 from .errors import SimError
@@ -78,7 +79,8 @@ def build_parser():
     p.add_argument("--yaw", type=float, default=None, help="start yaw [deg] relative to the route")
     p.add_argument("--appearance", default=None,
                    help="repeat appearance as a YAML mapping, e.g. '{sky: forest, gain: 0.7}'")
-    p.add_argument("--chair-seed", type=int, default=0, help="seed of the simulated chair's wheel noise")
+    p.add_argument("--chair-seed", type=int_in(0, 2 ** 32 - 1), default=0,
+                   help="seed of the simulated chair's wheel noise")
     p.add_argument("--timeout", type=float, default=None, help="give the repeat up after this many seconds")
     p.add_argument("--gui", action="store_true", help="also show the Kivy touchscreen GUI (needs a display)")
     p.add_argument("--rviz", action="store_true", help="also open rviz with the route views (needs a display)")
@@ -115,15 +117,34 @@ def apply_overrides(scenario: Scenario, args):
         try:
             look = yaml.safe_load(args.appearance)
         except (yaml.YAMLError, RecursionError) as exc:
-            raise DemoError(f"--appearance is not YAML: {str(exc)[:200]}") from None
+            raise DemoError(f"--appearance is not YAML: {one_line(exc)}") from None
         if not isinstance(look, dict):
-            raise DemoError(f"--appearance must be a mapping, e.g. '{{gain: 0.7}}', got {args.appearance!r}")
+            raise DemoError(f"--appearance must be a mapping, e.g. '{{gain: 0.7}}', got {short(args.appearance)}")
         try:
             check_appearance(look, "--appearance")
         except ScenarioError as exc:
             raise DemoError(str(exc)) from None
         scenario.appearance = look
     return scenario
+
+
+def _is_xy(p):
+    return isinstance(p, list) and len(p) == 2 and all(
+        isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v) for v in p)
+
+
+def _check_teaching(t, path):
+    """DemoError naming the file and field of a teach.json value of the wrong type."""
+    kinds = dict(key=str, session=str, created=str, snapshots=int, duration_s=float)
+    for name, kind in kinds.items():
+        value = getattr(t, name)
+        ok = isinstance(value, (int, float)) and math.isfinite(value) if kind is float else isinstance(value, kind)
+        if isinstance(value, bool) or not ok:
+            raise DemoError(f"{path}: {name}: must be a {kind.__name__}, got {short(value)}")
+    if not isinstance(t.taught_xy, list) or not all(_is_xy(p) for p in t.taught_xy):
+        raise DemoError(f"{path}: taught_xy: must be a list of [x, y] in m")
+    if not isinstance(t.places_xy, dict) or not all(_is_xy(p) for p in t.places_xy.values()):
+        raise DemoError(f"{path}: places_xy: must map place names to [x, y] in m")
 
 
 @dataclass
@@ -145,8 +166,14 @@ class Teaching:
 
     @classmethod
     def load(cls, path):
-        with open(path) as f:
-            return cls(**json.load(f))
+        """The record in ``path``; DemoError naming the file for one that is unreadable or not a record."""
+        try:
+            with open(path) as f:
+                teaching = cls(**json.load(f))
+        except (OSError, ValueError, TypeError, RecursionError) as exc:
+            raise DemoError(f"{path}: not a teaching record ({one_line(exc)})") from None
+        _check_teaching(teaching, path)
+        return teaching
 
 
 @dataclass

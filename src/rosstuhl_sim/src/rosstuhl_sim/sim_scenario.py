@@ -15,6 +15,8 @@ import os
 from dataclasses import dataclass, field
 from typing import Dict, List
 
+from omnicam.text_files import short
+
 from .route_geometry import Polyline, RouteError, build_route
 from .errors import SimError
 
@@ -109,7 +111,7 @@ def _section(data, key, keys, source):
 def _number(section, key, default, source, prefix, lo=None, positive=False):
     value = section.get(key, default)
     if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
-        raise ScenarioError(f"{source}: {prefix}.{key} must be a finite number, got {value!r}")
+        raise ScenarioError(f"{source}: {prefix}.{key} must be a finite number, got {short(value)}")
     if positive and value <= 0:
         raise ScenarioError(f"{source}: {prefix}.{key} must be > 0, got {value!r}")
     if lo is not None and value < lo:
@@ -125,24 +127,26 @@ def parse_scenario(data, source="scenario"):
     if unknown:
         raise ScenarioError(f"{source}: unknown key(s) {', '.join(unknown)}; known: {', '.join(sorted(KEYS))}")
     try:
-        route = build_route(data.get("route"), source=f"{source}: route")
+        route = build_route(data.get("route"), source=f"{source}: route", max_length=MAX_ROUTE_M, max_legs=MAX_LEGS)
     except RouteError as exc:
         raise ScenarioError(str(exc)) from None
     seed = data.get("world_seed", 0)
     if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
-        raise ScenarioError(f"{source}: world_seed must be an integer >= 0, got {seed!r}")
+        raise ScenarioError(f"{source}: world_seed must be an integer >= 0, got {short(seed)}")
     teach = _section(data, "teach", TEACH_KEYS, source)
     repeat = _section(data, "repeat", REPEAT_KEYS, source)
     camera = _section(data, "camera", CAMERA_KEYS, source)
     places = [n for n, _ in route.places]
     itinerary = repeat.get("itinerary", places)
-    if not isinstance(itinerary, list) or len(itinerary) < 2 or not all(isinstance(p, str) for p in itinerary):
-        raise ScenarioError(f"{source}: repeat.itinerary must be a list of at least two place names, "
-                            f"got {itinerary!r}")
+    if not isinstance(itinerary, list) or not 2 <= len(itinerary) <= MAX_LEGS \
+            or not all(isinstance(p, str) for p in itinerary):
+        raise ScenarioError(f"{source}: repeat.itinerary must be a list of at least two place names "
+                            f"(at most {MAX_LEGS}), "
+                            f"got {short(itinerary)}")
     missing = [p for p in itinerary if p not in places]
     if missing:
-        raise ScenarioError(f"{source}: repeat.itinerary names unknown place(s) {', '.join(missing)}; "
-                            f"the route's places are {', '.join(places)}")
+        raise ScenarioError(f"{source}: repeat.itinerary names unknown place(s) {short(', '.join(missing))}; "
+                            f"the route's places are {short(', '.join(places))}")
     if route.length > MAX_ROUTE_M or len(data["route"].get("legs") or []) > MAX_LEGS:
         raise ScenarioError(f"{source}: route: {route.length:.0f} m in {len(data['route'].get('legs') or [])} legs; "
                             f"at most {MAX_ROUTE_M:.0f} m and {MAX_LEGS} legs")
@@ -158,8 +162,11 @@ def parse_scenario(data, source="scenario"):
     calibration = camera.get("calibration", "sim_fisheye.yaml")
     if not isinstance(calibration, str) or not calibration or len(calibration) > 4096:
         raise ScenarioError(f"{source}: camera.calibration must be a file name, got {str(calibration)[:MAX_TEXT]!r}")
+    name = data.get("name", os.path.splitext(os.path.basename(source))[0])
+    if not isinstance(name, str) or not name or len(name) > MAX_TEXT:
+        raise ScenarioError(f"{source}: name must be a string of 1 to {MAX_TEXT} characters, got {short(name)}")
     return Scenario(
-        name=str(data.get("name", os.path.splitext(os.path.basename(source))[0])),
+        name=name,
         world_seed=seed, route_spec=data["route"], route=route,
         teach_speed=_number(teach, "speed", 0.5, source, "teach", positive=True),
         teach_lookahead=_number(teach, "lookahead", 1.0, source, "teach", positive=True),
@@ -177,14 +184,5 @@ def parse_scenario(data, source="scenario"):
 
 def load_scenario(path):
     """:func:`parse_scenario` of a YAML file; ScenarioError for a missing or unreadable one."""
-    import yaml
-    try:
-        if os.path.getsize(path) > MAX_FILE_BYTES:
-            raise ScenarioError(f"{path}: {os.path.getsize(path)} bytes: a scenario holds at most {MAX_FILE_BYTES}")
-        with open(path) as f:
-            data = yaml.safe_load(f)
-    except OSError as exc:
-        raise ScenarioError(f"{path}: cannot read: {exc.strerror}") from None
-    except (yaml.YAMLError, RecursionError) as exc:   # RecursionError: nesting deeper than the parser goes
-        raise ScenarioError(f"{path}: not YAML: {str(exc)[:MAX_TEXT]}") from None
-    return parse_scenario(data, source=path)
+    from omnicam.text_files import load_yaml      # a FIFO, a device, binary, too deep: one line, no hang
+    return parse_scenario(load_yaml(path, MAX_FILE_BYTES, ScenarioError, "scenario"), source=path)

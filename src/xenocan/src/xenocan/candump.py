@@ -9,6 +9,7 @@ Two input formats:
 
 Lines that are neither are reported with their file and line number.
 """
+import os
 import re
 
 import can
@@ -52,8 +53,13 @@ def read_log(path):
     LogFormatError
         For a line in neither format (file and line number in the message).
     """
-    with open(path, "r", encoding="ascii", errors="replace") as stream:
-        first = next((line for line in stream if line.strip()), "")
+    if os.path.exists(path) and not os.path.isfile(path):     # a FIFO would block the open, a device never end
+        raise LogFormatError(f"{path}: not a regular file")
+    try:
+        with open(path, "r", encoding="ascii", errors="replace") as stream:
+            first = next((line for line in stream if line.strip()), "")
+    except OSError as exc:
+        raise LogFormatError(f"{path}: cannot read ({exc.strerror})") from None
     if _LOG.match(first):
         # python-can's reader names no line: check every line first, with its number.
         numbers = []

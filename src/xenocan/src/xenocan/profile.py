@@ -6,6 +6,7 @@ byte index beyond 7) are errors that name the key and the file.
 """
 import math
 import os
+import stat
 
 import yaml
 
@@ -17,6 +18,7 @@ _FLOAT_FIELDS = ("keep_alive_period", "command_timeout", "horn_release", "gear_s
                  "gear_press_retry", "redirect_retry", "bus_silence_timeout", "reconnect_period",
                  "status_period")
 _BOOL_FIELDS = ("allow_reverse", "start_stopped")
+MAX_PROFILE_BYTES = 1 << 20     # a profile is a page of YAML; more is a mistake
 _INT_FIELDS = ("joystick_active_id", "joystick_redirected_id", "sdo_id", "gear_button_id",
                "gear_report_id", "gear_report_byte", "max_gear", "light_button_id", "horn_id",
                "horn_byte", "horn_pressed_value", "battery_id", "indicators_id", "indicators_byte",
@@ -41,12 +43,12 @@ class ProfileError(XenocanError, ValueError):
 def _frame_from_text(text, where):
     """``"672#0701000000000000"`` (candump notation) -> Frame."""
     if not isinstance(text, str) or text.count("#") != 1:
-        raise ProfileError(f"{where}: frames are written ID#HEXDATA, got {text!r}")
+        raise ProfileError(f"{where}: frames are written ID#HEXDATA, got {repr(text)[:200]}")
     ident, data = text.split("#")
     try:
         return Frame(int(ident, 16), bytes.fromhex(data))
     except (ValueError, TypeError) as exc:
-        raise ProfileError(f"{where}: bad frame {text!r}: {exc}") from None
+        raise ProfileError(f"{where}: bad frame {repr(text)[:200]}: {exc}") from None
 
 
 def profile_from_dict(values, source="profile"):
@@ -64,7 +66,7 @@ def profile_from_dict(values, source="profile"):
         raise ProfileError(f"{source}: a chair profile is a YAML mapping, got {type(values).__name__}")
     unknown = sorted(set(values) - set(FIELDS))
     if unknown:
-        raise ProfileError(f"{source}: unknown profile keys {unknown} (known: {', '.join(FIELDS)})")
+        raise ProfileError(f"{source}: unknown profile keys {repr(unknown)[:200]} (docs/xenocan.md lists the known)")
     profile = Profile()
     for key, value in values.items():
         where = f"{source}: {key}"
@@ -73,18 +75,18 @@ def profile_from_dict(values, source="profile"):
                 raise ProfileError(f"{where} must be a string")
         elif key in _INT_FIELDS:
             if isinstance(value, bool) or not isinstance(value, int) or value < 0:
-                raise ProfileError(f"{where} must be a non-negative integer, got {value!r}")
+                raise ProfileError(f"{where} must be a non-negative integer, got {repr(value)[:200]}")
         elif key in _FLOAT_FIELDS:
             if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
-                raise ProfileError(f"{where} must be a number of seconds, got {value!r}")
+                raise ProfileError(f"{where} must be a number of seconds, got {repr(value)[:200]}")
             value = float(value)
         elif key in _BOOL_FIELDS:
             if not isinstance(value, bool):
-                raise ProfileError(f"{where} must be true or false, got {value!r}")
+                raise ProfileError(f"{where} must be true or false, got {repr(value)[:200]}")
         elif key in _BYTES_FIELDS:
             if not isinstance(value, list) or not all(
                     isinstance(b, int) and not isinstance(b, bool) and 0 <= b <= 255 for b in value):
-                raise ProfileError(f"{where} must be a list of bytes (0..255), got {value!r}")
+                raise ProfileError(f"{where} must be a list of bytes (0..255), got {repr(value)[:200]}")
         elif key == "keep_alive_frames":
             if not isinstance(value, list):
                 raise ProfileError(f"{where} must be a list of ID#HEXDATA strings")
@@ -103,10 +105,20 @@ def profile_from_dict(values, source="profile"):
 def load_profile(path):
     """Read a chair profile YAML file (see docs/xenocan.md); raises ProfileError."""
     try:
-        with open(path, "r", encoding="utf-8") as stream:
-            values = yaml.safe_load(stream)
-    except yaml.YAMLError as exc:
-        raise ProfileError(f"{path}: not valid YAML: {exc}") from None
+        fd = os.open(path, os.O_RDONLY | os.O_NONBLOCK)     # a FIFO with no writer must not block the open
+        with os.fdopen(fd, "rb") as stream:
+            if not stat.S_ISREG(os.fstat(fd).st_mode):
+                raise ProfileError(f"{path}: not a regular file")
+            raw = stream.read(MAX_PROFILE_BYTES + 1)
+        if len(raw) > MAX_PROFILE_BYTES:
+            raise ProfileError(f"{path}: larger than {MAX_PROFILE_BYTES} bytes: not a chair profile")
+        values = yaml.safe_load(raw.decode("utf-8"))
+    except OSError as exc:
+        raise ProfileError(f"{path}: cannot read ({exc.strerror})") from None
+    except UnicodeDecodeError:
+        raise ProfileError(f"{path}: not a text file") from None
+    except (yaml.YAMLError, RecursionError) as exc:
+        raise ProfileError(f"{path}: not valid YAML ({' '.join(str(exc).split())[:200]})") from None
     return profile_from_dict({} if values is None else values, source=str(path))
 
 
