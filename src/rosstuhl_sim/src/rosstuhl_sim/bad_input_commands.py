@@ -37,10 +37,10 @@ def _ensure_master():
             log = open(os.path.join(_master["log"] or "/tmp", "roscore.log"), "w")
             _master["proc"] = subprocess.Popen(["roscore", "-p", str(MASTER_PORT)], stdout=log, stderr=log,
                                                env=env, start_new_session=True)
-            deadline = time.monotonic() + 30
-            while time.monotonic() < deadline:
-                if subprocess.run(["rosparam", "list"], env=env, capture_output=True).returncode == 0:
-                    break
+            deadline = time.monotonic() + 120         # minutes on a loaded machine
+            while subprocess.run(["rosparam", "list"], env=env, capture_output=True).returncode != 0:
+                if time.monotonic() > deadline:
+                    raise RuntimeError(f"bad_inputs: no ROS master on port {MASTER_PORT} after 120 s")
                 time.sleep(0.5)
     return env
 
@@ -103,8 +103,8 @@ def _cli_cases(folder):
         add(om, f"calibrate-naive image {label}", ["calibrate-naive", path], (path,))
         add(mem, f"unpack {label}", ["--storage", storage, "unpack", path], (path,))
         add(mem, f"calibrate --pipeline {label}", ["--storage", storage, "calibrate", "s", "--pipeline", path], (path,))
-        add(demo, f"--scenario {label}", ["--scenario", path, "--out", out], (path,))
-        add(demo, f"--pipeline {label}", ["--pipeline", path, "--out", out], (path,))
+        add(demo, f"--scenario {label}", ["--scenario", path, "--out", out + "_demo"], (path,))
+        add(demo, f"--pipeline {label}", ["--pipeline", path, "--out", out + "_demo"], (path,))
         add(simmem, f"render --calib {label}", ["render", out, "--route", "0,0 5,0", "--calib", path], (path,))
         add(prof, f"check {label}", ["check", path], (path,))
         add(pre, f"profile:={label}", [f"profile:={path}"], (path,))
@@ -129,7 +129,7 @@ def _cli_cases(folder):
     for flag, value in (("--offset", "nan"), ("--yaw", "inf"), ("--timeout", "-1"), ("--timeout", "nan"),
                         ("--timeout", "0"), ("--chair-seed", "-1"), ("--offset", "1e300"), ("--law", BIG),
                         ("--appearance", "{sky: nite}"), ("--appearance", "{gain: nan}"), ("--appearance", BIG)):
-        add(demo, f"{flag} {value[:14]}", [flag, value, "--out", out], (flag,))
+        add(demo, f"{flag} {value[:14]}", [flag, value, "--out", out + "_demo"], (flag,))
     for flag, value in (("--step", "0"), ("--step", "nan"), ("--step", "-1"), ("--gain", "nan"), ("--gamma", "-1"),
                         ("--noise", "inf"), ("--moved", "2"), ("--cube-size", "0"), ("--cube-size", "100000"),
                         ("--sky", "nite"), ("--camera-height", "nan"), ("--places", BIG), ("--route", "0,0"),
@@ -163,10 +163,13 @@ def _cli_cases(folder):
 @fmt("command-line arguments (every CLI)")
 def _clis(folder):
     cases = []
-    for argv, label, args, names, probe in _cli_cases(folder):
+    for k, (argv, label, args, names, probe) in enumerate(_cli_cases(folder)):
         tool = os.path.basename(argv[-1])
+        # Each demo case its own output folder: what a demo that took its value started is found by it.
+        args = [a.replace("out_demo", f"out_demo{k}") for a in args]
         cases.append(process_case("command-line arguments (every CLI)", f"{tool} {label}", argv + args, names,
-                                  probe=probe, timeout=60, env=CLI_ENV, alive_ok_s=60))
+                                  probe=probe, timeout=60, env=CLI_ENV, alive_ok_s=60,
+                                  marker=next((a + "/" for a in args if a.endswith(f"out_demo{k}")), None)))
     return cases
 
 

@@ -13,6 +13,7 @@ import random
 
 from .bad_input_variants import MB, NAN, dump, dump_json, file_variants, leaf_variants, write
 from .bad_input_judge import loader_case
+from .errors import SimError
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 SRC = os.path.abspath(os.path.join(HERE, "..", "..", ".."))      # the workspace's src/
@@ -68,7 +69,6 @@ def file_cases(name, folder, good, load, errors, **options):
 
 @fmt("scenario YAML")
 def _scenario(folder):
-    from .errors import SimError
     from .sim_scenario import load_scenario
     return yaml_cases("scenario YAML", folder, read("rosstuhl_sim", "config", "scenarios", "short.yaml"),
                       load_scenario, SimError)
@@ -79,7 +79,7 @@ def _appearance(folder):
     import argparse
 
     from .bad_input_variants import leaf_variants as changes
-    from .errors import SimError
+
     from .sim_demo import apply_overrides
     from .sim_scenario import load_scenario
     path = os.path.join(SRC, "rosstuhl_sim", "config", "scenarios", "short.yaml")
@@ -263,7 +263,6 @@ def _bag(folder):
 def _teaching(folder):
     import json
 
-    from .errors import SimError
     from .sim_demo import Teaching
     name = "teach.json (sim_demo)"
     good = json.dumps(dict(key="k", session="s", snapshots=3, taught_xy=[[0, 0], [1, 0]],
@@ -427,7 +426,7 @@ def _nmea_lines(folder):
             for label, data in lines]
 
 
-class _Dropped(Exception):
+class _Dropped(SimError):
     """A stream parser dropped the bad item (that is the clean outcome for a byte stream)."""
 
 

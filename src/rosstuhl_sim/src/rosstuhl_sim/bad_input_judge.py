@@ -11,6 +11,8 @@ import traceback
 from dataclasses import dataclass
 from typing import Callable, Tuple
 
+from .errors import SimError
+
 MAX_LINE = 600                 # the longest error line still called clean [characters]
 MEMORY_LIMIT = 1 << 30         # more address space than the worker had after its imports [bytes]
 CASE_TIMEOUT = 10.0            # [s] per in-process case
@@ -19,8 +21,12 @@ SLOW_MARKS = ("512 KB", "10^4 elements", "8 MB", "1 MB string")
 KINDS = ("clean", "valid", "accepted", "unclear", "traceback", "hang", "memory", "crash")
 
 
-class Hang(BaseException):
-    """Raised by the worker's alarm inside a case that runs too long (a BaseException: no loader catches it)."""
+class Hang(SimError):
+    """Raised by the worker's alarm inside a case that runs too long.  A loader's ``except Exception`` may
+    swallow it: the worker also keeps ``FIRED`` and counts the case as a hang whatever the loader made of it."""
+
+
+FIRED = []     # the alarm went off during the current case
 
 
 @dataclass
@@ -94,7 +100,28 @@ def loader_case(fmt, name, call, errors, names=(), probe=False, accepted_check=N
     return Case(fmt, name, judge, timeout=timeout)
 
 
-def judge_process(argv, names=(), probe=False, timeout=60.0, env=None, node=False, alive_ok_s=None):
+def reap(marker):
+    """SIGKILL every process whose command line holds ``marker`` (a case's own folder): what a command that
+    took a bad value started in a session of its own (sim_demo's roslaunch) outlives the command's group."""
+    for pid in os.listdir("/proc"):
+        try:
+            with open(f"/proc/{pid}/cmdline", "rb") as f:
+                if marker.encode() in f.read() and int(pid) != os.getpid():
+                    os.kill(int(pid), signal.SIGKILL)
+        except (OSError, ValueError):
+            continue
+
+
+def judge_process(argv, names=(), probe=False, timeout=60.0, env=None, node=False, alive_ok_s=None, marker=None):
+    """See :func:`_judge_process`; then :func:`reap` ``marker``."""
+    try:
+        return _judge_process(argv, names, probe, timeout, env, node, alive_ok_s)
+    finally:
+        if marker:
+            reap(marker)
+
+
+def _judge_process(argv, names=(), probe=False, timeout=60.0, env=None, node=False, alive_ok_s=None):
     """Run ``argv``; clean = status 2 and one line on stderr (for a node: one line with ``[FATAL]``).
 
     A process still running after ``alive_ok_s`` [s] (a node that took the
@@ -130,6 +157,7 @@ def judge_process(argv, names=(), probe=False, timeout=60.0, env=None, node=Fals
     return judge_message(lines[0], names)
 
 
-def process_case(fmt, name, argv, names=(), probe=False, timeout=60.0, env=None, node=False, alive_ok_s=None):
-    return Case(fmt, name, lambda: judge_process(argv, names, probe, timeout, env, node, alive_ok_s),
+def process_case(fmt, name, argv, names=(), probe=False, timeout=60.0, env=None, node=False, alive_ok_s=None,
+                 marker=None):
+    return Case(fmt, name, lambda: judge_process(argv, names, probe, timeout, env, node, alive_ok_s, marker),
                 process=True, timeout=timeout + 10)

@@ -43,7 +43,7 @@ import time
 from concurrent.futures import ThreadPoolExecutor
 
 from . import bad_input_commands, bad_input_corpus
-from .bad_input_judge import GOOD, KINDS, MEMORY_LIMIT, Hang, Result, short
+from .bad_input_judge import FIRED, GOOD, KINDS, MEMORY_LIMIT, Hang, Result, short
 
 
 def _vm_size():
@@ -55,6 +55,7 @@ def _vm_size():
 
 
 def _on_alarm(signum, frame):
+    FIRED.append(True)
     raise Hang()
 
 
@@ -72,6 +73,7 @@ def worker(folder, items):
     for k, (fmt, i) in enumerate(items):
         case = built[fmt][i]
         print(json.dumps({"start": k}), file=out, flush=True)
+        FIRED.clear()
         signal.setitimer(signal.ITIMER_REAL, case.timeout)
         started = time.monotonic()
         try:
@@ -82,6 +84,8 @@ def worker(folder, items):
             kind, detail = "memory", f"more than {MEMORY_LIMIT >> 20} MiB"
         finally:
             signal.setitimer(signal.ITIMER_REAL, 0)
+        if FIRED:
+            kind, detail = "hang", f"no answer within {case.timeout:.0f} s"
         print(json.dumps({"k": k, "kind": kind, "detail": detail, "s": round(time.monotonic() - started, 3)}),
               file=out, flush=True)
     print(json.dumps({"done": len(items)}), file=out, flush=True)
@@ -145,11 +149,12 @@ def environment(folder):
         yield
 
 
-def run(formats=None, sample=1, folder=None, jobs=4, progress=None, sample_for=None, slow_factor=1):
+def run(formats=None, sample=1, folder=None, jobs=4, progress=None, sample_for=None, slow_factor=1, match=""):
     """Judge every ``sample``-th case of each format (all of them by default); a list of Results.
 
     ``sample_for``: {format: n} for the formats sampled more sparsely (the command rows in a quick test);
-    ``slow_factor``: slow cases (Case.slow) are sampled this many times more sparsely again.
+    ``slow_factor``: slow cases (Case.slow) are sampled this many times more sparsely again;
+    ``match``: only the cases whose name holds this text.
     """
     sample_for = sample_for or {}
     import tempfile
@@ -161,7 +166,8 @@ def run(formats=None, sample=1, folder=None, jobs=4, progress=None, sample_for=N
         with environment(folder):
             cases = {fmt: bad_input_corpus.build(fmt, corpus) for fmt in formats}
             wanted = [(fmt, i) for fmt in formats for i, case in enumerate(cases[fmt])
-                      if i % (sample_for.get(fmt, sample) * (slow_factor if case.slow else 1)) == 0]
+                      if i % (sample_for.get(fmt, sample) * (slow_factor if case.slow else 1)) == 0
+                      and match in case.name]
             inproc = [(fmt, i) for fmt, i in wanted if not cases[fmt][i].process]
             got = _run_worker(inproc, [cases[f][i].timeout for f, i in inproc], corpus) if inproc else {}
             with ThreadPoolExecutor(jobs) as pool:
@@ -201,7 +207,8 @@ def main(argv=None):
                            "reads its bad variants; print the table (docs/bad_inputs.md).")
     parser.add_argument("formats", nargs="*", help="formats (table rows) to run; default: all")
     parser.add_argument("--sample", type=int, default=1, help="judge every N-th case only (default 1: all)")
-    parser.add_argument("--list", action="store_true", help="list the formats and their case counts")
+    parser.add_argument("--match", default="", help="only the cases whose name holds this text")
+    parser.add_argument("--list", action="store_true", help="list the formats")
     parser.add_argument("--json", help="also write every result to this JSON file")
     args = parser.parse_args(argv)
     unknown = [f for f in args.formats if f not in bad_input_corpus.FORMATS]
@@ -214,7 +221,7 @@ def main(argv=None):
             print(fmt)
         return 0
     started = time.monotonic()
-    results = run(args.formats or None, sample=args.sample, progress=lambda fmt, rows: print(
+    results = run(args.formats or None, sample=args.sample, match=args.match, progress=lambda fmt, rows: print(
         f"{fmt}: {len(rows)} tried, {sum(r.kind in GOOD for r in rows)} good", file=sys.stderr, flush=True))
     print(table(results))
     bad = failures(results)
