@@ -31,6 +31,8 @@ _READ_ERRORS = (rosbag.ROSBagException, rosbag.ROSBagFormatException, struct.err
 
 def open_bag(path):
     """Open a finished bag for reading; raise :class:`BagError` if it is unreadable."""
+    if os.path.exists(path) and not os.path.isfile(path):     # a FIFO would block the open, a device never end
+        raise BagError(path, "not a regular file")
     try:
         return rosbag.Bag(path, "r")
     except rosbag.ROSBagUnindexedException:

@@ -26,7 +26,7 @@ import time
 from dataclasses import asdict, dataclass, field
 from typing import Dict, List
 
-from omnicam.cli_args import OneLineParser, finite_float, int_in
+from omnicam.cli_args import OneLineParser, int_in
 from omnicam.text_files import one_line, short
 
 from .sim_scenario import Scenario, ScenarioError, check_appearance
@@ -75,13 +75,13 @@ def build_parser():
                    help="pipeline YAML (default: rosstuhl_nav/config/pipeline_lbp.yaml; e.g. pipeline_sobel.yaml)")
     p.add_argument("--law", choices=sorted(STEERING_PRESETS), default="converging",
                    help="steering: converging (default) or the dissertation's heading-only law")
-    p.add_argument("--offset", type=finite_float, default=None, help="start offset [m] beside the route (+ = left)")
-    p.add_argument("--yaw", type=finite_float, default=None, help="start yaw [deg] relative to the route")
+    p.add_argument("--offset", type=float, default=None, help="start offset [m] beside the route (+ = left)")
+    p.add_argument("--yaw", type=float, default=None, help="start yaw [deg] relative to the route")
     p.add_argument("--appearance", default=None,
                    help="repeat appearance as a YAML mapping, e.g. '{sky: forest, gain: 0.7}'")
     p.add_argument("--chair-seed", type=int_in(0, 2 ** 32 - 1), default=0,
                    help="seed of the simulated chair's wheel noise")
-    p.add_argument("--timeout", type=finite_float, default=None, help="give the repeat up after this many seconds")
+    p.add_argument("--timeout", type=float, default=None, help="give the repeat up after this many seconds")
     p.add_argument("--gui", action="store_true", help="also show the Kivy touchscreen GUI (needs a display)")
     p.add_argument("--rviz", action="store_true", help="also open rviz with the route views (needs a display)")
     p.add_argument("--quiet", action="store_true", help="no progress lines, only the summary")
@@ -110,8 +110,6 @@ def apply_overrides(scenario: Scenario, args):
     if args.yaw is not None:
         scenario.start_yaw_deg = args.yaw
     if args.timeout is not None:
-        if args.timeout <= 0:
-            raise DemoError(f"--timeout: must be > 0 s, got {args.timeout}")
         scenario.timeout = args.timeout
     if args.appearance is not None:
         if len(args.appearance) > 1000:
@@ -169,6 +167,8 @@ class Teaching:
     @classmethod
     def load(cls, path):
         """The record in ``path``; DemoError naming the file for one that is unreadable or not a record."""
+        if os.path.exists(path) and not os.path.isfile(path):     # a FIFO would block the open
+            raise DemoError(f"{path}: not a regular file")
         try:
             with open(path) as f:
                 teaching = cls(**json.load(f))
