@@ -71,6 +71,13 @@ MISTAKES = {
         (["space:=-1"], r"^tune: space must be > 0, got -1.0$"),
         (["profile:=/nonexistent/chair.yaml"], r"^tune: /nonexistent/chair.yaml: cannot read the profile"),
     ],
+    "rosstuhl_sim/scripts/bad_inputs": [
+        (["--sample", "0"], r"^bad_inputs: error: argument --sample: must be in 1..1000, got 0$"),
+        (["no such format"], r"^bad_inputs: error: unknown format 'no such format'; known: "),
+    ],
+    "rosstuhl_sim/nodes/suite": [
+        (["/nonexistent/suite.yaml"], r"^suite: /nonexistent/suite.yaml: cannot read the suite \(.*No such file"),
+    ],
     "rosstuhl_sim/scripts/safety_table": [
         (["--trials", "0"], r"^safety_table: error: argument --trials: must be in 1..1000, got 0$"),
     ],
