@@ -43,6 +43,8 @@ image_aligner:
   max_snapshots: *max_snapshots
   cascade_file: &cascade_file ""     # a runtime cascade (TVCC) of `omnicam evaluate cascade`; the aligner runs it
   picture_width: 360                 # [px] each snapshot's picture for the GUI (aligner/picture); 0: none
+  global_index_above: 20000          # memories of more snapshots: whole-memory views coarse to fine; 0: never
+  global_candidates: 256             # snapshots the exact VCA sees in such a view (omnicam.relocalize)
 
 localizer:
   half_window: *half_window

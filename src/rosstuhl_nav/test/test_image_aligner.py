@@ -71,6 +71,29 @@ def test_align_finds_the_snapshot_and_the_heading(storage):
     assert stamps[best] == mem.stamps[4]
 
 
+def test_a_whole_memory_view_of_a_large_memory_goes_through_the_global_index(storage):
+    """Above ~global_index_above snapshots the global view sees only the index's candidates; same top-1."""
+    mem, _ = planned(storage, ["A", "C"])
+    view = pano(2.1, 0.2, math.radians(-65))
+    brute = image_aligner.ImageAligner(identity, idf="sad")
+    fast = image_aligner.ImageAligner(identity, idf="sad", global_index_above=10, global_candidates=4)
+    for al in (brute, fast):
+        al.load(mem)
+        al.set_window(0, -1)
+    assert brute.global_index is None and len(fast.global_index) == 13
+    b_idx, b_head, b_idfs, *_ = brute.align(view, None)
+    f_idx, f_head, f_idfs, f_stamps, f_rev, f_off = fast.align(view, None)
+    assert len(b_idx) == 13 and len(f_idx) == len(f_off) == 4 and np.all(np.diff(f_idx) > 0)
+    assert f_idx[np.argmin(f_idfs)] == b_idx[np.argmin(b_idfs)] == 4
+    np.testing.assert_allclose(f_idfs, b_idfs[f_idx])
+    np.testing.assert_allclose(f_head, b_head[f_idx])
+    assert np.array_equal(f_stamps, mem.stamps[f_idx])
+    fast.set_window(2, 7)                             # a window, not the whole memory: as before
+    assert fast.align(view, None)[0].tolist() == [2, 3, 4, 5, 6]
+    fast.unload()
+    assert fast.global_index is None
+
+
 def test_offsets_are_the_per_snapshot_off_route_directions(storage):
     """The batch Tx of every window snapshot is what omnicam.off_route.off_route_direction gives each (the old loop)."""
     from omnicam.off_route import off_route_direction

@@ -121,3 +121,20 @@ def test_converters_to_messages():
     assert places_msg(None, []).header.stamp.to_nsec() == 0
     f = failure_msg(ns_to_time(9), Update(failure="lost", failure_idf=2.0, failure_duration=3.5))
     assert (f.header.stamp.to_nsec(), f.reason, f.idf, f.duration) == (9, "lost", 2.0, 3.5)
+
+
+def test_the_global_search_is_logged_when_it_starts_and_ends():
+    aligner = Aligner()
+    runner, out = make(aligner, tau=5.0, relocalize=True, gate=math.inf)
+    runner.on_layout("L", 10, [], [])
+    view(runner, "h", 0.0, 1, (0, 3))                 # below tau: no search, nothing logged
+    assert out["log"] == []
+    view(runner, "h", 0.1, 1, (0, 3), floor=9.0)      # above tau: the whole memory
+    assert aligner.calls[-1] == (0, 10)
+    assert out["log"] == ["lost: relocalizing against the whole memory of 10 snapshots (the aligner searches "
+                          "memories over its ~global_index_above coarse to fine)"]
+    view(runner, "h", 0.2, 7, (0, 10), floor=9.0)     # still lost: said once
+    assert len(out["log"]) == 1
+    view(runner, "h", 0.3, 7, (0, 10))                # below tau again: jumps to the global minimum
+    assert out["log"][1:] == ["relocalized: snapshot 7, IDF 0"]
+    assert aligner.calls[-1] != (0, 10)

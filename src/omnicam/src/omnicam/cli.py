@@ -152,8 +152,34 @@ def _add_calibrate_naive(sub):
 
 
 def cmd_bench(args):
+    if args.what == "relocalize":
+        from omnicam import relocalize_bench
+        if not (args.memory and args.queries):
+            raise UserError("bench relocalize needs --memory and --queries (folders rendered by "
+                            "'rosrun rosstuhl_sim sim_memory render', docs/performance.md)")
+        relocalize_bench.main(args)
+        return
     from omnicam import benchmark
     benchmark.main(as_json=args.json, repeats=args.repeats, quick=args.quick)
+
+
+def _add_bench(sub):
+    from omnicam.relocalize_bench import DEFAULT_PIPELINE
+    b = sub.add_parser("bench", help="benchmark the kernels (default) or relocalization side by side")
+    b.add_argument("what", nargs="?", choices=("kernels", "relocalize"), default="kernels")
+    b.add_argument("--json", action="store_true", help="print one JSON object")
+    b.add_argument("--repeats", type=int_in(1, 1000), default=5, help="kernels: repeats per figure")
+    b.add_argument("--quick", action="store_true", help="kernels: 144 snapshots instead of 1444")
+    b.add_argument("--snapshots", type=int_in(1, 10 ** 8), nargs="+", default=[1444, 10000, 100000],
+                   help="relocalize: memory sizes N (%(default)s)")
+    b.add_argument("--memory", help="relocalize: memory folder of the rendered network")
+    b.add_argument("--queries", help="relocalize: folder of views rendered off the snapshots' poses")
+    b.add_argument("--pipeline", default=DEFAULT_PIPELINE, help="relocalize: pipeline YAML (144 x 36 grey, SAD)")
+    b.add_argument("--idf", choices=vca.IDFS, help="relocalize: default the pipeline's")
+    b.add_argument("--k", type=int_in(1, 10 ** 6), default=256, help="relocalize: candidates for the exact VCA")
+    b.add_argument("--threads", type=int_in(0, 1024), default=2, help="relocalize: VCA threads (0: all cores)")
+    b.add_argument("--seed", type=int, default=0, help="relocalize: seed of the derived snapshots")
+    b.set_defaults(func=cmd_bench)
 
 
 def build_parser():
@@ -187,11 +213,7 @@ def build_parser():
 
     _add_calibrate_naive(sub)
 
-    b = sub.add_parser("bench", help="benchmark the kernels side by side")
-    b.add_argument("--json", action="store_true", help="print one JSON object")
-    b.add_argument("--repeats", type=int_in(1, 1000), default=5)
-    b.add_argument("--quick", action="store_true", help="144 snapshots instead of 1444")
-    b.set_defaults(func=cmd_bench)
+    _add_bench(sub)
 
     from omnicam.evaluation import cli as evaluation_cli
     evaluation_cli.add_parser(sub)

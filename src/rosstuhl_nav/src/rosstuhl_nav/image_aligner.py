@@ -311,6 +311,8 @@ class ImageAlignerNodeParams:
     max_snapshots: int = MAX_SNAPSHOTS   # > 0: a plan holding more is refused; 0: RAM decides
     cascade_file: str = ""               # a runtime cascade (TVCC) of `omnicam evaluate cascade`; "": one stage
     picture_width: int = 360             # [px] each snapshot's picture for the front ends; 0: no pictures
+    global_index_above: int = 20000      # larger memories: whole-memory views coarse to fine; 0: never
+    global_candidates: int = 256         # snapshots the exact VCA sees in such a view
 
     def check(self):
         if self.threads < 0:
@@ -321,6 +323,9 @@ class ImageAlignerNodeParams:
             raise ValueError(f"~off_route_half_width_deg must be in (0, 180], got {self.off_route_half_width_deg}")
         if self.max_snapshots < 0:
             raise ValueError(f"~max_snapshots must be >= 0 (0: no limit, RAM decides), got {self.max_snapshots}")
+        if self.global_index_above < 0 or self.global_candidates < 1:
+            raise ValueError(f"~global_index_above must be >= 0 and ~global_candidates >= 1, got "
+                             f"{self.global_index_above} and {self.global_candidates}")
         if not 0 <= self.picture_width <= 4096:
             raise ValueError(f"~picture_width must be in 0..4096 px (0: no pictures), got {self.picture_width}")
         return self
@@ -349,10 +354,16 @@ class ImageAligner:
         Half width of its front and back sub-images.  45 deg, not the offline
         default of 90: the closed-loop figures of docs/performance.md were
         measured with 45.
+    global_index_above : int
+        A memory of more snapshots gets a :class:`omnicam.relocalize.GlobalIndex`
+        at load; a view against the whole memory (the localizer's global search
+        while lost) is then compared only with the index's ``global_candidates``
+        snapshots (rotation-invariant descriptors), the exact VCA on those.
+        0: never (brute force over the whole memory).
     """
 
     def __init__(self, preprocess, idf="sad", threads=1, default_half_window=5, subcolumn=True, off_route=True,
-                 off_route_half_width_deg=45.0):
+                 off_route_half_width_deg=45.0, global_index_above=0, global_candidates=256):
         from omnicam import off_route as off_route_module, vca
         if idf not in vca.IDFS:
             raise ValueError(f"unknown IDF {idf!r}; one of {', '.join(vca.IDFS)}")
@@ -364,16 +375,23 @@ class ImageAligner:
         self.subcolumn = bool(subcolumn)
         self.off_route = bool(off_route)
         self.off_route_half_width_deg = float(off_route_half_width_deg)
+        self.global_index_above, self.global_candidates = int(global_index_above), int(global_candidates)
+        self.global_index = None
         self.memory = None
         self.window = (0, 0)
 
     def load(self, memory):
+        from omnicam.relocalize import GlobalIndex, IndexParams
         self.memory = memory
+        self.global_index = None
+        if 0 < self.global_index_above < memory.size:
+            self.global_index = GlobalIndex.build(memory.images, self.idf, IndexParams(k=self.global_candidates))
         self.window = (0, min(memory.size, 2 * self.default_half_window + 1))
         return self.window
 
     def unload(self):
         self.memory = None
+        self.global_index = None
         self.window = (0, 0)
 
     def set_window(self, start, end):
@@ -399,7 +417,12 @@ class ImageAligner:
         if end <= start:
             return None
         query = np.asarray(self.preprocess(image, info))
-        snapshots = self.memory.images[start:end]
+        if self.global_index is not None and (start, end) == (0, self.memory.size):
+            idx = self.global_index.candidates(query)   # the global view, coarse to fine
+            snapshots = self.memory.images[idx]
+        else:
+            idx = np.arange(start, end)
+            snapshots = self.memory.images[start:end]
         if self.subcolumn:
             curves = self._vca.rotational_idfs(query, snapshots, idf=self.idf, threads=self.threads)
             S, D = self._vca.refine_shifts(curves)
@@ -407,7 +430,6 @@ class ImageAligner:
             D, S = self._vca.localize(query, snapshots, idf=self.idf, threads=self.threads)
         width = query.shape[1]
         headings = np.asarray(self._vca.heading_from_shift(np.asarray(S), width), dtype=float)
-        idx = np.arange(start, end)
         offsets = np.zeros(0)
         if self.off_route:
             whole = np.rint(np.asarray(S)).astype(np.int64) % width

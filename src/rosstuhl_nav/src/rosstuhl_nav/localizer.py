@@ -472,6 +472,7 @@ class LocalizerRunner:
         self.stamp = None     # the layout's (load's) stamp
         self.window = None    # the last window the aligner accepted
         self.accepted = collections.Counter()   # deeper cascade stage name -> views it gave the match of
+        self.searching = False  # the core searched the whole memory after the last result (logged on change)
 
     def _request_window(self, window):
         if window is None or window == self.window:
@@ -500,6 +501,17 @@ class LocalizerRunner:
         self.publish_places(stamp, [])
         self._request_window(window)
 
+    def _note_search(self, update):
+        """Log when the global search (``relocalize`` while above tau) starts and ends."""
+        if self.core.global_search == self.searching:
+            return
+        self.searching = self.core.global_search
+        if self.searching:
+            self.log(f"lost: relocalizing against the whole memory of {self.core.size} snapshots (the aligner "
+                     "searches memories over its ~global_index_above coarse to fine)")
+        elif update.hypothesis is not None:
+            self.log(f"relocalized: snapshot {update.hypothesis.index}, IDF {update.hypothesis.idf:.3g}")
+
     def on_odometry(self, x, y):
         with self.lock:
             self.core.on_odometry(x, y)
@@ -518,6 +530,7 @@ class LocalizerRunner:
             load_stamp = self.stamp
             if update.stage:
                 self.accepted[update.stage] += 1
+            self._note_search(update)
         if update.hypothesis is not None:
             self.publish_hypothesis(header, update.hypothesis)
         if update.new_places:
