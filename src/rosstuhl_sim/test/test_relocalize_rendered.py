@@ -65,7 +65,7 @@ def test_bench_relocalize_prints_one_line_per_size(network, capsys):
     assert lines[0].startswith("relocalization benchmark: ") and "cores" in lines[0]
     for line, n in zip(lines[1:], (40, 300)):
         m = re.fullmatch(rf"relocalize N={n}: ([\d.]+) ms/query \(brute force ([\d.]+) ms\), "
-                         r"top-1 agreement ([\d.]+) %", line)
+                         r"top-1 agreement ([\d.]+) %; CPU .* over 8 queries", line)
         assert m, line
         assert float(m.group(3)) >= 87.5   # at most one of the 8 queries differs
     assert len(lines) == 3

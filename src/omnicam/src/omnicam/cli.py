@@ -179,6 +179,8 @@ def _add_bench(sub):
     b.add_argument("--k", type=int_in(1, 10 ** 6), default=256, help="relocalize: candidates for the exact VCA")
     b.add_argument("--threads", type=int_in(0, 1024), default=2, help="relocalize: VCA threads (0: all cores)")
     b.add_argument("--seed", type=int, default=0, help="relocalize: seed of the derived snapshots")
+    b.add_argument("--max-queries", type=int_in(0, 10 ** 6), default=0, help="relocalize: the first Q queries only "
+                   "(0: all)")
     b.set_defaults(func=cmd_bench)
 
 

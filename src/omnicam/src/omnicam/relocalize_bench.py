@@ -19,8 +19,10 @@ as N and put look-alikes of every place in it.
 For each N and each query both methods run on the same query one after the
 other: brute force (``vca.localize`` on all N, ``--threads``) and the index
 (:class:`omnicam.relocalize.GlobalIndex`, descriptor + top-k + exact VCA).
-Times are per query, the median over the queries [ms]; the agreement is the
-fraction of queries whose top-1 snapshot is the same.
+Times are per query, the median over the queries [ms], wall clock and the
+process's CPU time over all its threads (on a shared machine the wall time
+measures the neighbours too); the agreement is the fraction of queries
+whose top-1 snapshot is the same.
 """
 import json
 import os
@@ -89,26 +91,31 @@ def measure(memory, queries, idf, params, threads):
     t = time.perf_counter()
     index = GlobalIndex.build(memory, idf, params)
     build_s = time.perf_counter() - t
-    fast, brute, same = [], [], 0
+    wall, cpu, same = {"fast": [], "brute": []}, {"fast": [], "brute": []}, 0
     for q in queries:
-        t = time.perf_counter()
+        t, c = time.perf_counter(), time.process_time()
         D, _ = vca.localize(q, memory, idf, threads=threads)
         best = int(np.argmin(D))
-        t1 = time.perf_counter()
+        t1, c1 = time.perf_counter(), time.process_time()
         r = index.query(q, threads=threads)
-        t2 = time.perf_counter()
-        brute.append(t1 - t)
-        fast.append(t2 - t1)
+        t2, c2 = time.perf_counter(), time.process_time()
+        wall["brute"].append(t1 - t)
+        wall["fast"].append(t2 - t1)
+        cpu["brute"].append(c1 - c)
+        cpu["fast"].append(c2 - c1)
         same += r.index == best
-    return {"snapshots": int(memory.shape[0]), "ms_per_query": 1e3 * float(np.median(fast)),
-            "brute_force_ms": 1e3 * float(np.median(brute)), "agreement_percent": 100.0 * same / len(queries),
-            "queries": len(queries), "build_s": build_s, "descriptor_floats": int(index.desc.shape[1])}
+    med = {f"{k}_{w}": 1e3 * float(np.median(v[w])) for k, v in (("wall", wall), ("cpu", cpu)) for w in v}
+    return {"snapshots": int(memory.shape[0]), "ms_per_query": med["wall_fast"], "brute_force_ms": med["wall_brute"],
+            "cpu_ms_per_query": med["cpu_fast"], "brute_force_cpu_ms": med["cpu_brute"],
+            "agreement_percent": 100.0 * same / len(queries), "queries": len(queries), "build_s": build_s,
+            "descriptor_floats": int(index.desc.shape[1])}
 
 
 def main(args):
     """Run ``omnicam bench relocalize`` with parsed ``args``; prints one line per N (or JSON)."""
     rendered, idf = load_folder(args.memory, args.pipeline)
     queries, _ = load_folder(args.queries, args.pipeline)
+    queries = queries[:args.max_queries] if args.max_queries else queries
     if queries.shape[1:] != rendered.shape[1:]:
         raise UserError(f"queries give {queries.shape[1:]} images, the memory {rendered.shape[1:]}")
     if rendered.dtype != np.uint8:
@@ -125,7 +132,8 @@ def main(args):
         out.append(fig)
         if not args.json:
             print(f"relocalize N={n}: {fig['ms_per_query']:.2f} ms/query (brute force {fig['brute_force_ms']:.1f} ms), "
-                  f"top-1 agreement {fig['agreement_percent']:.1f} %", flush=True)
+                  f"top-1 agreement {fig['agreement_percent']:.1f} %; CPU {fig['cpu_ms_per_query']:.2f} ms/query "
+                  f"(brute force {fig['brute_force_cpu_ms']:.1f} ms) over {fig['queries']} queries", flush=True)
     if args.json:
         print(json.dumps({"cpu": cpu_model(), "results": out}))
     return out
