@@ -33,7 +33,8 @@ MISTAKES = {
         (["--law", "bogus"], r"^scripts/run: error: argument --law: invalid choice"),
         (["--scenario", "/nonexistent/scenario.yaml"], r"/nonexistent/scenario.yaml: cannot read"),
         (["--scenario", "nowhere"], r"^run: --scenario nowhere: .*nowhere: cannot read \(no such file\) and no "
-                                    r"shipped scenario of that name; shipped: default, remotes, short$"),
+                                    r"shipped scenario of that name; shipped: default, (\w+, )*remotes, short"
+                                    r"(, \w+)*$"),
     ],
     "rosstuhl_gui/scripts/bench_udp_flood.py": [
         (["--bogus"], r"^bench_udp_flood.py: error: unrecognized arguments: --bogus$"),

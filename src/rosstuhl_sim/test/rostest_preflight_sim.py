@@ -18,6 +18,7 @@ import time
 import unittest
 import xmlrpc.client
 
+import rosgraph
 import rosnode
 import rospy
 import rostest
@@ -136,7 +137,7 @@ class PreflightSimTest(unittest.TestCase):
 
 def node_pid(name):
     """The process id of ROS node ``name`` (its XML-RPC getPid)."""
-    uri = rosnode.get_api_uri(rospy.get_master(), name)
+    uri = rosgraph.Master("/preflight_sim_test").lookupNode(name)
     code, message, pid = xmlrpc.client.ServerProxy(uri).getPid("/preflight_sim_test")
     if code != 1:
         raise AssertionError(f"getPid of {name}: {message}")
