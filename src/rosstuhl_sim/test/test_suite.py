@@ -58,7 +58,7 @@ def test_runs_are_the_product_grouped_by_scenario_with_unique_ids(tmp_path):
     path = write(tmp_path, """
         scenarios: [opposite_turns, mine.yaml]
         seeds: [0, 1]
-        laws: [converging, heading]
+        laws: [converging, dissertation]
         appearances: [{}, {sky: night}]
     """)
     s = su.load_suite(path, SHIPPED)

@@ -5,5 +5,5 @@ name: families
 scenarios: [tight_s_bend, opposite_turns, loop, figure_eight, out_and_back, long_reversals, night,
             moved_objects, start_offset]
 seeds: [0, 1, 2]
-laws: [converging, heading]
+laws: [converging, dissertation]
 timeout: 900

@@ -101,14 +101,16 @@ def find_scenario(name, base, shipped):
     return None
 
 
-def load_suite(path, shipped_scenarios, laws=("converging", "heading")):
+def load_suite(path, shipped_scenarios, laws=None):
     """The Suite of a YAML file; SuiteError naming the file and key for anything wrong.
 
     ``shipped_scenarios``: the folder of the shipped scenarios (names are looked up there).
     Every scenario is loaded and checked here, before any run starts.
     """
     import yaml
+    from .sim_demo import STEERING_PRESETS
     from .sim_scenario import ScenarioError, load_scenario
+    laws = tuple(sorted(STEERING_PRESETS)) if laws is None else laws   # the demo's --law choices
     try:
         with open(path) as f:
             data = yaml.safe_load(f.read(1 << 20))
@@ -330,7 +332,9 @@ def write_figure(rows, out, name):
     for i, r in enumerate(rows):
         if not r["completed"]:
             ax.axvspan(i - 0.5, i + 0.5, color="red", alpha=0.15, lw=0)
-    for level, text in ((0.10, "mean target"), (0.25, "p95 target"), (0.30, "final target"), (0.40, "max target")):
+    from .sim_report import TARGETS          # the demo's own targets, so figure and verdict agree
+    for level, text in ((TARGETS.cross_track_mean_m, "mean target"), (TARGETS.cross_track_p95_m, "p95 target"),
+                        (TARGETS.final_distance_m, "final target"), (TARGETS.cross_track_max_m, "max target")):
         ax.axhline(level, color="grey", lw=0.6, ls=":")
         ax.text(len(rows) - 0.4, level, text, fontsize=7, va="bottom", ha="right", color="grey")
     ax.set_xticks(x)
