@@ -434,8 +434,9 @@ class _LiveViews:
         current = snapshot = None
         if image is not None:
             from omnicam.image_msg import from_image_msg
-            try:
-                current = _panorama(from_image_msg(image), info)
+            from rosstuhl_nav.aligner_pictures import picture
+            try:   # made as the aligner makes the snapshot's picture beside it: the two views compare
+                current = picture(from_image_msg(image), info)
             except Exception as exc:   # a view we cannot unwrap must not take the GUI down
                 rospy.logwarn_throttle(10, "cannot show the camera image: %s", exc)
         if picture is not None and index >= 0:
@@ -481,20 +482,3 @@ def facing_forward(snapshot, heading, reverse):
         return snapshot, heading
     a = np.asarray(snapshot)
     return np.roll(a, a.shape[1] // 2, axis=1), math.remainder(heading + math.pi, 2 * math.pi)
-
-
-_UNWRAP = None
-
-
-def _panorama(image, info):
-    """Grey uint8 panorama of an omnidirectional image (the image itself without calibration)."""
-    global _UNWRAP
-    import numpy as np
-    from omnicam.display import to_display
-    from omnicam.pipeline import to_gray
-    if info is None:
-        return to_display(np.asarray(to_gray(image)))
-    if _UNWRAP is None:
-        from rosstuhl_nav.preprocessing import make_preprocessor
-        _UNWRAP = make_preprocessor([{"Unwrap": None}])
-    return to_display(np.asarray(to_gray(_UNWRAP(image, info))))
