@@ -9,10 +9,11 @@ from rosstuhl_sim.sim_camera import SimCamera, SimCameraError, parse_appearance
 
 class FakeRenderer:
     def __init__(self):
-        self.poses = []
+        self.poses, self.times = [], []
 
-    def __call__(self, x, y, yaw):
+    def __call__(self, x, y, yaw, t):
         self.poses.append((x, y, yaw))
+        self.times.append(t)
         return np.full((4, 4, 3), len(self.poses), np.uint8)
 
 
@@ -24,6 +25,7 @@ def test_frames_at_the_rate_with_the_newest_pose_and_its_stamp():
     cam.on_pose(2_000, 1.1, 2.0, 0.5, now=0.01)
     stamp, image = cam.next_frame(0.02)
     assert stamp == 2_000 and r.poses == [(1.1, 2.0, 0.5)]
+    assert r.times == [2e-6]                                 # the world's people are drawn at the stamp
     assert cam.next_frame(0.1) is None                       # not due before 1/8 s
     cam.on_pose(3_000, 1.2, 2.0, 0.5, now=0.14)
     assert cam.next_frame(0.15)[0] == 3_000

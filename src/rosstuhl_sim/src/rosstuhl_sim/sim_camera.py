@@ -42,7 +42,8 @@ class SimCamera:
 
     Parameters
     ----------
-    render : callable (x [m], y [m], yaw [rad]) -> image array
+    render : callable (x [m], y [m], yaw [rad], t [s]) -> image array
+        ``t`` is the pose's stamp in seconds (where the world's people are then).
     rate : float
         Frames per second, > 0.
     max_pose_age : float
@@ -83,7 +84,7 @@ class SimCamera:
             if self._next > -math.inf:
                 self.late += 1                 # a whole period late (a slow render): do not catch up
             self._next = now + self.period
-        image = self.render(pose.x, pose.y, pose.yaw)
+        image = self.render(pose.x, pose.y, pose.yaw, pose.stamp_ns * 1e-9)
         self.frames += 1
         return pose.stamp_ns, image
 

@@ -101,6 +101,12 @@ class Appearance:
     moved_fraction, removed_fraction : float
         Fractions 0..1 of the movable objects (not landmarks) shifted by
         ``move_distance`` metres or left out (:meth:`SimWorld.arrays`).
+    people : int
+        People walking by the world's paths (0..64; :mod:`rosstuhl_sim.pedestrians`),
+        placed by ``seed``; where they are depends on the time passed to
+        :meth:`OmniRenderer.render` (the image's stamp).
+    people_speed : float
+        Their mean walking speed [m/s].
     """
 
     sky: str = "city"
@@ -112,6 +118,8 @@ class Appearance:
     moved_fraction: float = 0.0
     removed_fraction: float = 0.0
     move_distance: float = 1.0
+    people: int = 0
+    people_speed: float = 1.2
 
     def __post_init__(self):
         for name in ("gain", "gamma"):
@@ -126,9 +134,19 @@ class Appearance:
                 raise ValueError(f"Appearance.{name}: must be in [0, 1], got {v!r}")
         if self.moved_fraction + self.removed_fraction > 1:
             raise ValueError("Appearance: moved_fraction + removed_fraction must not exceed 1")
+        from .pedestrians import MAX_WALKERS
+        whole = isinstance(self.people, (int, np.integer)) and not isinstance(self.people, bool)
+        if not (whole and 0 <= self.people <= MAX_WALKERS):
+            raise ValueError(f"Appearance.people: must be a whole number in 0..{MAX_WALKERS}, got {self.people!r}")
+        if not (np.isfinite(self.people_speed) and 0 < self.people_speed <= 5):
+            raise ValueError(f"Appearance.people_speed: must be in (0, 5] m/s, got {self.people_speed!r}")
+
+    def people_key(self):
+        """What the walkers depend on (who walks where; not the time)."""
+        return (self.people, self.people_speed, self.seed) if self.people else None
 
     def geometry_key(self):
-        """What the uploaded geometry depends on."""
+        """What the uploaded geometry depends on (the walkers are drawn apart: :meth:`people_key`)."""
         return (self.moved_fraction, self.removed_fraction, self.seed if (self.moved_fraction or
                                                                           self.removed_fraction) else 0,
                 self.move_distance)
@@ -383,6 +401,20 @@ def build_mipmaps(textures):
     return "libOpenGL"
 
 
+_VERTEX_FLOATS = 13   # position 3, normal 3, uv 2, tint 3, layer 1, lit 1
+
+
+def _vertex_data(arrays):
+    """(3 N, 13) float32 vertex attributes of the N triangles of a geometry dict (sim_world's layout)."""
+    pos = arrays["positions"].reshape(-1, 3)
+    normal = np.repeat(arrays["normals"], 3, axis=0)
+    uv = arrays["uvs"].reshape(-1, 2)
+    tint = arrays["tints"].reshape(-1, 3)
+    layer = np.repeat(arrays["layers"].astype(np.float32), 3)[:, None]
+    lit = np.repeat(arrays["lit"].astype(np.float32), 3)[:, None]
+    return np.hstack([pos, normal, uv, tint, layer, lit]).astype("f4")
+
+
 class OmniRenderer:
     """Renders what an omnidirectional camera on the chair sees.
 
@@ -466,6 +498,9 @@ class OmniRenderer:
         self._proj = _perspective(self.near, self.far)
         self._geometry_key = None
         self._vaos = []
+        self._people = None   # (WalkerMeshes, buffer, vertex array) while the appearance has people
+        self._people_key = None
+        self._time = 0.0      # [s] the time the walkers are drawn at
         self._sky_name = None
         self._sky = None
         self.set_appearance(appearance or Appearance())
@@ -498,6 +533,8 @@ class OmniRenderer:
             self._upload(self.world.arrays(appearance.moved_fraction, appearance.removed_fraction, appearance.seed,
                                            appearance.move_distance))
             self._geometry_key = key
+        if appearance.people_key() != self._people_key:
+            self._set_people(appearance)
         self.appearance = appearance
         self._frame = 0
 
@@ -535,17 +572,38 @@ class OmniRenderer:
             lo = np.minimum.reduceat(pos.min(axis=1), starts)
             hi = np.maximum.reduceat(pos.max(axis=1), starts)
             self._chunks.append((starts * 3, (ends - starts) * 3, (lo + hi) / 2, (hi - lo) / 2))
-            pos = arrays["positions"][idx].reshape(-1, 3)
-            normal = np.repeat(arrays["normals"][idx], 3, axis=0)
-            uv = arrays["uvs"][idx].reshape(-1, 2)
-            tint = arrays["tints"][idx].reshape(-1, 3)
-            layer = np.repeat(arrays["layers"][idx].astype(np.float32), 3)[:, None]
-            lit = np.repeat(arrays["lit"][idx].astype(np.float32), 3)[:, None]
-            data = np.hstack([pos, normal, uv, tint, layer, lit]).astype("f4")
+            data = _vertex_data({k: v[idx] for k, v in arrays.items()})
             buf = self.ctx.buffer(data.tobytes())
             vao = self.ctx.vertex_array(self._geo, [(buf, "3f 3f 2f 3f 1f 1f", "in_pos", "in_normal", "in_uv",
                                                      "in_tint", "in_layer", "in_lit")])
             self._vaos.append((vao, buf))
+
+    def _set_people(self, appearance):
+        """The walkers of ``appearance`` (a vertex buffer sized for them, filled anew each frame)."""
+        from .pedestrians import WalkerMeshes, walkers_near
+        if self._people is not None:
+            self._people[2].release()
+            self._people[1].release()
+            self._people = None
+        self._people_key = appearance.people_key()
+        if not appearance.people:
+            return
+        meshes = WalkerMeshes(walkers_near(self.world.paths, appearance.people, appearance.seed,
+                                           appearance.people_speed))
+        buf = self.ctx.buffer(reserve=meshes.triangle_count * 3 * _VERTEX_FLOATS * 4)
+        vao = self.ctx.vertex_array(self._geo, [(buf, "3f 3f 2f 3f 1f 1f", "in_pos", "in_normal", "in_uv",
+                                                 "in_tint", "in_layer", "in_lit")])
+        self._people = (meshes, buf, vao)
+
+    @property
+    def people(self):
+        """The appearance's walkers (:class:`rosstuhl_sim.pedestrians.WalkerMeshes`), None without people."""
+        return None if self._people is None else self._people[0]
+
+    def _draw_people(self, eye):
+        """Fill the walkers' buffer for the current time, seen from ``eye`` (they step aside from it)."""
+        meshes, buf, _ = self._people
+        buf.write(_vertex_data(meshes.arrays(self._time, eye[:2])).tobytes())
 
     def _visible_runs(self, chunks, eye, r, u, f):
         """(first, count) vertex runs of the chunks that meet one face's frustum, in buffer order."""
@@ -575,6 +633,8 @@ class OmniRenderer:
         self._geo["eye"].value = tuple(float(v) for v in eye)
         c, s = math.cos(yaw), math.sin(yaw)
         turn = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+        if self._people is not None:
+            self._draw_people(eye)
         for i, (r, u, f) in enumerate(self._bases):
             view = np.eye(4)
             view[:3, :3] = np.stack([turn @ r, turn @ u, -(turn @ f)])
@@ -595,17 +655,24 @@ class OmniRenderer:
                         else [(0, vao.vertices)])
                 for first, count in runs:
                     vao.render(moderngl.TRIANGLES, vertices=count, first=first)
+            if self._people is not None:   # a few hundred triangles: drawn on every face, depth-tested
+                self._geo["is_object"].value = 1.0
+                ctx.enable(moderngl.DEPTH_TEST)
+                self._people[2].render(moderngl.TRIANGLES)
         ctx.disable(moderngl.DEPTH_TEST)
 
-    def render(self, x, y, yaw):
-        """The camera image at chair pose (x, y, yaw) [m, m, rad; yaw CCW from +x, REP 103].
+    def render(self, x, y, yaw, t=0.0):
+        """The camera image at chair pose (x, y, yaw) [m, m, rad; yaw CCW from +x, REP 103] at time ``t`` [s].
+
+        ``t`` only moves the appearance's people (the image's stamp).
 
         Returns
         -------
         (model.height, model.width, 3) uint8 BGR image (black outside the valid ring).
         """
-        if not all(np.isfinite(v) for v in (x, y, yaw)):
-            raise ValueError(f"render: pose must be finite, got ({x}, {y}, {yaw})")
+        if not all(np.isfinite(v) for v in (x, y, yaw, t)):
+            raise ValueError(f"render: pose and time must be finite, got ({x}, {y}, {yaw}) at {t}")
+        self._time = float(t)
         if self.ctx is None:
             raise RendererUnavailable("render: this renderer was closed")
         if getattr(self.world, "version", 0) != self._geometry_key[1]:
@@ -644,8 +711,8 @@ class OmniRenderer:
         self._range = dict(cube=cube_range, out=out, fbo=ctx.framebuffer(color_attachments=[out]),
                            vao=ctx.vertex_array(program, [(quad, "2f", "in_xy")]))
 
-    def render_depth(self, x, y, yaw):
-        """The camera image and its depth image at chair pose (x, y, yaw) [m, m, rad].
+    def render_depth(self, x, y, yaw, t=0.0):
+        """The camera image and its depth image at chair pose (x, y, yaw) [m, m, rad] at time ``t`` [s].
 
         The depth is the metric distance along each pixel's viewing ray from
         the camera centre to the surface it sees (not a cube face's z: the
@@ -662,7 +729,7 @@ class OmniRenderer:
         if self.ctx is None:
             raise RendererUnavailable("render_depth: this renderer was closed")
         self._enable_depth()
-        image = self.render(x, y, yaw)
+        image = self.render(x, y, yaw, t)
         r = self._range
         r["fbo"].use()
         self.ctx.viewport = (0, 0, self.model.width, self.model.height)
