@@ -84,7 +84,7 @@ class SimCamera:
             if self._next > -math.inf:
                 self.late += 1                 # a whole period late (a slow render): do not catch up
             self._next = now + self.period
-        image = self.render(pose.x, pose.y, pose.yaw, pose.stamp_ns * 1e-9)
+        image = self.render(pose.x, pose.y, pose.yaw, pose.stamp_ns / 1e9)
         self.frames += 1
         return pose.stamp_ns, image
 
