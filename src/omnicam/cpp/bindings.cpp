@@ -42,12 +42,13 @@ Images view(const py::array& a, size_t expect_ndim) {
 }
 
 py::tuple py_localize(const py::array& query, const py::array& memory, const std::string& idf_name,
-                      unsigned threads, bool with_curves, size_t block_bytes) {
+                      unsigned threads, bool with_curves, size_t block_bytes, size_t pixels) {
   const Idf idf = parse_idf(idf_name);
   const Images q = view(query, 2), m = view(memory, 3);
   if (q.dtype != m.dtype) throw std::invalid_argument("query and memory dtypes differ");
   if (q.height != m.height || q.width != m.width) throw std::invalid_argument("query and memory sizes differ");
   if (q.height == 0 || q.width == 0 || m.count == 0) throw std::invalid_argument("empty images or memory");
+  if (pixels != 0 && pixels < q.height * q.width) throw std::invalid_argument("pixels is below H * W");
   py::array_t<double> D(m.count);
   py::array_t<int64_t> S(m.count);
   py::array_t<double> C;
@@ -60,7 +61,7 @@ py::tuple py_localize(const py::array& query, const py::array& memory, const std
   int64_t* s = S.mutable_data();
   {
     py::gil_scoped_release release;
-    localize(q, m, idf, threads, s, d, curves, block_bytes);
+    localize(q, m, idf, threads, s, d, curves, block_bytes, pixels);
   }
   if (with_curves) return py::make_tuple(D, S, C);
   return py::make_tuple(D, S);
@@ -172,7 +173,7 @@ PYBIND11_MODULE(_native, m) {
     }
   });
   m.def("localize", &py_localize, py::arg("query"), py::arg("memory"), py::arg("idf"), py::arg("threads") = 1,
-        py::arg("curves") = false, py::arg("block_bytes") = size_t(16) << 20,
+        py::arg("curves") = false, py::arg("block_bytes") = size_t(16) << 20, py::arg("pixels") = size_t(0),
         "(D, S[, curves]) of an (H, W) query against an (N, H, W) memory; see omnicam.vca.localize.");
   m.def("off_route", &py_off_route, py::arg("current"), py::arg("snapshots"), py::arg("shifts"), py::arg("idf"),
         py::arg("half"), py::arg("max_delta"), py::arg("ratio_threshold"), py::arg("threads") = 1,

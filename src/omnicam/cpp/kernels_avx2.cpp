@@ -42,10 +42,91 @@ struct V256 {
 
 #include "kernels_simd.inc"
 
+// Float kernels with the generic ones' arithmetic (kernels_generic.inc): each
+// element widened to double, 16 partial sums, lane l taking elements
+// k + l, summed in lane order at the end, so the results are bit-identical to
+// every other path.  The lanes live in four __m256d per snapshot; two
+// snapshots share each widened query load (four would not fit the 16
+// registers).
+template <bool Square>
+inline __m256d f32_term(__m256d a, const float* b) {
+  const __m256d d = _mm256_sub_pd(a, _mm256_cvtps_pd(_mm_load_ps(b)));
+  if (Square) return _mm256_mul_pd(d, d);
+  return _mm256_andnot_pd(_mm256_set1_pd(-0.0), d);
+}
+
+inline double lane_order_sum(const __m256d (&acc)[4]) {
+  alignas(32) double lanes[16];
+  for (size_t i = 0; i < 4; ++i) _mm256_store_pd(lanes + 4 * i, acc[i]);
+  double total = 0;
+  for (size_t l = 0; l < 16; ++l) total += lanes[l];
+  return total;
+}
+
+template <bool Square>
+void avx2_curve_f32(const float* q, const float* snaps, size_t n, size_t width, double* out) {
+  for (size_t s = 0; s < width; ++s) {
+    const float* a = q + s * n;
+    for (size_t g = 0; g < kGroup; g += 2) {
+      const float *b0 = snaps + g * n, *b1 = b0 + n;
+      __m256d x[4], y[4];
+      for (size_t i = 0; i < 4; ++i) x[i] = y[i] = _mm256_setzero_pd();
+      for (size_t k = 0; k < n; k += 16) {
+        for (size_t i = 0; i < 4; ++i) {
+          const __m256d av = _mm256_cvtps_pd(_mm_load_ps(a + k + 4 * i));
+          x[i] = _mm256_add_pd(x[i], f32_term<Square>(av, b0 + k + 4 * i));
+          y[i] = _mm256_add_pd(y[i], f32_term<Square>(av, b1 + k + 4 * i));
+        }
+      }
+      out[g * width + s] = lane_order_sum(x);
+      out[(g + 1) * width + s] = lane_order_sum(y);
+    }
+  }
+}
+
+void avx2_sad_f32(const float* q, const float* s, size_t n, size_t w, double* out) { avx2_curve_f32<false>(q, s, n, w, out); }
+void avx2_ssd_f32(const float* q, const float* s, size_t n, size_t w, double* out) { avx2_curve_f32<true>(q, s, n, w, out); }
+
+// PLD on uint16 labels: 16 lanes per step, equal lanes counted in 16-bit
+// counters (vpcmpeqw gives -1 per equal lane), widened to 32 bits by vpmaddwd
+// before they can pass 32767; unequal = compared - equal.
+inline uint64_t hsum_epi32(__m256i v) {
+  alignas(32) int32_t l[8];
+  _mm256_store_si256(reinterpret_cast<__m256i*>(l), v);
+  uint64_t t = 0;
+  for (int32_t x : l) t += uint64_t(uint32_t(x));
+  return t;
+}
+
+void avx2_pld_u16(const uint16_t* q, const uint16_t* snaps, size_t n, size_t width, uint64_t* out) {
+  const __m256i ones = _mm256_set1_epi16(1);
+  for (size_t s = 0; s < width; ++s) {
+    const uint16_t* a = q + s * n;
+    for (size_t g = 0; g < kGroup; ++g) {
+      const uint16_t* b = snaps + g * n;
+      __m256i counter = _mm256_setzero_si256(), total = counter;
+      size_t since = 0;
+      for (size_t k = 0; k < n; k += 16) {
+        const __m256i x = _mm256_load_si256(reinterpret_cast<const __m256i*>(a + k));
+        const __m256i y = _mm256_load_si256(reinterpret_cast<const __m256i*>(b + k));
+        counter = _mm256_sub_epi16(counter, _mm256_cmpeq_epi16(x, y));
+        if (++since == 32767) {
+          total = _mm256_add_epi32(total, _mm256_madd_epi16(counter, ones));
+          counter = _mm256_setzero_si256();
+          since = 0;
+        }
+      }
+      total = _mm256_add_epi32(total, _mm256_madd_epi16(counter, ones));
+      out[g * width + s] = n - hsum_epi32(total);
+    }
+  }
+}
+
 }  // namespace
 
 const Table& avx2_table() {
-  static const Table t{"avx2", simd_sad_u8<V256>, g_ssd_u8, simd_pld_u8<V256>, g_pld_u16, g_sad_f32, g_ssd_f32, nullptr, nullptr, nullptr,
+  static const Table t{"avx2", simd_sad_u8<V256>, g_ssd_u8, simd_pld_u8<V256>, avx2_pld_u16, avx2_sad_f32, avx2_ssd_f32,
+                       nullptr, nullptr, nullptr,
                        g_columns_sad_u8, simd_off_route_pld_u8<V256>};
   return t;
 }

@@ -213,9 +213,9 @@ void set_simd_level(const std::string& name) {
 }
 
 void localize(const Images& query, const Images& memory, Idf idf, unsigned threads, int64_t* S,
-              double* D, double* curves, size_t block_bytes) {
+              double* D, double* curves, size_t block_bytes, size_t pixels) {
   const kernels::Table& t = *current().load();
-  const double n = double(query.height * query.width);
+  const double n = double(pixels ? pixels : query.height * query.width);
   const double mean = 1.0 / n, percent = 100.0 / n;
   switch (query.dtype) {
     case Dtype::U8:

@@ -27,9 +27,13 @@ struct Images {
 // If `curves` is not null it receives the whole N x W curve.  Runs on
 // `threads` threads (0: all cores); touches no Python object.  The query
 // rolled by each shift is held for at most `block_bytes` worth of shifts at
-// a time (memory use is bounded for large panoramas).
+// a time (memory use is bounded for large panoramas).  D is the sum over the
+// pixels divided by `pixels` (0: H * W): an image with rows left out that add
+// nothing at any shift (omnicam.vca.localize_matrix) keeps the full image's
+// mean, bit for bit.
 void localize(const Images& query, const Images& memory, Idf idf, unsigned threads,
-              int64_t* S, double* D, double* curves, size_t block_bytes = size_t(16) << 20);
+              int64_t* S, double* D, double* curves, size_t block_bytes = size_t(16) << 20,
+              size_t pixels = 0);
 
 // Instruction-set dispatch: "scalar", "avx2", "avx512bw" (AVX-512BW without
 // the bit-plane PLD), "avx512" (with it where the CPU has VPOPCNTDQ, GFNI, VBMI).

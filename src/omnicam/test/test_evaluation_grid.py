@@ -1,10 +1,19 @@
-"""The 5.6 configuration grid (omnicam evaluate grid): every configuration builds and runs."""
+"""The 5.6 configuration grid (omnicam evaluate grid): every configuration builds and runs; the sweep's cells
+(shared prefixes, reduced kernels, Dask) equal single-configuration runs."""
+import os
+import shutil
+
+import cv2
 import numpy as np
+import pytest
 import yaml
 
-from omnicam import models, vca
-from omnicam.evaluation import grid
+from omnicam import lbp, models, vca
+from omnicam.evaluation import experiment, grid, stages
+from omnicam.evaluation.results import Result
 from omnicam.pipeline import Pipeline
+
+from evaluation_data import write_memory
 
 
 def test_grid_counts_and_builds(tmp_path):
@@ -32,3 +41,144 @@ def test_every_kind_of_grid_entry_runs_on_an_image():
         out, _ = Pipeline.from_list(c["pipeline"]).apply(img, model)
         shift, d = vca.compare(out, np.roll(out, 3, axis=1), c["idf"])
         assert shift == 3 and d == 0, c["name"]
+
+
+# --- the sweep: the grid's cells against single-configuration runs ------------------------------------
+
+CALIB = os.path.join(os.path.dirname(__file__), "data", "synthetic_naive.yaml")
+
+
+def camera_memory(folder, rng, n):
+    """n smooth 96 x 96 colour camera images of the synthetic naive camera, with its camera.yaml."""
+    images = []
+    for _ in range(n):
+        img = cv2.GaussianBlur(rng.integers(0, 256, (96, 96, 3)).astype(np.uint8), (0, 0), 2.0)
+        images.append(cv2.normalize(img, None, 0, 255, cv2.NORM_MINMAX))
+    write_memory(folder, images)
+    shutil.copy(CALIB, os.path.join(str(folder), "camera.yaml"))
+
+
+def sample_of_grid():
+    """Every 23rd configuration, the PCHL ones at 5 deg/px and the LBP they continue, float and uint16 ones."""
+    configs = grid.grid()
+    names = {c["name"] for c in configs[::23]}
+    names |= {c["name"] for c in configs if c["name"].startswith("PCHL") and c["name"].endswith("@5")}
+    names |= {"LBP-DEFAULT-P8-R1@5", "LBP-RI-P8-R1@5", "N4@2.5", "Sobel-dx1-k9@5", "LBP-DEFAULT-P9-R2@5",
+              "PCHL-n1-s3-DEFAULT-P8-R1@2.5"}
+    return [c for c in configs if c["name"] in names]
+
+
+def sweep_experiment(tmp_path, configs, pairs=1):
+    rng = np.random.default_rng(7)
+    for p in range(pairs):
+        camera_memory(tmp_path / f"mem{p}", rng, 6)
+        camera_memory(tmp_path / f"cur{p}", rng, 6)
+    (tmp_path / "grid.yaml").write_text(yaml.safe_dump(configs))
+    spec = dict(name="sweep", configurations="grid.yaml",
+                pairs=[dict(name=f"p{p}", memory=f"mem{p}", current=f"cur{p}", ground_truth={"same_index": True})
+                       for p in range(pairs)])
+    path = tmp_path / "sweep.yaml"
+    path.write_text(yaml.safe_dump(spec))
+    return str(path)
+
+
+def test_grid_cells_equal_single_configuration_runs(tmp_path, monkeypatch):
+    """A sample of the grid in one run (shared prefixes, reduced kernels) equals, exactly, each
+    configuration run alone and the plain per-view VCA on the plain pipeline's images."""
+    configs = sample_of_grid()
+    path = sweep_experiment(tmp_path, configs)
+    monkeypatch.setattr(experiment, "STAGES", stages.StageCache())
+    experiment.run(path, str(tmp_path / "all.h5"), progress=False)
+    shared = experiment.STAGES
+    assert shared.hits >= len(configs) - 4   # every cell after the first of each resolution reuses a prefix
+    # Grayscale and Unwrap ran once per image (2 stacks of 6), not once per configuration; LowResolution
+    # once per image and resolution.
+    assert shared.applied["Grayscale"] == shared.applied["Unwrap"] == 12
+    assert shared.applied["LowResolution"] == 24
+    exp = experiment.Experiment(path)
+    with Result(str(tmp_path / "all.h5")) as res:
+        for i, c in enumerate(exp.configurations):
+            single = tmp_path / f"single{i}"
+            single.mkdir()
+            (single / "grid.yaml").write_text(yaml.safe_dump([configs[i]]))
+            spec = yaml.safe_load(open(path))
+            spec["pairs"][0].update(memory=str(tmp_path / "mem0"), current=str(tmp_path / "cur0"))
+            (single / "one.yaml").write_text(yaml.safe_dump(spec))
+            monkeypatch.setattr(experiment, "STAGES", stages.StageCache())
+            experiment.run(str(single / "one.yaml"), str(single / "one.h5"), progress=False)
+            with Result(str(single / "one.h5")) as one:
+                np.testing.assert_array_equal(res.D(c.name, "p0"), one.D(c.name, "p0"), err_msg=c.name)
+                np.testing.assert_array_equal(res.S(c.name, "p0"), one.S(c.name, "p0"), err_msg=c.name)
+            if i % 3 and not c.name.startswith("PCHL"):
+                continue
+            # The reference: experiment.panoramas (no cache) and vca.localize view by view (no reduction).
+            pair = exp.pairs[0]
+            m = experiment.panoramas(pair.memory.files, c.pipeline_list, pair.calibration)
+            cur = experiment.panoramas(pair.current.files, c.pipeline_list, pair.current_calibration)
+            ref = [vca.localize(cur[j], m, c.idf) for j in range(len(cur))]
+            np.testing.assert_array_equal(res.D(c.name, "p0"), np.stack([r[0] for r in ref], 1), err_msg=c.name)
+            np.testing.assert_array_equal(res.S(c.name, "p0"), np.stack([r[1] for r in ref], 1), err_msg=c.name)
+
+
+@pytest.mark.filterwarnings("ignore::DeprecationWarning")  # Debian 12's distributed 2022.12 and tornado
+def test_local_cluster_sweep_equals_the_serial_one(tmp_path):
+    """Two worker processes, a sample of the grid over two memory pairs: the same D and S as in-process."""
+    distributed = pytest.importorskip("distributed", reason="python3-distributed is in scripts/apt-packages.txt")
+    configs = sample_of_grid()[::3]
+    path = sweep_experiment(tmp_path, configs, pairs=2)
+    experiment.run(path, str(tmp_path / "serial.h5"), progress=False)
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, host="127.0.0.1",
+                                  dashboard_address=None, silence_logs=40) as cluster:
+        r = experiment.run(path, str(tmp_path / "dask.h5"), scheduler=cluster.scheduler_address, progress=False)
+    assert r["computed"] == 2 * len(configs)
+    with Result(str(tmp_path / "serial.h5")) as a, Result(str(tmp_path / "dask.h5")) as b:
+        assert a.configurations == b.configurations and a.pairs == b.pairs
+        for c in a.configurations:
+            for p in a.pairs:
+                np.testing.assert_array_equal(a.D(c, p), b.D(c, p))
+                np.testing.assert_array_equal(a.S(c, p), b.S(c, p))
+        assert {b.cell_attrs(c, p)["host"] for c in b.configurations for p in b.pairs}
+
+
+@pytest.mark.parametrize("idf,dtype", [("sad", np.float32), ("ssd", np.float32), ("sad", np.uint8),
+                                       ("ssd", np.uint8), ("pld", np.uint8), ("pld", np.uint16)])
+def test_localize_matrix_reduced_equals_view_by_view(idf, dtype):
+    """Constant rows left out, whole-number floats and small uint16 labels as bytes: the same D and S."""
+    rng = np.random.default_rng(3)
+    hi = 20 if idf == "pld" else 200
+    m = rng.integers(0, hi, (9, 10, 24)).astype(dtype)
+    c = rng.integers(0, hi, (5, 10, 24)).astype(dtype)
+    m[:, [0, 4, 5]] = 0
+    c[:, [0, 4, 5]] = 0
+    m[:, 7] = c[:, 7] = 3                                    # constant, not zero
+    r_m, r_c, pixels = vca.exact_reduction(*(vca._as_kernel_array(a, idf, "x") for a in (m, c)), idf)
+    assert r_m.shape[1] == 6 and pixels == 240
+    assert r_m.dtype == (np.uint8 if idf != "pld" or dtype == np.uint16 else dtype) or dtype == np.uint8
+    D, S = vca.localize_matrix(m, c, idf)
+    for j in range(len(c)):
+        d, s = vca.localize(c[j], m, idf)
+        np.testing.assert_array_equal(D[:, j], d)
+        np.testing.assert_array_equal(S[:, j], s)
+    if dtype == np.float32:      # fractions keep the float kernel, and the answer
+        D2, S2 = vca.localize_matrix(m + np.float32(0.25), c, idf)
+        d2, s2 = vca.localize(c[0], m + np.float32(0.25), idf)
+        np.testing.assert_array_equal(D2[:, 0], d2)
+        np.testing.assert_array_equal(S2[:, 0], s2)
+
+
+def test_pchl_counts_take_the_byte_kernel_with_the_float_answer():
+    """PCHL's float32 histograms: reduced to the labels that occur, as bytes; D equals the float kernel's."""
+    rng = np.random.default_rng(4)
+    labels = [lbp.lbp(cv2.GaussianBlur(rng.integers(0, 256, (36, 144)).astype(np.uint8), (0, 0), 1.5), 8, 1.0, "ri")
+              for _ in range(8)]
+    hist = np.stack([Pipeline.from_list([{"LBP": {"points": 8, "radius": 1.0, "type": "RI"}},
+                                         {"PCHL": {"n": 1, "s": 3}}], "panorama").elements[1].apply(x, None)[0]
+                     for x in labels])
+    assert hist.dtype == np.float32 and hist.shape[1] == 256
+    r_m, _, pixels = vca.exact_reduction(hist, hist[:3], "sad")
+    assert r_m.dtype == np.uint8 and r_m.shape[1] <= 36 and pixels == 256 * 144
+    D, S = vca.localize_matrix(hist, hist[:3], "sad")
+    for j in range(3):
+        d, s = vca.localize(hist[j], hist, "sad")
+        np.testing.assert_array_equal(D[:, j], d)
+        np.testing.assert_array_equal(S[:, j], s)

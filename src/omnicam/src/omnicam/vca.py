@@ -42,7 +42,7 @@ from omnicam import _native
 IDFS = ("ssd", "sad", "pld")
 
 __all__ = ["IDFS", "compare", "rotational_idf", "rotational_idfs", "localize", "localize_matrix",
-           "refine_shifts", "heading_from_shift", "shift_from_heading", "simd_levels", "simd_level",
+           "exact_reduction", "refine_shifts", "heading_from_shift", "shift_from_heading", "simd_levels", "simd_level",
            "set_simd_level"]
 
 
@@ -178,16 +178,68 @@ def localize_matrix(memory, current, idf="sad", threads=1):
     -------
     D : (M, C) float64
     S : (M, C) int64
-        ``D[i, j], S[i, j]`` align current view j with snapshot i.
+        ``D[i, j], S[i, j]`` align current view j with snapshot i: the same
+        numbers, bit for bit, as :func:`localize` of each view, found faster
+        by :func:`exact_reduction` (checked and converted once).
     """
-    c = np.asarray(current)
+    _check_idf(idf)
+    m, c = np.asarray(memory), np.asarray(current)
     if c.ndim != 3 or c.shape[0] == 0:
         raise ValueError(f"current must be a non-empty (C, H, W) array, got shape {c.shape}")
-    D = np.empty((np.asarray(memory).shape[0], c.shape[0]))
+    if m.ndim != 3 or m.shape[0] == 0:
+        raise ValueError(f"memory must be a non-empty (N, H, W) array, got shape {m.shape}")
+    if m.shape[1:] != c.shape[1:]:
+        raise ValueError(f"memory images are {m.shape[1:]} but the current views {c.shape[1:]}")
+    if m.dtype != c.dtype:
+        raise ValueError(f"current dtype {c.dtype} differs from memory dtype {m.dtype}")
+    if 0 in m.shape[1:]:
+        raise ValueError(f"images are empty (shape {m.shape[1:]})")
+    m, c = _as_kernel_array(m, idf, "memory"), _as_kernel_array(c, idf, "current")
+    m, c, pixels = exact_reduction(m, c, idf)
+    threads = _threads(threads)
+    D = np.empty((m.shape[0], c.shape[0]))
     S = np.empty(D.shape, dtype=np.int64)
     for j in range(c.shape[0]):
-        D[:, j], S[:, j] = localize(c[j], memory, idf, threads)
+        D[:, j], S[:, j] = _native.localize(c[j], m, idf, threads, False, pixels=pixels)
     return D, S
+
+
+def exact_reduction(memory, current, idf):
+    """Smaller arrays that give the same D and S: ``(memory, current, pixels)``.
+
+    * Rows holding one value in every image of both stacks add 0 at every
+      shift (for SSD, SAD and PLD alike) and are left out; ``pixels`` (the
+      full H * W) keeps the mean of the whole image.  Column histograms of
+      labels (PCHL) are mostly such rows: labels that occur nowhere.
+    * float32 images of whole numbers in 0 .. 255 (PCHL's counts) become
+      uint8, compared by the byte kernels: their sums are the same
+      integers the float kernel adds up exactly in float64.
+    * uint16 labels of at most 256 distinct values become uint8 (PLD
+      compares labels for equality only, so any one-to-one relabelling
+      gives the same counts): rotation-invariant LBP with 9 points
+      labels 0 .. 511 but uses 60 of them.
+
+    The inputs are kernel arrays of one dtype and shape (:func:`_as_kernel_array`).
+    """
+    h, w = memory.shape[1:]
+    pixels = h * w
+    lo = np.minimum(memory.min(axis=(0, 2)), current.min(axis=(0, 2)))
+    hi = np.maximum(memory.max(axis=(0, 2)), current.max(axis=(0, 2)))
+    keep = lo != hi
+    if not keep.all():
+        keep[np.argmax(keep) if keep.any() else 0] = True   # at least one row (all zeros add nothing)
+        memory, current = np.ascontiguousarray(memory[:, keep]), np.ascontiguousarray(current[:, keep])
+    lo, hi = lo[keep].min(), hi[keep].max()
+    if memory.dtype == np.float32 and idf != "pld" and lo >= 0 and hi <= 255 and \
+            all(np.array_equal(a, np.floor(a)) for a in (memory, current)):
+        memory, current = memory.astype(np.uint8), current.astype(np.uint8)
+    elif memory.dtype == np.uint16 and hi <= 255:
+        memory, current = memory.astype(np.uint8), current.astype(np.uint8)
+    elif memory.dtype == np.uint16:
+        used = np.union1d(np.unique(memory), np.unique(current))
+        if len(used) <= 256:
+            memory, current = (np.searchsorted(used, a).astype(np.uint8) for a in (memory, current))
+    return memory, current, pixels
 
 
 def refine_shifts(curves):

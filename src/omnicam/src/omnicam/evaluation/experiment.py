@@ -59,6 +59,7 @@ import yaml
 from omnicam import models, vca
 from omnicam.errors import UserError
 from omnicam.evaluation.memories import Memory, ground_truth
+from omnicam.evaluation.stages import StageCache
 from omnicam.models import CalibrationError
 from omnicam.pipeline import Pipeline, PipelineError
 
@@ -324,16 +325,13 @@ def panoramas(files, pipeline_list, calibration):
     return np.stack(out)
 
 
-_CACHE = {}
+#: prefix outputs shared by the cells this process (or Dask worker) computes (omnicam.evaluation.stages)
+STAGES = StageCache()
 
 
 def _cached_panoramas(files, pipeline_list, calibration):
-    key = (tuple(files), _dump(pipeline_list), calibration)
-    if key not in _CACHE:
-        if len(_CACHE) >= 4:
-            _CACHE.pop(next(iter(_CACHE)))
-        _CACHE[key] = panoramas(files, pipeline_list, calibration)
-    return _CACHE[key]
+    pipeline = pipeline_for(pipeline_list, calibration, files[0] if files else "")
+    return STAGES.panoramas(pipeline, pipeline_list, files, calibration)
 
 
 def _worker_threads():
@@ -465,6 +463,7 @@ def run(experiment, output, scheduler=None, threads=None, progress=True, log=sys
                               calibration=p.calibration, current_calibration=p.current_calibration,
                               threads=threads))
     reused = len(done)
+    tasks.sort(key=_prefix_order)
     from tqdm import tqdm
     bar = tqdm(total=len(tasks), desc=f"{experiment.name}: cells", unit="cell", disable=not progress or not tasks,
                file=log)
@@ -483,6 +482,12 @@ def run(experiment, output, scheduler=None, threads=None, progress=True, log=sys
         bar.close()
     _assemble(experiment, output, digest, done)
     return dict(computed=len(tasks), reused=reused, output=output)
+
+
+def _prefix_order(task):
+    """Cells of one pair with a common pipeline prefix next to each other (the stage cache keeps them)."""
+    return (task["memory_files"], task["current_files"], task["calibration"] or "",
+            [_dump(e) for e in task["pipeline"]], _dump(task["current_pipeline"]), task["idf"])
 
 
 def _run_dask(tasks, scheduler, done, bar):
