@@ -15,16 +15,32 @@
    time of each distinct (shape, dtype, IDF) measured on 16 current views
    x 1444 snapshots and scaled to 1437 views; the pipelines' time per image
    measured on one image per configuration.
+
+    bench/evaluation_bench.py --sweep K [--sample] [--calib CAMERA.yaml] [--threads 2] [--keep DIR]
+
+runs the whole grid (--sample: the first configuration of each family)
+for real with ``omnicam.evaluation.experiment.run`` (the stage cache, the
+reduced kernels) on a memory of 1444 synthetic camera
+images of CAMERA (default rosstuhl_sim's sim_fisheye.yaml when it is
+there) against K current views, and extrapolates each cell's process
+CPU time to 1437 views (sweep()).  It prints the CPU model, the load and
+the time per family.
 """
 import argparse
 import os
+import shutil
 import sys
+import tempfile
 import time
+
+import cv2
+import yaml
 
 import numpy as np
 
 from omnicam import lbp, models, vca
-from omnicam.evaluation import grid
+from omnicam.evaluation import experiment, grid
+from omnicam.evaluation.results import Result
 from omnicam.pipeline import Pipeline
 
 HERE = os.path.dirname(os.path.abspath(__file__))
@@ -50,14 +66,123 @@ def numpy_localize(q, memory, idf):
     return best, arg
 
 
+SIM_FISHEYE = os.path.join(HERE, "..", "..", "rosstuhl_sim", "config", "sim_fisheye.yaml")
+
+
+def cpu_model():
+    try:
+        with open("/proc/cpuinfo") as f:
+            for line in f:
+                if line.startswith("model name"):
+                    return line.split(":", 1)[1].strip()
+    except OSError:
+        pass
+    return "unknown CPU"
+
+
+def camera_memory(folder, rng, n, model):
+    """n synthetic colour camera images (smooth blobs and fine noise, JPEG) of `model`'s size, with camera.yaml."""
+    os.makedirs(folder)
+    for i in range(n):
+        coarse = rng.integers(0, 256, (24, 24, 3)).astype(np.uint8)
+        img = cv2.resize(coarse, (model.width, model.height), interpolation=cv2.INTER_CUBIC)
+        img = np.clip(img + rng.normal(0, 12, img.shape), 0, 255).astype(np.uint8)
+        cv2.imwrite(os.path.join(folder, f"{i:06d}.jpg"), img, [cv2.IMWRITE_JPEG_QUALITY, 90])
+
+
+def family(name):
+    """Configurations of one cost: Sobel by ksize, LBP with 9 points and PCHL by LBP type, the rest by element."""
+    head, res = name.split("@")
+    parts = head.split("-")
+    if parts[0] == "LBP":
+        return f"LBP-{parts[1]}-P9@{res}" if parts[2] == "P9" else f"LBP-P2..8@{res}"
+    if parts[0] == "PCHL":
+        return f"PCHL-{parts[3]}@{res}"
+    if parts[0] == "Sobel" or parts[0] == "raw":
+        return name
+    return parts[0].rstrip("0123456789") + "@" + res
+
+
+def sweep_sample(work, calib, views, sample):
+    """Write the experiment (the whole grid, or its first configuration of each family); (path, family counts)."""
+    configs, counts = grid.grid(), {}
+    for c in configs:
+        counts[family(c["name"])] = counts.get(family(c["name"]), 0) + 1
+    if sample:
+        seen = set()
+        configs = [c for c in configs if family(c["name"]) not in seen and not seen.add(family(c["name"]))]
+    with open(os.path.join(work, "grid.yaml"), "w") as f:
+        yaml.safe_dump(configs, f)
+    spec = dict(name="sweep", configurations="grid.yaml",
+                pairs=[dict(name="p", memory="mem", current="cur", calibration=os.path.abspath(calib),
+                            ground_truth={"keys": [[0, 0], [views - 1, 1443]]})])
+    with open(os.path.join(work, "sweep.yaml"), "w") as f:
+        yaml.safe_dump(spec, f)
+    return os.path.join(work, "sweep.yaml"), (counts if sample else {family(c["name"]): 1 for c in configs})
+
+
+def sweep(views, calib, threads, keep, sample):
+    """The grid (or a sample, one per family) run for real on 1444 x `views` images, extrapolated to 1444 x 1437.
+
+    From each cell's process CPU time: the VCA's grows with the views and spreads over `threads` cores,
+    the pipelines' grows with the images and runs on one core; a family's sample cell counts for all of it
+    (the first one of each resolution pays the shared Unwrap once).
+    """
+    model = models.load_calibration(calib)
+    work = keep or tempfile.mkdtemp(prefix="sweep-")
+    rng = np.random.default_rng(0)
+    for sub, n in (("mem", 1444), ("cur", views)):
+        if not os.path.isdir(os.path.join(work, sub)):
+            camera_memory(os.path.join(work, sub), rng, n, model)
+    path, counts = sweep_sample(work, calib, views, sample)
+    out = os.path.join(work, "sweep.h5")
+    for stale in (out, out + ".partial"):
+        shutil.rmtree(stale, ignore_errors=True) if os.path.isdir(stale) else (
+            os.remove(stale) if os.path.exists(stale) else None)
+    t, c = time.perf_counter(), time.process_time()
+    experiment.run(path, out, threads=threads)
+    wall, cpu = time.perf_counter() - t, time.process_time() - c
+    scale_v, scale_p = 1437 / views, (1444 + 1437) / (1444 + views)
+    print(f"| family | configurations | CPU s per cell, VCA ({views} views) | pipelines | "
+          f"extrapolated wall min, 1444 x 1437, {threads} idle cores |")
+    print("|---|---|---|---|---|")
+    total = 0.0
+    with Result(out) as res:
+        for name in res.configurations:
+            a, fam = res.cell_attrs(name, "p"), family(name)
+            n = counts[fam]
+            est = n * a["cpu_seconds_vca"] * scale_v / threads + a["cpu_seconds_pipeline"] * scale_p * \
+                (1 if fam.startswith("raw") else n)
+            total += est
+            print(f"| {fam} | {n} | {a['cpu_seconds_vca']:.2f} | {a['cpu_seconds_pipeline']:.2f} | {est / 60:.1f} |")
+    print(f"{len(res.configurations)} cells of 1444 x {views}: wall {wall:.0f} s, process CPU {cpu:.0f} s, "
+          f"{threads} VCA threads, load average {os.getloadavg()[0]:.1f}; the whole grid extrapolated to "
+          f"1444 x 1437 on {threads} idle cores: {total / 3600:.2f} h")
+    if not keep:
+        shutil.rmtree(work)
+    return total / 3600
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true", help="144 x 143 instead of 1444 x 1437")
-    ap.add_argument("--calib", default=os.path.join(HERE, "..", "config", "zhang_table_5_3.yaml"))
+    ap.add_argument("--calib", default=None, help="camera calibration (default: zhang_table_5_3.yaml; "
+                    "--sweep: rosstuhl_sim's sim_fisheye.yaml)")
+    ap.add_argument("--sweep", type=int, metavar="K", help="run the whole grid on 1444 x K images and extrapolate")
+    ap.add_argument("--threads", type=int, default=2, help="VCA threads for --sweep")
+    ap.add_argument("--keep", help="--sweep: keep (and reuse) the images in this folder")
+    ap.add_argument("--sample", action="store_true", help="--sweep: one configuration of each family")
     args = ap.parse_args(argv)
+    print(f"CPU: {cpu_model()}, cores: {os.cpu_count()}, SIMD: {vca.simd_level()}, "
+          f"load average: {os.getloadavg()[0]:.1f}")
+    if args.sweep:
+        calib = args.calib or (SIM_FISHEYE if os.path.isfile(SIM_FISHEYE) else
+                               os.path.join(HERE, "..", "config", "zhang_table_5_3.yaml"))
+        sweep(args.sweep, calib, args.threads, args.keep, args.sample)
+        return 0
+    args.calib = args.calib or os.path.join(HERE, "..", "config", "zhang_table_5_3.yaml")
     m_n, c_n = (144, 143) if args.quick else (1444, 1437)
     rng = np.random.default_rng(0)
-    print(f"cores: {os.cpu_count()}, SIMD: {vca.simd_level()}, load average: {os.getloadavg()[0]:.1f}")
     mem, cur = smooth(rng, m_n, 36, 144), smooth(rng, c_n, 36, 144)
     lm = np.stack([lbp.lbp(i, 8, 1.0, "default") for i in mem])
     lc = np.stack([lbp.lbp(i, 8, 1.0, "default") for i in cur])

@@ -83,6 +83,10 @@ struct Table {
   PldPlanes pld_planes;
   ColumnsU8 columns_sad_u8;
   OffRoutePldU8 off_route_pld_u8;
+  // SAD on uint16 images with every value below 32768 (omnicam.vca.exact_reduction
+  // makes them from whole-number float images, e.g. Sobel's); null: use the
+  // scalar table's.
+  CurveU16 sad_u16 = nullptr;
 };
 
 const Table& scalar_table();

@@ -122,12 +122,40 @@ void avx2_pld_u16(const uint16_t* q, const uint16_t* snaps, size_t n, size_t wid
   }
 }
 
+// SAD on uint16 values below 32768: |a - b| = max - min fits a signed 16-bit
+// lane, vpmaddwd adds lane pairs into 32-bit sums (<= 65534 each), widened
+// to 64 bits before 65536 steps could pass 2^32.
+void avx2_sad_u16(const uint16_t* q, const uint16_t* snaps, size_t n, size_t width, uint64_t* out) {
+  const __m256i ones = _mm256_set1_epi16(1);
+  for (size_t s = 0; s < width; ++s) {
+    const uint16_t* a = q + s * n;
+    for (size_t g = 0; g < kGroup; ++g) {
+      const uint16_t* b = snaps + g * n;
+      __m256i acc = _mm256_setzero_si256();
+      uint64_t total = 0;
+      size_t since = 0;
+      for (size_t k = 0; k < n; k += 16) {
+        const __m256i x = _mm256_load_si256(reinterpret_cast<const __m256i*>(a + k));
+        const __m256i y = _mm256_load_si256(reinterpret_cast<const __m256i*>(b + k));
+        const __m256i d = _mm256_sub_epi16(_mm256_max_epu16(x, y), _mm256_min_epu16(x, y));
+        acc = _mm256_add_epi32(acc, _mm256_madd_epi16(d, ones));
+        if (++since == 65535) {
+          total += hsum_epi32(acc);
+          acc = _mm256_setzero_si256();
+          since = 0;
+        }
+      }
+      out[g * width + s] = total + hsum_epi32(acc);
+    }
+  }
+}
+
 }  // namespace
 
 const Table& avx2_table() {
   static const Table t{"avx2", simd_sad_u8<V256>, g_ssd_u8, simd_pld_u8<V256>, avx2_pld_u16, avx2_sad_f32, avx2_ssd_f32,
                        nullptr, nullptr, nullptr,
-                       g_columns_sad_u8, simd_off_route_pld_u8<V256>};
+                       g_columns_sad_u8, simd_off_route_pld_u8<V256>, avx2_sad_u16};
   return t;
 }
 

@@ -12,7 +12,7 @@ inline void generic_curve_int(const T* q, const T* snaps, size_t n, size_t width
       const T* b = snaps + g * n;
       uint64_t total = 0;
       size_t k = 0;
-      // Chunks bounded so the 32-bit partial sums cannot overflow (op <= 65025).
+      // Chunks bounded so the 32-bit partial sums cannot overflow (op <= 65535).
       while (k < n) {
         const size_t end = (n - k > 16384) ? k + 16384 : n;
         uint32_t acc = 0;
@@ -35,6 +35,12 @@ struct SsdOp {
   inline uint32_t operator()(uint8_t a, uint8_t b) const {
     const int32_t d = int32_t(a) - int32_t(b);
     return uint32_t(d * d);
+  }
+};
+struct SadOp16 {
+  inline uint32_t operator()(uint16_t a, uint16_t b) const {
+    const int32_t d = int32_t(a) - int32_t(b);
+    return uint32_t(d < 0 ? -d : d);
   }
 };
 struct NeOp {
@@ -74,6 +80,9 @@ inline void generic_curve_f32(const float* q, const float* snaps, size_t n, size
 }
 [[maybe_unused]] void g_pld_u16(const uint16_t* q, const uint16_t* s, size_t n, size_t w, uint64_t* out) {
   generic_curve_int(q, s, n, w, out, NeOp());
+}
+[[maybe_unused]] void g_sad_u16(const uint16_t* q, const uint16_t* s, size_t n, size_t w, uint64_t* out) {
+  generic_curve_int(q, s, n, w, out, SadOp16());
 }
 [[maybe_unused]] void g_sad_f32(const float* q, const float* s, size_t n, size_t w, double* out) {
   generic_curve_f32<false>(q, s, n, w, out);

@@ -9,7 +9,7 @@ namespace {
 
 const Table& scalar_table() {
   static const Table t{"scalar", g_sad_u8, g_ssd_u8, g_pld_u8, g_pld_u16, g_sad_f32, g_ssd_f32, nullptr, nullptr, nullptr,
-                       g_columns_sad_u8, g_off_route_pld_u8};
+                       g_columns_sad_u8, g_off_route_pld_u8, g_sad_u16};
   return t;
 }
 

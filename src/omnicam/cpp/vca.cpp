@@ -229,7 +229,17 @@ void localize(const Images& query, const Images& memory, Idf idf, unsigned threa
         return run_pld_planes(query, memory, t, percent, threads, block_bytes, S, D, curves);
       return run<uint8_t, uint64_t>(query, memory, t.pld_u8, percent, threads, block_bytes, S, D, curves);
     case Dtype::U16:
-      if (idf != Idf::PLD) throw std::invalid_argument("uint16 images (labels) take only the 'pld' IDF");
+      if (idf == Idf::SAD) {
+        // Values below 32768 only (the AVX2 kernel's contract; omnicam.vca.exact_reduction makes such images).
+        const uint16_t* px[2] = {static_cast<const uint16_t*>(query.data), static_cast<const uint16_t*>(memory.data)};
+        const size_t len[2] = {query.height * query.width, memory.count * query.height * query.width};
+        for (size_t i = 0; i < 2; ++i)
+          if (len[i] && *std::max_element(px[i], px[i] + len[i]) > 32767)
+            throw std::invalid_argument("SAD on uint16 images takes values below 32768");
+        const kernels::Table& k = t.sad_u16 ? t : kernels::scalar_table();
+        return run<uint16_t, uint64_t>(query, memory, k.sad_u16, mean, threads, block_bytes, S, D, curves);
+      }
+      if (idf != Idf::PLD) throw std::invalid_argument("uint16 images take the 'pld' IDF (labels) or 'sad'");
       return run<uint16_t, uint64_t>(query, memory, t.pld_u16, percent, threads, block_bytes, S, D, curves);
     case Dtype::F32:
       if (idf == Idf::PLD) throw std::invalid_argument("'pld' compares labels: give uint8 or uint16 images, not float");

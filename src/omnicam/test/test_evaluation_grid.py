@@ -159,6 +159,13 @@ def test_localize_matrix_reduced_equals_view_by_view(idf, dtype):
         d, s = vca.localize(c[j], m, idf)
         np.testing.assert_array_equal(D[:, j], d)
         np.testing.assert_array_equal(S[:, j], s)
+    if dtype == np.float32:      # whole numbers spanning 0 .. 2000 take the uint16 kernel (SAD), SSD the float one
+        wide = (m * 10 - 900, c * 10 - 900)
+        assert vca.exact_reduction(*wide, idf)[0].dtype == (np.uint16 if idf == "sad" else np.float32)
+        D2, S2 = vca.localize_matrix(*wide, idf)
+        d2, s2 = vca.localize(wide[1][2], wide[0], idf)
+        np.testing.assert_array_equal(D2[:, 2], d2)
+        np.testing.assert_array_equal(S2[:, 2], s2)
     if dtype == np.float32:      # fractions keep the float kernel, and the answer
         D2, S2 = vca.localize_matrix(m + np.float32(0.25), c, idf)
         d2, s2 = vca.localize(c[0], m + np.float32(0.25), idf)
@@ -182,3 +189,25 @@ def test_pchl_counts_take_the_byte_kernel_with_the_float_answer():
         d, s = vca.localize(hist[j], hist, "sad")
         np.testing.assert_array_equal(D[:, j], d)
         np.testing.assert_array_equal(S[:, j], s)
+
+
+def test_uint16_sad_kernel_every_path_and_its_limit():
+    """The uint16 SAD kernel (whole-number float images after exact_reduction): every SIMD path equals the float
+    kernel on the same numbers; a value above 32767 is refused, not wrapped."""
+    from omnicam import _native
+    rng = np.random.default_rng(5)
+    m = rng.integers(0, 32768, (9, 10, 40)).astype(np.uint16)
+    q = rng.integers(0, 32768, (10, 40)).astype(np.uint16)
+    ref_d, ref_s = vca.localize(q.astype(np.float32), m.astype(np.float32), "sad")
+    start = vca.simd_level()
+    try:
+        for level in vca.simd_levels():
+            vca.set_simd_level(level)
+            d, s = _native.localize(q, m, "sad", 1, False)
+            np.testing.assert_array_equal(d, ref_d, err_msg=level)
+            np.testing.assert_array_equal(s, ref_s, err_msg=level)
+    finally:
+        vca.set_simd_level(start)
+    m[3, 2, 1] = 40000
+    with pytest.raises(ValueError, match="below 32768"):
+        _native.localize(q, m, "sad", 1, False)

@@ -211,9 +211,11 @@ def exact_reduction(memory, current, idf):
       shift (for SSD, SAD and PLD alike) and are left out; ``pixels`` (the
       full H * W) keeps the mean of the whole image.  Column histograms of
       labels (PCHL) are mostly such rows: labels that occur nowhere.
-    * float32 images of whole numbers in 0 .. 255 (PCHL's counts) become
-      uint8, compared by the byte kernels: their sums are the same
-      integers the float kernel adds up exactly in float64.
+    * float32 images of whole numbers spanning at most 255 (PCHL's counts)
+      become uint8 less their minimum, compared by the byte kernels (SAD
+      and SSD see differences only): their sums are the same integers the
+      float kernel adds up exactly in float64.  Spanning at most 32767
+      (Sobel's derivatives for ksize 3 and 5), uint16 for SAD.
     * uint16 labels of at most 256 distinct values become uint8 (PLD
       compares labels for equality only, so any one-to-one relabelling
       gives the same counts): rotation-invariant LBP with 9 points
@@ -230,9 +232,11 @@ def exact_reduction(memory, current, idf):
         keep[np.argmax(keep) if keep.any() else 0] = True   # at least one row (all zeros add nothing)
         memory, current = np.ascontiguousarray(memory[:, keep]), np.ascontiguousarray(current[:, keep])
     lo, hi = lo[keep].min(), hi[keep].max()
-    if memory.dtype == np.float32 and idf != "pld" and lo >= 0 and hi <= 255 and \
+    if memory.dtype == np.float32 and idf != "pld" and hi - lo <= (32767 if idf == "sad" else 255) and \
             all(np.array_equal(a, np.floor(a)) for a in (memory, current)):
-        memory, current = memory.astype(np.uint8), current.astype(np.uint8)
+        # SAD and SSD see differences only: the common offset lo changes nothing.
+        dtype = np.uint8 if hi - lo <= 255 else np.uint16
+        memory, current = ((a - lo).astype(dtype) for a in (memory, current))
     elif memory.dtype == np.uint16 and hi <= 255:
         memory, current = memory.astype(np.uint8), current.astype(np.uint8)
     elif memory.dtype == np.uint16:

@@ -41,7 +41,8 @@ HDF5 layout (format ``rosstuhl-evaluation``, version 1)::
                                  calibration, current_calibration ("" = none), ground_truth (YAML)
                           datasets: g (|C|,) int64, memory_files, current_files (names)
     /cells/<c>/<p>        datasets: D (|M|, |C|) float64, S (|M|, |C|) int32
-                          attrs: image_shape (H, W), seconds_pipeline, seconds_vca, threads, host, finished_utc
+                          attrs: image_shape (H, W), seconds_pipeline, seconds_vca (wall), cpu_seconds_pipeline,
+                                 cpu_seconds_vca (process CPU), threads, host, finished_utc
 """
 
 import datetime
@@ -346,7 +347,7 @@ def _worker_threads():
 
 def compute_cell(task):
     """D, S and timings of one cell; `task` is a plain dict so it travels to Dask workers."""
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     m = _cached_panoramas(task["memory_files"], task["pipeline"], task["calibration"])
     c = _cached_panoramas(task["current_files"], task["current_pipeline"] or task["pipeline"],
                           task["current_calibration"])
@@ -355,18 +356,25 @@ def compute_cell(task):
                         "after the pipeline (different cameras? equalize VFOV and resolution)")
     if m.dtype != c.dtype:
         c = c.astype(m.dtype)
-    t1 = time.perf_counter()
+    t1, c1 = time.perf_counter(), time.process_time()
     threads = _worker_threads() if task["threads"] is None else task["threads"]
     try:
         D, S = vca.localize_matrix(m, c, task["idf"], threads=threads)
     except ValueError as e:
         raise UserError(f"{task['cell']}: {e}") from None
-    t2 = time.perf_counter()
+    t2, c2 = time.perf_counter(), time.process_time()
     return dict(D=D, S=S.astype(np.int32), image_shape=list(m.shape[1:]), seconds_pipeline=t1 - t0,
-                seconds_vca=t2 - t1, threads=threads if threads else (os.cpu_count() or 1), host=socket.gethostname())
+                seconds_vca=t2 - t1, cpu_seconds_pipeline=c1 - c0, cpu_seconds_vca=c2 - c1,
+                threads=threads if threads else (os.cpu_count() or 1), host=socket.gethostname())
 
 
 # --- the run -------------------------------------------------------------------
+
+#: per-cell attributes; cpu_seconds_*: this process's CPU time (all its threads) during the cell's
+#: pipelines and VCA, exact in-process (one cell at a time), shared by concurrent cells on a Dask worker
+_CELL_ATTRS = ("image_shape", "seconds_pipeline", "seconds_vca", "cpu_seconds_pipeline", "cpu_seconds_vca",
+               "threads", "host")
+
 
 def _partial_dir(output):
     return output + ".partial"
@@ -383,7 +391,7 @@ def _write_cell(path, digest, config, pair, result):
     with h5py.File(tmp, "w") as f:
         f.create_dataset("D", data=result["D"])
         f.create_dataset("S", data=result["S"])
-        for k in ("image_shape", "seconds_pipeline", "seconds_vca", "threads", "host"):
+        for k in _CELL_ATTRS:
             f.attrs[k] = result[k]
         f.attrs["finished_utc"] = _now()
         f.attrs["configuration"] = config
@@ -548,8 +556,9 @@ def _assemble(experiment, output, digest, done):
             g = f.create_group(f"cells/{cname}/{pname}")
             g.create_dataset("D", data=cell["D"], compression="gzip", shuffle=True)
             g.create_dataset("S", data=cell["S"], compression="gzip", shuffle=True)
-            for k in ("image_shape", "seconds_pipeline", "seconds_vca", "threads", "host", "finished_utc"):
-                g.attrs[k] = cell[k]
+            for k in _CELL_ATTRS + ("finished_utc",):
+                if k in cell:      # cells computed before the CPU times were recorded lack them
+                    g.attrs[k] = cell[k]
         f.flush()
         f.attrs["complete"] = True
     os.replace(tmp, output)

@@ -16,6 +16,7 @@ stacks (camera images, full-resolution panoramas) are never held whole;
 they are simply not kept once their total passes ``entry_bytes``.
 """
 
+import threading
 from collections import Counter, OrderedDict
 
 import numpy as np
@@ -51,11 +52,16 @@ class StageCache:
         self._entries = OrderedDict()     # key -> (images list, models list, bytes)
         self.hits = self.misses = 0
         self.applied = Counter()          # element name -> images it ran on (tests, logs)
+        self._lock = threading.Lock()     # a Dask worker runs several cells in threads of one process
 
     def _key(self, files, calibration, pipeline_list, k):
         return (tuple(files), calibration or "", tuple(_dump(e) for e in pipeline_list[:k]))
 
     def _longest(self, files, calibration, pipeline_list):
+        with self._lock:
+            return self._longest_locked(files, calibration, pipeline_list)
+
+    def _longest_locked(self, files, calibration, pipeline_list):
         for k in range(len(pipeline_list), 0, -1):
             key = self._key(files, calibration, pipeline_list, k)
             if key in self._entries:
@@ -70,10 +76,11 @@ class StageCache:
         size = sum(a.nbytes for a in images)
         if size > self.entry_bytes:
             return
-        self._entries[key] = (images, mods, size)
-        self._entries.move_to_end(key)
-        while sum(e[2] for e in self._entries.values()) > self.budget_bytes:
-            self._entries.popitem(last=False)
+        with self._lock:
+            self._entries[key] = (images, mods, size)
+            self._entries.move_to_end(key)
+            while sum(e[2] for e in self._entries.values()) > self.budget_bytes:
+                self._entries.popitem(last=False)
 
     def panoramas(self, pipeline, pipeline_list, files, calibration):
         """(N, H, W) outputs of `pipeline` (built from `pipeline_list` for `calibration`) for `files`.
