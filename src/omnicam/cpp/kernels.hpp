@@ -87,6 +87,12 @@ struct Table {
   // makes them from whole-number float images, e.g. Sobel's); null: use the
   // scalar table's.
   CurveU16 sad_u16 = nullptr;
+  // Float SAD / SSD curves summed in float32 (8 lane sums, each over n / 8
+  // terms, then added up): an estimate within a relative (n / 8 + 8) * 2^-24
+  // of the exact float64 curve, used to find the shifts worth an exact sum
+  // (vca.cpp, run_f32_screened); null: the exact kernels only.
+  using CurveF32Estimate = void (*)(const float* q, const float* snaps, size_t n, size_t width, float* out);
+  CurveF32Estimate sad_f32_estimate = nullptr, ssd_f32_estimate = nullptr;
 };
 
 const Table& scalar_table();

@@ -122,6 +122,43 @@ void avx2_pld_u16(const uint16_t* q, const uint16_t* snaps, size_t n, size_t wid
   }
 }
 
+// Float32 estimates of the float curves (kernels.hpp, CurveF32Estimate): one
+// 8-lane float32 sum per snapshot, |a - b| or (a - b)^2 rounded per element.
+inline float hsum_ps(__m256 v) {
+  alignas(32) float l[8];
+  _mm256_store_ps(l, v);
+  float t = 0;
+  for (float x : l) t += x;
+  return t;
+}
+
+template <bool Square>
+inline __m256 f32_estimate_term(__m256 a, const float* b) {
+  const __m256 d = _mm256_sub_ps(a, _mm256_load_ps(b));
+  if (Square) return _mm256_mul_ps(d, d);
+  return _mm256_andnot_ps(_mm256_set1_ps(-0.0f), d);
+}
+
+template <bool Square>
+void avx2_curve_f32_estimate(const float* q, const float* snaps, size_t n, size_t width, float* out) {
+  const float *b0 = snaps, *b1 = snaps + n, *b2 = snaps + 2 * n, *b3 = snaps + 3 * n;
+  for (size_t s = 0; s < width; ++s) {
+    const float* a = q + s * n;
+    __m256 c0 = _mm256_setzero_ps(), c1 = c0, c2 = c0, c3 = c0;
+    for (size_t k = 0; k < n; k += 8) {
+      const __m256 x = _mm256_load_ps(a + k);
+      c0 = _mm256_add_ps(c0, f32_estimate_term<Square>(x, b0 + k));
+      c1 = _mm256_add_ps(c1, f32_estimate_term<Square>(x, b1 + k));
+      c2 = _mm256_add_ps(c2, f32_estimate_term<Square>(x, b2 + k));
+      c3 = _mm256_add_ps(c3, f32_estimate_term<Square>(x, b3 + k));
+    }
+    out[s] = hsum_ps(c0);
+    out[width + s] = hsum_ps(c1);
+    out[2 * width + s] = hsum_ps(c2);
+    out[3 * width + s] = hsum_ps(c3);
+  }
+}
+
 // SAD on uint16 values below 32768: |a - b| = max - min fits a signed 16-bit
 // lane, vpmaddwd adds lane pairs into 32-bit sums (<= 65534 each), widened
 // to 64 bits before 65536 steps could pass 2^32.
@@ -155,7 +192,8 @@ void avx2_sad_u16(const uint16_t* q, const uint16_t* snaps, size_t n, size_t wid
 const Table& avx2_table() {
   static const Table t{"avx2", simd_sad_u8<V256>, g_ssd_u8, simd_pld_u8<V256>, avx2_pld_u16, avx2_sad_f32, avx2_ssd_f32,
                        nullptr, nullptr, nullptr,
-                       g_columns_sad_u8, simd_off_route_pld_u8<V256>, avx2_sad_u16};
+                       g_columns_sad_u8, simd_off_route_pld_u8<V256>, avx2_sad_u16,
+                       avx2_curve_f32_estimate<false>, avx2_curve_f32_estimate<true>};
   return t;
 }
 

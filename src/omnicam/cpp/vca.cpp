@@ -1,6 +1,7 @@
 #include "vca.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <atomic>
 #include <cstring>
 #include <cstdlib>
@@ -139,6 +140,77 @@ void run(const Images& query, const Images& memory, Kernel kernel, double scale,
   for (size_t i = 0; i < count; ++i) D[i] = double(best[i]) * scale;
 }
 
+// One exact float value of the curve: the generic kernels' arithmetic
+// (kernels_generic.inc: float64 terms, 16 lane sums in a fixed order), so
+// it is the number they give, bit for bit.
+template <bool Square>
+double exact_f32(const float* a, const float* b, size_t n) {
+  double lanes[16] = {0};
+  for (size_t k = 0; k < n; k += 16)
+    for (size_t l = 0; l < 16; ++l) {
+      const double d = double(a[k + l]) - double(b[k + l]);
+      lanes[l] += Square ? d * d : (d < 0 ? -d : d);
+    }
+  double total = 0;
+  for (double x : lanes) total += x;
+  return total;
+}
+
+// Float SAD / SSD without curves: the curve estimated in float32 (twice as
+// many lanes), then the exact float64 sum only at the shifts whose estimate
+// is within the estimate's error bound of the least one.  All terms are
+// >= 0, so est = exact * (1 + e) with |e| <= g = (n / 8 + 8) * 3 * 2^-24
+// (each term rounded once or, squared, thrice; each lane sums n / 8 terms;
+// 8 more additions).  A shift with est > min_est * (1 + g) / (1 - g) has
+// exact > min_est / (1 - g) >= the exact value at the least estimate, so it
+// is neither the best shift nor tied with it: the best exact value and its
+// first shift are among the ones summed exactly (g doubled for margin).
+// One shift block only (every usual panorama); run() otherwise.
+template <bool Square>
+bool run_f32_screened(const Images& query, const Images& memory, kernels::Table::CurveF32Estimate estimate,
+                      double scale, unsigned threads, size_t block_bytes, int64_t* S, double* D) {
+  constexpr size_t G = kernels::kGroup;
+  const size_t h = query.height, w = query.width, hw = h * w, count = memory.count;
+  const size_t n = (hw + 15) / 16 * 16;
+  if (!estimate || w * n * sizeof(float) > block_bytes) return false;
+  const double g = 2.0 * double(n / 8 + 8) * 3.0 * std::ldexp(1.0, -24);
+  if (g >= 0.25) return false;
+  const double widen = (1 + g) / (1 - g);
+  Aligned<float> q(w * n);
+  rolled_queries(static_cast<const float*>(query.data), h, w, n, 0, w, q.ptr);
+  const float* mem = static_cast<const float*>(memory.data);
+  auto work = [&](size_t begin, size_t end) {
+    Aligned<float> snaps(G * n);
+    std::vector<float> curve(G * w);
+    for (size_t grp = begin; grp < end; ++grp) {
+      const size_t first = grp * G, m = std::min(G, count - first);
+      for (size_t k = 0; k < G; ++k) {
+        if (k < m) std::memcpy(snaps.ptr + k * n, mem + (first + k) * hw, hw * sizeof(float));
+        else std::memset(static_cast<void*>(snaps.ptr + k * n), 0, hw * sizeof(float));
+      }
+      estimate(q.ptr, snaps.ptr, n, w, curve.data());
+      for (size_t k = 0; k < m; ++k) {
+        const float* c = curve.data() + k * w;
+        const double limit = double(*std::min_element(c, c + w)) * widen;
+        double best = 0;
+        int64_t arg = -1;
+        for (size_t s = 0; s < w; ++s) {
+          if (double(c[s]) > limit) continue;
+          const double e = exact_f32<Square>(q.ptr + s * n, snaps.ptr + k * n, n);
+          if (arg < 0 || e < best) {
+            best = e;
+            arg = int64_t(s);
+          }
+        }
+        S[first + k] = arg;
+        D[first + k] = best * scale;
+      }
+    }
+  };
+  for_groups((count + G - 1) / G, threads, work);
+  return true;
+}
+
 constexpr size_t kPlanesFrom = 8;  // snapshots; see localize()
 
 // PLD on uint8 labels over bit planes (kernels.hpp), where the table has it.
@@ -243,6 +315,12 @@ void localize(const Images& query, const Images& memory, Idf idf, unsigned threa
       return run<uint16_t, uint64_t>(query, memory, t.pld_u16, percent, threads, block_bytes, S, D, curves);
     case Dtype::F32:
       if (idf == Idf::PLD) throw std::invalid_argument("'pld' compares labels: give uint8 or uint16 images, not float");
+      if (!curves && idf == Idf::SAD &&
+          run_f32_screened<false>(query, memory, t.sad_f32_estimate, mean, threads, block_bytes, S, D))
+        return;
+      if (!curves && idf == Idf::SSD &&
+          run_f32_screened<true>(query, memory, t.ssd_f32_estimate, mean, threads, block_bytes, S, D))
+        return;
       if (idf == Idf::SAD) return run<float, double>(query, memory, t.sad_f32, mean, threads, block_bytes, S, D, curves);
       return run<float, double>(query, memory, t.ssd_f32, mean, threads, block_bytes, S, D, curves);
   }

@@ -211,3 +211,28 @@ def test_uint16_sad_kernel_every_path_and_its_limit():
     m[3, 2, 1] = 40000
     with pytest.raises(ValueError, match="below 32768"):
         _native.localize(q, m, "sad", 1, False)
+
+
+@pytest.mark.parametrize("idf", ["sad", "ssd"])
+def test_screened_float_kernel_keeps_exact_ties_and_near_ties(idf):
+    """The float32 screening (then exact float64 sums) against the exact kernels: periodic images (exact ties
+    among 4 shifts: the first wins) and shifts apart by one part in 10^7, bit for bit on every path."""
+    rng = np.random.default_rng(6)
+    tile = rng.normal(0, 40, (12, 16)).astype(np.float32)
+    q = np.tile(tile, (1, 4))                                  # period 16 in a width of 64
+    m = np.stack([np.roll(q, k, axis=1) for k in (0, 5, 9, 13)] +
+                 [np.roll(q, 3, axis=1) + np.float32(1e-5) * rng.normal(size=q.shape).astype(np.float32)
+                  for _ in range(4)] + [rng.normal(0, 40, q.shape).astype(np.float32)])
+    start = vca.simd_level()
+    try:
+        vca.set_simd_level("scalar")
+        ref = vca.localize(q, m, idf)
+        for level in vca.simd_levels():
+            vca.set_simd_level(level)
+            for threads in (1, 2):
+                d, s = vca.localize(q, m, idf, threads=threads)
+                np.testing.assert_array_equal(d, ref[0], err_msg=level)
+                np.testing.assert_array_equal(s, ref[1], err_msg=level)
+    finally:
+        vca.set_simd_level(start)
+    assert list(ref[1][:4]) == [0, 5, 9, 13]                    # the first of the four tied shifts
