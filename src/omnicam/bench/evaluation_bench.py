@@ -16,6 +16,12 @@
    x 1444 snapshots and scaled to 1437 views; the pipelines' time per image
    measured on one image per configuration.
 
+    bench/evaluation_bench.py --kernels
+
+times each kind of cell of the grid (42 x 144) three ways in one run: the
+generic kernels, the SIMD ones (view by view) and localize_matrix with
+its exact reductions.
+
     bench/evaluation_bench.py --sweep K [--sample] [--calib CAMERA.yaml] [--threads 2] [--keep DIR]
 
 runs the whole grid (--sample: the first configuration of each family)
@@ -163,6 +169,53 @@ def sweep(views, calib, threads, keep, sample):
     return total / 3600
 
 
+def kernel_classes():
+    """(label, memory, current, idf) on 300 snapshots and 4 views of each kind of cell of the grid (42 x 144)."""
+    rng = np.random.default_rng(2)
+    blur = [cv2.GaussianBlur(rng.integers(0, 256, (42, 144)).astype(np.uint8), (0, 0), 1.2) for _ in range(304)]
+    lbp8 = np.stack([lbp.lbp(b, 8, 1.0, "default") for b in blur])
+    lbp9 = np.stack([lbp.lbp(b, 9, 1.0, "default") for b in blur])
+    lbp9ri = np.stack([lbp.lbp(b, 9, 1.0, "ri") for b in blur])
+    nk = np.stack([Pipeline.from_list([{"LocalZeroMean": {"k": 3}}], "panorama").apply(b, None)[0] for b in blur])
+    sobel = np.stack([Pipeline.from_list([{"Sobel": {"ksize": 3}}], "panorama").apply(b, None)[0] for b in blur])
+    pchl = Pipeline.from_list([{"LBP": {"points": 8, "radius": 1.0}}, {"PCHL": {"n": 1, "s": 3}}], "panorama")
+    hist = np.stack([pchl.apply(b, None)[0] for b in blur])
+    out = []
+    for label, a, idf in (("uint8 SAD", np.stack(blur), "sad"), ("uint8 SSD", np.stack(blur), "ssd"),
+                          ("LBP P8 uint8 PLD", lbp8, "pld"), ("LBP P9 uint16 PLD", lbp9, "pld"),
+                          ("LBP-RI P9 uint16 PLD", lbp9ri, "pld"), ("N3 float32 SAD", nk, "sad"),
+                          ("Sobel k3 float32 SAD", sobel, "sad"), ("PCHL s3 256 x 144 float32 SAD", hist, "sad")):
+        out.append((label, a[:300], a[300:], idf))
+    return out
+
+
+def kernels_side_by_side():
+    """Process CPU s per 1444 x 1437 cell on one thread: the generic kernels view by view (scalar), the best
+    SIMD path view by view (what localize does), and localize_matrix (exact reductions on top: their cost,
+    once per cell, scaled by the images, the rest by the views); one run."""
+    print("| cell (42 x 144) | scalar, per view | SIMD, per view | localize_matrix | ratio scalar / matrix |")
+    print("|---|---|---|---|---|")
+    start = vca.simd_level()
+    for label, m, c, idf in kernel_classes():
+        times, views = [], 1444 * 1437 / len(c) / len(m)
+        for level, matrix in (("scalar", False), (start, False), (start, True)):
+            vca.set_simd_level(level)
+            t = time.process_time()
+            if matrix:
+                vca.localize_matrix(m, c, idf, threads=1)
+            else:
+                for j in range(len(c)):
+                    vca.localize(c[j], m, idf, threads=1)
+            times.append((time.process_time() - t) * views)
+        vca.set_simd_level(start)
+        t = time.process_time()
+        vca.exact_reduction(*(vca._as_kernel_array(a, idf, "x") for a in (m, c)), idf)
+        once = time.process_time() - t
+        times[2] += once * ((1444 + 1437) / (len(m) + len(c)) - views)
+        print(f"| {label} | {times[0]:.0f} | {times[1]:.0f} | {times[2]:.0f} | {times[0] / times[2]:.1f}x |",
+              flush=True)
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true", help="144 x 143 instead of 1444 x 1437")
@@ -172,9 +225,13 @@ def main(argv=None):
     ap.add_argument("--threads", type=int, default=2, help="VCA threads for --sweep")
     ap.add_argument("--keep", help="--sweep: keep (and reuse) the images in this folder")
     ap.add_argument("--sample", action="store_true", help="--sweep: one configuration of each family")
+    ap.add_argument("--kernels", action="store_true", help="the grid's kinds of cell: scalar, SIMD, reduced")
     args = ap.parse_args(argv)
     print(f"CPU: {cpu_model()}, cores: {os.cpu_count()}, SIMD: {vca.simd_level()}, "
           f"load average: {os.getloadavg()[0]:.1f}")
+    if args.kernels:
+        kernels_side_by_side()
+        return 0
     if args.sweep:
         calib = args.calib or (SIM_FISHEYE if os.path.isfile(SIM_FISHEYE) else
                                os.path.join(HERE, "..", "config", "zhang_table_5_3.yaml"))
