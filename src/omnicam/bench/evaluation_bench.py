@@ -48,6 +48,7 @@ from omnicam import lbp, models, vca
 from omnicam.evaluation import experiment, grid
 from omnicam.evaluation.results import Result
 from omnicam.pipeline import Pipeline
+from omnicam.relocalize_bench import cpu_model
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 
@@ -73,17 +74,6 @@ def numpy_localize(q, memory, idf):
 
 
 SIM_FISHEYE = os.path.join(HERE, "..", "..", "rosstuhl_sim", "config", "sim_fisheye.yaml")
-
-
-def cpu_model():
-    try:
-        with open("/proc/cpuinfo") as f:
-            for line in f:
-                if line.startswith("model name"):
-                    return line.split(":", 1)[1].strip()
-    except OSError:
-        pass
-    return "unknown CPU"
 
 
 def camera_memory(folder, rng, n, model):
