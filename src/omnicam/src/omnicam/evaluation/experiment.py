@@ -41,7 +41,8 @@ HDF5 layout (format ``rosstuhl-evaluation``, version 1)::
                                  calibration, current_calibration ("" = none), ground_truth (YAML)
                           datasets: g (|C|,) int64, memory_files, current_files (names)
     /cells/<c>/<p>        datasets: D (|M|, |C|) float64, S (|M|, |C|) int32
-                          attrs: image_shape (H, W), seconds_pipeline, seconds_vca, threads, host, finished_utc
+                          attrs: image_shape (H, W), seconds_pipeline, seconds_vca (wall), cpu_seconds_pipeline,
+                                 cpu_seconds_vca (process CPU), threads, host, finished_utc
 """
 
 import datetime
@@ -59,6 +60,7 @@ import yaml
 from omnicam import models, vca
 from omnicam.errors import UserError
 from omnicam.evaluation.memories import Memory, ground_truth
+from omnicam.evaluation.stages import StageCache
 from omnicam.models import CalibrationError
 from omnicam.pipeline import Pipeline, PipelineError
 
@@ -324,16 +326,13 @@ def panoramas(files, pipeline_list, calibration):
     return np.stack(out)
 
 
-_CACHE = {}
+#: prefix outputs shared by the cells this process (or Dask worker) computes (omnicam.evaluation.stages)
+STAGES = StageCache()
 
 
 def _cached_panoramas(files, pipeline_list, calibration):
-    key = (tuple(files), _dump(pipeline_list), calibration)
-    if key not in _CACHE:
-        if len(_CACHE) >= 4:
-            _CACHE.pop(next(iter(_CACHE)))
-        _CACHE[key] = panoramas(files, pipeline_list, calibration)
-    return _CACHE[key]
+    pipeline = pipeline_for(pipeline_list, calibration, files[0] if files else "")
+    return STAGES.panoramas(pipeline, pipeline_list, files, calibration)
 
 
 def _worker_threads():
@@ -348,7 +347,7 @@ def _worker_threads():
 
 def compute_cell(task):
     """D, S and timings of one cell; `task` is a plain dict so it travels to Dask workers."""
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     m = _cached_panoramas(task["memory_files"], task["pipeline"], task["calibration"])
     c = _cached_panoramas(task["current_files"], task["current_pipeline"] or task["pipeline"],
                           task["current_calibration"])
@@ -357,18 +356,25 @@ def compute_cell(task):
                         "after the pipeline (different cameras? equalize VFOV and resolution)")
     if m.dtype != c.dtype:
         c = c.astype(m.dtype)
-    t1 = time.perf_counter()
+    t1, c1 = time.perf_counter(), time.process_time()
     threads = _worker_threads() if task["threads"] is None else task["threads"]
     try:
         D, S = vca.localize_matrix(m, c, task["idf"], threads=threads)
     except ValueError as e:
         raise UserError(f"{task['cell']}: {e}") from None
-    t2 = time.perf_counter()
+    t2, c2 = time.perf_counter(), time.process_time()
     return dict(D=D, S=S.astype(np.int32), image_shape=list(m.shape[1:]), seconds_pipeline=t1 - t0,
-                seconds_vca=t2 - t1, threads=threads if threads else (os.cpu_count() or 1), host=socket.gethostname())
+                seconds_vca=t2 - t1, cpu_seconds_pipeline=c1 - c0, cpu_seconds_vca=c2 - c1,
+                threads=threads if threads else (os.cpu_count() or 1), host=socket.gethostname())
 
 
 # --- the run -------------------------------------------------------------------
+
+#: per-cell attributes; cpu_seconds_*: this process's CPU time (all its threads) during the cell's
+#: pipelines and VCA, exact in-process (one cell at a time), shared by concurrent cells on a Dask worker
+_CELL_ATTRS = ("image_shape", "seconds_pipeline", "seconds_vca", "cpu_seconds_pipeline", "cpu_seconds_vca",
+               "threads", "host")
+
 
 def _partial_dir(output):
     return output + ".partial"
@@ -385,7 +391,7 @@ def _write_cell(path, digest, config, pair, result):
     with h5py.File(tmp, "w") as f:
         f.create_dataset("D", data=result["D"])
         f.create_dataset("S", data=result["S"])
-        for k in ("image_shape", "seconds_pipeline", "seconds_vca", "threads", "host"):
+        for k in _CELL_ATTRS:
             f.attrs[k] = result[k]
         f.attrs["finished_utc"] = _now()
         f.attrs["configuration"] = config
@@ -465,6 +471,7 @@ def run(experiment, output, scheduler=None, threads=None, progress=True, log=sys
                               calibration=p.calibration, current_calibration=p.current_calibration,
                               threads=threads))
     reused = len(done)
+    tasks.sort(key=_prefix_order)
     from tqdm import tqdm
     bar = tqdm(total=len(tasks), desc=f"{experiment.name}: cells", unit="cell", disable=not progress or not tasks,
                file=log)
@@ -483,6 +490,12 @@ def run(experiment, output, scheduler=None, threads=None, progress=True, log=sys
         bar.close()
     _assemble(experiment, output, digest, done)
     return dict(computed=len(tasks), reused=reused, output=output)
+
+
+def _prefix_order(task):
+    """Cells of one pair with a common pipeline prefix next to each other (the stage cache keeps them)."""
+    return (task["memory_files"], task["current_files"], task["calibration"] or "",
+            [_dump(e) for e in task["pipeline"]], _dump(task["current_pipeline"]), task["idf"])
 
 
 def _run_dask(tasks, scheduler, done, bar):
@@ -543,8 +556,9 @@ def _assemble(experiment, output, digest, done):
             g = f.create_group(f"cells/{cname}/{pname}")
             g.create_dataset("D", data=cell["D"], compression="gzip", shuffle=True)
             g.create_dataset("S", data=cell["S"], compression="gzip", shuffle=True)
-            for k in ("image_shape", "seconds_pipeline", "seconds_vca", "threads", "host", "finished_utc"):
-                g.attrs[k] = cell[k]
+            for k in _CELL_ATTRS + ("finished_utc",):
+                if k in cell:      # cells computed before the CPU times were recorded lack them
+                    g.attrs[k] = cell[k]
         f.flush()
         f.attrs["complete"] = True
     os.replace(tmp, output)
