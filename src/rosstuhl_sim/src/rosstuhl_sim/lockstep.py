@@ -1,0 +1,236 @@
+"""Lockstep simulation time without ROS or a clock of its own (docs/simulation.md, "Simulation time").
+
+In lockstep mode the simulated chair owns the clock (``/clock``, every node
+on ``/use_sim_time``): :class:`Lockstep` steps simulated time by a fixed
+``step`` and stops on the camera's frame times, and it holds the clock
+
+* at a frame time ``T`` until the camera has published that frame (once a
+  camera has been heard at all), at most ``frame_timeout`` wall seconds;
+* at ``T + answer_latency`` until the navigation chain's answer stamped
+  ``T`` (the localizer's hypothesis) came, while answers are expected (a
+  memory is loaded), at most ``answer_timeout`` wall seconds;
+* while paused (:meth:`pause`: a test or a user holding the world still);
+* while it would run faster than ``rate_cap`` simulated seconds per wall
+  second (0: no cap).
+
+So simulated time goes as fast as rendering and the nodes answer, and a
+loaded machine gives the same run, only slower.  The bounded waits are the
+only thing here about the wall: a camera or a chain that died must not
+stop the simulation for good (each give-up is counted).
+
+:class:`FrameClock` is the camera's side: which ground-truth stamps are
+frame times.  Simulated time is integer nanoseconds (frame times ``round(k
+* 1e9 / rate)`` are exact on both sides); wall times are seconds of one
+monotonic clock passed in.
+"""
+import collections
+import math
+from dataclasses import dataclass
+
+NS = 10**9
+
+
+class LockstepError(ValueError):
+    """A bad lockstep setting; the message names it."""
+
+
+def frame_time_ns(k, rate):
+    """The k-th frame time [ns] of a camera at ``rate`` fps that started at simulated time 0."""
+    return int(round(k * NS / rate))
+
+
+def frame_index_at_or_after(t_ns, rate):
+    """The smallest k with frame_time_ns(k, rate) >= t_ns."""
+    k = max(0, int(math.floor(t_ns * rate / NS)))
+    while frame_time_ns(k, rate) < t_ns:
+        k += 1
+    while k > 0 and frame_time_ns(k - 1, rate) >= t_ns:
+        k -= 1
+    return k
+
+
+@dataclass(frozen=True)
+class LockstepParams:
+    step: float = 0.01              # [s simulated] kinematics and /clock step
+    frame_rate: float = 8.0         # [frames / s simulated] the camera's rate
+    answer_latency: float = 0.125   # [s simulated] the chain's answer to frame T is awaited at T + this
+    frame_timeout: float = 5.0      # [s wall] longest hold for one camera frame
+    answer_timeout: float = 2.0     # [s wall] longest hold for one answer
+    rate_cap: float = 0.0           # [simulated s / wall s] 0: as fast as it goes
+
+    def check(self, source="lockstep"):
+        for name in ("step", "frame_rate", "frame_timeout", "answer_timeout"):
+            value = getattr(self, name)
+            if isinstance(value, bool) or not isinstance(value, (int, float)) or not (math.isfinite(value)
+                                                                                      and value > 0):
+                raise LockstepError(f"{source}: {name} must be a number > 0, got {value!r}")
+        for name in ("answer_latency", "rate_cap"):
+            value = getattr(self, name)
+            if isinstance(value, bool) or not isinstance(value, (int, float)) or not (math.isfinite(value)
+                                                                                      and value >= 0):
+                raise LockstepError(f"{source}: {name} must be a number >= 0, got {value!r}")
+        if self.step > 1.0 / self.frame_rate:
+            raise LockstepError(f"{source}: step {self.step} s is longer than a frame (1 / {self.frame_rate} s)")
+        return self
+
+
+@dataclass
+class LockstepStats:
+    steps: int = 0
+    frames_missed: int = 0      # frame holds given up after frame_timeout
+    answers_missed: int = 0     # answer holds given up after answer_timeout
+    held_camera_s: float = 0.0  # [s wall] spent waiting for frames
+    held_answer_s: float = 0.0  # [s wall] spent waiting for answers
+    held_rate_s: float = 0.0    # [s wall] spent under the rate cap
+    held_paused_s: float = 0.0  # [s wall] spent paused
+
+
+class Lockstep:
+    """The simulated clock: :meth:`hold` says whether it must stay, :meth:`advance` moves it on.
+
+    The caller loops: ``reason = hold(wall)``; if None, ``t = advance(wall)``,
+    publish ``t`` on /clock and step the simulation to it; else wait a little
+    (handling the bus) and ask again.  :meth:`on_frame` and
+    :meth:`on_answer` take the stamps [ns] of published frames and answers.
+    """
+
+    def __init__(self, params: LockstepParams, start_ns=0):
+        self.params = params.check()
+        self.step_ns = int(round(params.step * NS))
+        self.latency_ns = int(round(params.answer_latency * NS))
+        self.now_ns = int(start_ns)
+        # The clock starts at start_ns; the first frame time is the first one after it.
+        self.next_frame = frame_index_at_or_after(self.now_ns + 1, params.frame_rate)
+        self.frame_wanted = None            # the frame time [ns] the clock stands on, until that frame came
+        self.pending = collections.deque()  # frame times [ns] whose answers are awaited
+        self.last_frame_ns = self.last_answer_ns = -1
+        self.camera_seen = False
+        self.expect_answers = False
+        self.paused = False
+        self.stats = LockstepStats()
+        self._hold_since = None             # [s wall] when the current hold began
+        self._hold_reason = None
+        self._last_wall = None
+        self._start = None                  # (wall s, sim ns) of the first advance: the rate cap's origin
+
+    @property
+    def now(self):
+        """Simulated time [s]."""
+        return self.now_ns / NS
+
+    # --- what the simulation hears --------------------------------------------------------
+    def on_frame(self, stamp_ns):
+        """The camera published the frame stamped ``stamp_ns``."""
+        self.camera_seen = True
+        self.last_frame_ns = max(self.last_frame_ns, int(stamp_ns))
+        if self.frame_wanted is not None and self.last_frame_ns >= self.frame_wanted:
+            if self.expect_answers:
+                self.pending.append(self.frame_wanted)
+            self.frame_wanted = None
+
+    def on_answer(self, stamp_ns):
+        """The chain answered the frame stamped ``stamp_ns`` (and so every earlier one)."""
+        self.last_answer_ns = max(self.last_answer_ns, int(stamp_ns))
+        while self.pending and self.pending[0] <= self.last_answer_ns:
+            self.pending.popleft()
+
+    def set_expect_answers(self, expect):
+        """Answers are expected (a memory is loaded) or not (then none is awaited)."""
+        self.expect_answers = bool(expect)
+        if not self.expect_answers:
+            self.pending.clear()
+
+    def pause(self, paused):
+        self.paused = bool(paused)
+
+    # --- the clock ------------------------------------------------------------------------
+    def _answer_point(self):
+        return self.pending[0] + self.latency_ns if self.pending else None
+
+    def _reason(self, wall):
+        if self.paused:
+            return "paused"
+        if self.frame_wanted is not None and self.camera_seen:
+            return "camera"
+        point = self._answer_point()
+        if point is not None and self.now_ns >= point:
+            return "answer"
+        if self.params.rate_cap > 0 and self._start is not None:
+            wall0, sim0 = self._start
+            if (self._next_ns() - sim0) / NS > self.params.rate_cap * (wall - wall0):
+                return "rate"
+        return None
+
+    def hold(self, wall):
+        """Why the clock must stay at :attr:`now_ns` at wall time ``wall`` [s], or None to advance."""
+        self._account(wall)
+        reason = self._reason(wall)
+        if reason != self._hold_reason:
+            self._hold_reason, self._hold_since = reason, wall
+        if reason == "camera" and wall - self._hold_since >= self.params.frame_timeout:
+            self.stats.frames_missed += 1
+            self.frame_wanted = None
+            return self.hold(wall)
+        if reason == "answer" and wall - self._hold_since >= self.params.answer_timeout:
+            self.stats.answers_missed += 1
+            self.pending.popleft()
+            self._hold_reason = None
+            return self.hold(wall)
+        return reason
+
+    def _account(self, wall):
+        if self._last_wall is not None and self._hold_reason is not None:
+            field = {"camera": "held_camera_s", "answer": "held_answer_s", "rate": "held_rate_s",
+                     "paused": "held_paused_s"}[self._hold_reason]
+            setattr(self.stats, field, getattr(self.stats, field) + max(0.0, wall - self._last_wall))
+        self._last_wall = wall
+
+    def _next_ns(self):
+        nxt = min(self.now_ns + self.step_ns, frame_time_ns(self.next_frame, self.params.frame_rate))
+        point = self._answer_point()
+        if point is not None and point > self.now_ns:
+            nxt = min(nxt, point)
+        return nxt
+
+    def advance(self, wall):
+        """Step simulated time to the next step, frame time or answer point; returns it [ns].
+
+        Call only when :meth:`hold` said None.  On a frame time the clock then
+        waits for that frame (:attr:`frame_due` is true until the next advance).
+        """
+        if self._start is None:
+            self._start = (wall, self.now_ns)
+        self.now_ns = self._next_ns()
+        self.stats.steps += 1
+        self._hold_reason = None
+        self.frame_due = self.now_ns == frame_time_ns(self.next_frame, self.params.frame_rate)
+        if self.frame_due:
+            self.next_frame += 1
+            self.frame_wanted = self.now_ns   # the truth at this stamp is published after this call
+        return self.now_ns
+
+    frame_due = False
+
+    def factor(self, wall):
+        """Simulated seconds per wall second since the first advance (None before)."""
+        if self._start is None or wall <= self._start[0]:
+            return None
+        return (self.now_ns - self._start[1]) / NS / (wall - self._start[0])
+
+
+class FrameClock:
+    """The camera's side: which ground-truth stamps [ns] are frames to render."""
+
+    def __init__(self, rate):
+        if isinstance(rate, bool) or not isinstance(rate, (int, float)) or not (math.isfinite(rate) and rate > 0):
+            raise LockstepError(f"sim_camera: rate must be > 0 frames/s, got {rate!r}")
+        self.rate = float(rate)
+        self.next_frame = 0
+
+    def due(self, stamp_ns):
+        """Whether the pose stamped ``stamp_ns`` is a frame (the first at or after the next frame time)."""
+        if stamp_ns < frame_time_ns(self.next_frame, self.rate):
+            return False
+        # A skipped frame time (the chair gave up waiting) is not caught up: the next one is after this stamp.
+        self.next_frame = frame_index_at_or_after(int(stamp_ns) + 1, self.rate)
+        return True
