@@ -16,6 +16,7 @@
   <depend>sensor_msgs</depend>
   <depend>geometry_msgs</depend>
   <depend>nav_msgs</depend>
+  <exec_depend>rosgraph_msgs</exec_depend>   <!-- /clock under /use_sim_time -->
   <depend>dynamic_reconfigure</depend>
   <depend>xenocan</depend>
   <exec_depend>python3-serial</exec_depend>

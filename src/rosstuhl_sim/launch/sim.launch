@@ -14,6 +14,13 @@
   <arg name="motor_gain" default="1.0" doc="wheel speed per commanded speed (another chair's motors, base tuning)"/>
   <arg name="motor_time_constant" default="0.0" doc="first-order lag of each wheel [s] (0: none)"/>
   <arg name="asymmetry" default="0.0" doc="left wheel gain x (1 + a), right x (1 - a)"/>
+  <arg name="sim_time" default="false"
+       doc="lockstep simulated time: sim_chair publishes /clock, every node on /use_sim_time (docs/simulation.md)"/>
+  <arg name="rate_cap" default="0.0" doc="sim_time: at most this many simulated s per wall s (0: no cap)"/>
+  <arg name="answer_latency" default="0.125"
+       doc="sim_time: the chain's answer to a frame is awaited this long [simulated s] after its stamp"/>
+
+  <param name="/use_sim_time" value="$(arg sim_time)"/>
 
   <node pkg="rosstuhl_sim" type="sim_chair_node" name="sim_chair" required="true">
     <param name="autonomous_at_start" value="$(arg autonomous)"/>
@@ -26,6 +33,9 @@
     <param name="motor_gain" value="$(arg motor_gain)"/>
     <param name="motor_time_constant" value="$(arg motor_time_constant)"/>
     <param name="asymmetry" value="$(arg asymmetry)"/>
+    <param name="lockstep" value="$(arg sim_time)"/>
+    <param name="rate_cap" value="$(arg rate_cap)"/>
+    <param name="answer_latency" value="$(arg answer_latency)"/>
   </node>
   <!-- The sim binds a free UDP port; xeno_interface reads where from sim_chair/peer_url. -->
   <node if="$(arg xeno_interface)" pkg="rosstuhl_base" type="xeno_interface_node" name="xeno_interface">

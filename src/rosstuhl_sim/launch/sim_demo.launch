@@ -11,6 +11,9 @@
        rate, camera_height), written by sim_demo from the scenario. -->
   <arg name="camera_params" default="$(find rosstuhl_sim)/config/scenarios/default_camera.yaml"/>
   <arg name="chair_seed" default="0" doc="seed of the simulated chair's wheel noise and slip"/>
+  <arg name="sim_time" default="false" doc="lockstep simulated time (sim.launch; sim_demo's default)"/>
+  <arg name="rate_cap" default="0.0" doc="sim_time: at most this many simulated s per wall s (0: no cap)"/>
+  <arg name="answer_latency" default="0.125" doc="sim_time: see sim.launch"/>
   <!-- Overrides of rosstuhl_nav/config/navigation.yaml ("": the file's value; docs/navigation.md);
        sim_demo's law option 'dissertation' sets the dissertation's values. -->
   <arg name="law" default=""/>
@@ -25,6 +28,9 @@
 
   <include file="$(find rosstuhl_sim)/launch/sim.launch">
     <arg name="seed" value="$(arg chair_seed)"/>
+    <arg name="sim_time" value="$(arg sim_time)"/>
+    <arg name="rate_cap" value="$(arg rate_cap)"/>
+    <arg name="answer_latency" value="$(arg answer_latency)"/>
   </include>
   <include file="$(find rosstuhl_nav)/launch/navigation.launch">
     <arg name="storage_root" value="$(arg storage_root)"/>

@@ -14,10 +14,14 @@
   <arg name="autonomous" default="true" doc="press the horn once at start: the computer drives"/>
   <arg name="seed" default="0" doc="seed of the sim's noise and slip"/>
   <arg name="profile" default="$(find xenocan)/config/xeno.yaml" doc="the Xeno's CAN profile"/>
+  <arg name="sim_time" default="false"
+       doc="lockstep simulated time (sim.launch): start this launch before chair.launch, which then runs on /clock"/>
   <arg name="camera_required" default="true" doc="false: the camera may stop without ending the launch (preflight_sim.test)"/>
 
+  <param name="/use_sim_time" value="$(arg sim_time)"/>
   <node pkg="rosstuhl_sim" type="sim_chair_node" name="sim_chair" required="true">
     <param name="autonomous_at_start" value="$(arg autonomous)"/>
+    <param name="lockstep" value="$(arg sim_time)"/>
     <param name="seed" value="$(arg seed)"/>
     <param name="encoder_link" value="$(arg encoder_link)"/>
     <param name="gps_imu_link" value="$(arg gps_imu_link)"/>

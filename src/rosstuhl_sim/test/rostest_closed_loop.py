@@ -5,10 +5,10 @@ Everything runs for real (sim_demo.launch: simulated chair on UDP CAN and a
 pty, xeno_interface, wheel_odometry, stop_multiplexer, velocity_controller,
 the whole navigation system, the GL-rendered camera).  This node teaches
 the short scenario with the scripted driver through the recorder services,
-follows it through actionlib, and measures on ``sim/ground_truth``.
+follows it through actionlib, and measures on ``sim/ground_truth``.  Its times
+are the client's clock (simulated under ``/use_sim_time``: closed_loop_sim_time.test).
 """
 import math
-import time
 import unittest
 
 import numpy as np
@@ -76,7 +76,7 @@ class ClosedLoopTest(unittest.TestCase):
         x, y, yaw = self.scenario.start_pose()
         c.put_down(x, y, yaw)
         c.wait_for("the chair at the start", lambda: math.hypot(c.truth[1] - x, c.truth[2] - y) < 0.05, 10, alive)
-        time.sleep(1.5)
+        c.sleep(1.5)
         c.client.send_goal(FollowRouteGoal(itinerary=list(self.scenario.itinerary)))
         c.wait_for("the chair driving", lambda: c.truth[4] > 0.2, 30, alive)
 
@@ -86,7 +86,7 @@ class ClosedLoopTest(unittest.TestCase):
 
     def test_3_cancel_stops_the_chair_within_half_a_second(self):
         self.start_driving()
-        t0 = time.monotonic()
+        t0 = self.chair.clock()
         self.chair.client.cancel_goal()
         dt = self.time_to_standstill(t0)
         rospy.loginfo("closed loop: cancel -> standstill %.0f ms", 1000 * dt)
@@ -97,9 +97,9 @@ class ClosedLoopTest(unittest.TestCase):
     def test_4_a_stop_source_stops_the_chair_within_half_a_second(self):
         self.start_driving()
         stop = rospy.Publisher("stop/user_stop", Bool, queue_size=1)
-        t0 = time.monotonic()
+        t0 = self.chair.clock()
         rate = rospy.Rate(20)
-        while not self.chair.standstill() and time.monotonic() - t0 < 5:
+        while not self.chair.standstill() and self.chair.clock() - t0 < 5:
             stop.publish(Bool(True))
             rate.sleep()
         dt = self.chair.truth[0] - t0

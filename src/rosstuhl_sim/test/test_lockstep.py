@@ -7,13 +7,11 @@ from rosstuhl_sim.lockstep import (NS, FrameClock, Lockstep, LockstepError, Lock
 MS = 10**6
 
 
-def run_until(lock, end_ns, wall=0.0, on_step=None):
+def run_until(lock, end_ns, wall=0.0):
     """Advance while nothing holds; returns the times stepped to."""
     times = []
     while lock.now_ns < end_ns and lock.hold(wall) is None:
         times.append(lock.advance(wall))
-        if on_step:
-            on_step(lock)
     return times
 
 
@@ -34,8 +32,8 @@ def test_frame_times_are_exact_integers_at_any_rate():
             assert frame_time_ns(k, rate) >= t and (k == 0 or frame_time_ns(k - 1, rate) < t)
 
 
-def test_holds_on_a_frame_time_until_the_camera_published_it():
-    lock = Lockstep(LockstepParams(step=0.01, frame_rate=8.0))
+def test_without_latency_the_clock_holds_on_a_frame_time_until_the_camera_published_it():
+    lock = Lockstep(LockstepParams(step=0.01, frame_rate=8.0, answer_latency=0.0))
     lock.on_frame(0)                     # the camera is running
     run_until(lock, NS)
     assert lock.now_ns == 125 * MS and lock.frame_due
@@ -46,8 +44,18 @@ def test_holds_on_a_frame_time_until_the_camera_published_it():
     assert lock.now_ns == 135 * MS
 
 
+def test_with_latency_the_frame_is_awaited_that_much_later_while_time_steps_on():
+    lock = Lockstep(LockstepParams(step=0.02, frame_rate=8.0, answer_latency=0.05))
+    lock.on_frame(0)
+    run_until(lock, NS)
+    assert lock.now_ns == 175 * MS and lock.hold(0.0) == "camera"   # frame 125 ms is due at 175 ms
+    lock.on_frame(125 * MS)
+    run_until(lock, NS)
+    assert lock.now_ns == 300 * MS
+
+
 def test_a_missing_frame_is_given_up_after_frame_timeout_wall_seconds_and_counted():
-    lock = Lockstep(LockstepParams(frame_timeout=2.0))
+    lock = Lockstep(LockstepParams(frame_timeout=2.0, answer_latency=0.0))
     lock.on_frame(0)
     run_until(lock, NS, wall=10.0)
     assert lock.hold(10.0) == "camera"
@@ -60,21 +68,17 @@ def test_a_missing_frame_is_given_up_after_frame_timeout_wall_seconds_and_counte
 def test_answers_are_awaited_at_frame_time_plus_latency_only_while_expected():
     lock = Lockstep(LockstepParams(step=0.01, frame_rate=8.0, answer_latency=0.05))
     lock.on_frame(0)
-    run_until(lock, NS)
-    lock.on_frame(125 * MS)              # not expecting answers: nothing pending
-    run_until(lock, NS)
-    assert lock.now_ns == 250 * MS
+    lock.on_frame(NS)                    # every frame is out at once: only answers can hold
+    run_until(lock, 400 * MS)
+    assert lock.now_ns >= 400 * MS       # not expecting answers: nothing held
     lock.set_expect_answers(True)
-    lock.on_frame(250 * MS)
     run_until(lock, NS)
-    assert lock.now_ns == 300 * MS and lock.hold(0.0) == "answer"
-    lock.on_answer(250 * MS)
+    assert lock.now_ns == 425 * MS and lock.hold(0.0) == "answer"    # frame 375 ms, due at 425 ms
+    lock.on_answer(375 * MS)
     run_until(lock, NS)
-    assert lock.now_ns == 375 * MS       # the next frame
-    lock.on_frame(375 * MS)
+    assert lock.now_ns == 550 * MS       # the next frame's (500 ms) answer
     lock.set_expect_answers(False)       # unloaded: nothing is awaited
-    run_until(lock, NS)
-    assert lock.now_ns == 500 * MS
+    assert lock.hold(0.0) is None
 
 
 def test_latency_of_one_frame_renders_the_next_frame_while_the_answer_is_awaited():
@@ -82,11 +86,9 @@ def test_latency_of_one_frame_renders_the_next_frame_while_the_answer_is_awaited
     lock.set_expect_answers(True)
     lock.on_frame(0)
     run_until(lock, NS)
+    # At 250 ms the truth of frame 250 is out (the camera renders it) and frame 125 ms is due.
+    assert lock.now_ns == 250 * MS and lock.frame_due and lock.hold(0.0) == "camera"
     lock.on_frame(125 * MS)
-    run_until(lock, NS)
-    # At 250 ms the truth is out (the camera renders frame 250) and the answer to 125 is awaited.
-    assert lock.now_ns == 250 * MS and lock.hold(0.0) == "camera"
-    lock.on_frame(250 * MS)
     assert lock.hold(0.0) == "answer"
     lock.on_answer(125 * MS)
     assert lock.hold(0.0) is None
@@ -95,24 +97,21 @@ def test_latency_of_one_frame_renders_the_next_frame_while_the_answer_is_awaited
 def test_an_answer_that_never_comes_is_given_up_and_counted():
     lock = Lockstep(LockstepParams(answer_latency=0.0, answer_timeout=1.5))
     lock.set_expect_answers(True)
-    lock.on_frame(0)
+    lock.on_frame(NS)
     run_until(lock, NS, wall=3.0)
-    lock.on_frame(lock.now_ns)
     assert lock.hold(3.0) == "answer"
     assert lock.hold(4.5) is None
     assert lock.stats.answers_missed == 1
 
 
 def test_a_later_answer_answers_every_earlier_frame():
-    lock = Lockstep(LockstepParams(answer_latency=0.3))
+    lock = Lockstep(LockstepParams(answer_latency=0.4))
     lock.set_expect_answers(True)
-    lock.on_frame(0)
-    for _ in range(3):
-        run_until(lock, NS)
-        lock.on_frame(lock.now_ns)
-    assert len(lock.pending) == 3
-    lock.on_answer(375 * MS)
-    assert not lock.pending
+    lock.on_frame(NS)
+    run_until(lock, NS)
+    assert len(lock.pending) == 4 and lock.hold(0.0) == "answer"   # 125..500 ms reached, 125 due at 525
+    lock.on_answer(500 * MS)
+    assert lock.hold(0.0) is None and len(lock.pending) == 3      # the due one went; the rest will pass
 
 
 def test_pause_holds_for_any_wall_time_and_resumes():
@@ -145,7 +144,7 @@ def test_factor_is_none_before_time_moved():
                                           ("answer_latency", -0.1), ("rate_cap", float("nan")),
                                           ("frame_timeout", True), ("answer_timeout", "2")])
 def test_bad_params_are_one_line_naming_them(field, value):
-    with pytest.raises(LockstepError, match=field if field != "step" or value else "step"):
+    with pytest.raises(LockstepError, match=f"sim_chair: {field}"):
         LockstepParams(**{field: value}).check("sim_chair")
 
 

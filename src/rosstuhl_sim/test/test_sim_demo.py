@@ -123,6 +123,18 @@ def test_options_and_overrides():
         sim_demo.parse_args(["--law", "magic"])
 
 
+def test_lockstep_is_the_default_and_real_time_and_the_rate_cap_are_options():
+    args = sim_demo.parse_args([])
+    assert not args.real_time and args.rate_cap is None
+    assert sim_demo.parse_args(["--real-time"]).real_time
+    assert sim_demo.parse_args(["--rate-cap", "4"]).rate_cap == 4.0
+    for bad in ("0", "-1", "nan", "inf"):
+        with pytest.raises(sim_demo.DemoError, match="--rate-cap must be a number > 0"):
+            sim_demo.parse_args(["--rate-cap", bad])
+    with pytest.raises(sim_demo.DemoError, match="--rate-cap is for lockstep"):
+        sim_demo.parse_args(["--real-time", "--rate-cap", "2"])
+
+
 def test_teaching_round_trip(tmp_path):
     t = sim_demo.Teaching("k", "s1", 12, [[0, 0], [1, 0]], {"A": [0, 0]}, 3.5, "now")
     t.save(str(tmp_path / "teach.json"))

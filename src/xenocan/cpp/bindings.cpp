@@ -224,5 +224,8 @@ PYBIND11_MODULE(_native, m) {
       })
       .def_property_readonly("callback_errors", &XenoInterface::callback_errors)
       .def_property_readonly("callbacks_dropped", &XenoInterface::callbacks_dropped)
-      .def_static("now", &XenoInterface::now);
+      .def_static("now", &XenoInterface::now, "the monotonic clock [s]")
+      .def("set_time", &XenoInterface::set_time, py::arg("t"),
+           "simulated time [s]: from now on the protocol's clock (a simulator's /clock)")
+      .def("time", &XenoInterface::time, "the protocol's clock now [s]");
 }

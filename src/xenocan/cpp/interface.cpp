@@ -15,6 +15,13 @@ double XenoInterface::now() {
   return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
 }
 
+void XenoInterface::set_time(double t) {
+  external_time_ = t;
+  external_clock_ = true;
+}
+
+double XenoInterface::time() const { return external_clock_ ? external_time_.load() : now(); }
+
 XenoInterface::XenoInterface(std::shared_ptr<Transport> transport, Profile profile)
     : transport_(std::move(transport)), protocol_(std::move(profile)) {
   if (!transport_) throw std::invalid_argument("XenoInterface needs a transport");
@@ -40,7 +47,7 @@ void XenoInterface::start() {
   }
   {
     std::lock_guard<std::mutex> lock(mutex_);
-    protocol_.on_transport_open(transport_->is_open(), now());
+    protocol_.on_transport_open(transport_->is_open(), time());
   }
   dispatch_thread_ = std::thread(&XenoInterface::dispatch_loop, this);
   io_thread_ = std::thread(&XenoInterface::loop, this);
@@ -54,6 +61,7 @@ void XenoInterface::stop() {
   }
   // The last motion frame the power module hears from us must be zero: wait
   // for the next 0x084 to be answered (the joystick's cadence is ~10-20 ms).
+  // Wall time on purpose: shutting down must end even while a simulated clock stands still.
   const double give_up = now() + 0.2;
   while (now() < give_up) {
     {
@@ -66,7 +74,7 @@ void XenoInterface::stop() {
   if (io_thread_.joinable()) io_thread_.join();
   {
     std::lock_guard<std::mutex> lock(mutex_);
-    if (transport_->is_open()) send_all(protocol_.shutdown_frames(), now());
+    if (transport_->is_open()) send_all(protocol_.shutdown_frames(), time());
     queue_events();
   }
   {
@@ -83,7 +91,7 @@ void XenoInterface::stop() {
 
 void XenoInterface::set_command(double angular, double linear) {
   std::lock_guard<std::mutex> lock(mutex_);
-  protocol_.set_command(angular, linear, now());
+  protocol_.set_command(angular, linear, time());
 }
 
 void XenoInterface::set_stop(bool stop) {
@@ -93,7 +101,7 @@ void XenoInterface::set_stop(bool stop) {
 
 Status XenoInterface::status() const {
   std::lock_guard<std::mutex> lock(mutex_);
-  return protocol_.status(now());
+  return protocol_.status(time());
 }
 
 void XenoInterface::send_all(const std::vector<Frame>& frames, double t) {
@@ -124,10 +132,10 @@ void XenoInterface::queue_events() {
 
 void XenoInterface::loop() {
   const Profile& p = protocol_.codec().profile();
-  double next_status = now();
-  double next_reopen = now();
+  double next_status = time();
+  double next_reopen = time();
   while (running_) {
-    double t = now();
+    double t = time();
     bool open;
     {
       std::lock_guard<std::mutex> lock(mutex_);
@@ -147,7 +155,7 @@ void XenoInterface::loop() {
       std::this_thread::sleep_for(std::chrono::duration<double>(kLoopPeriod));
       r.status = Received::Status::timeout;
     }
-    t = now();
+    t = time();
     {
       std::lock_guard<std::mutex> lock(mutex_);
       switch (r.status) {

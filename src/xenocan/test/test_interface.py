@@ -202,3 +202,21 @@ def test_a_reader_that_falls_behind_loses_the_newest_frames_and_counts_them(memo
     kept = [int.from_bytes(bytes(slow.receive(0.0).frame.data[:2]), "big") for _ in range(4096)]
     assert kept == list(range(4096)) and slow.receive(0.0).status.name == "timeout"
     assert xenocan.open_transport("udp://127.0.0.1:0").frames_dropped == 0   # the kernel's drops are not seen
+
+
+def test_on_simulated_time_a_standing_clock_times_nothing_out(chair_on_memory):
+    """set_time(): the command watchdog and keep-alives follow the given clock, not the wall's."""
+    interface, controller = chair_on_memory
+    interface.set_time(100.0)
+    assert interface.time() == 100.0
+    interface.set_stop(False)
+    to_autonomous(interface, controller)
+    interface.set_time(101.0)                            # past the gear's settling time
+    interface.set_command(0.0, 0.4)
+    controller.frames(0.05)                              # what was due at 101 s (a keep-alive)
+    time.sleep(0.3)                                      # longer than command_timeout in wall time ...
+    assert controller.joystick() == "081#0028006400030000"   # ... but no simulated time passed
+    assert not [f for f in controller.frames(0.3) if f.startswith(("671#", "672#"))]   # no keep-alive due
+    interface.set_time(101.3)                            # now the command is 0.3 s old
+    assert controller.joystick() == ZERO
+    assert interface.status().stopped

@@ -2,16 +2,22 @@
 
 In lockstep mode the simulated chair owns the clock (``/clock``, every node
 on ``/use_sim_time``): :class:`Lockstep` steps simulated time by a fixed
-``step`` and stops on the camera's frame times, and it holds the clock
+``step`` and stops on the camera's frame times.  Each frame time ``T`` is
+due at ``T + answer_latency``: there the clock holds
 
-* at a frame time ``T`` until the camera has published that frame (once a
-  camera has been heard at all), at most ``frame_timeout`` wall seconds;
-* at ``T + answer_latency`` until the navigation chain's answer stamped
-  ``T`` (the localizer's hypothesis) came, while answers are expected (a
-  memory is loaded), at most ``answer_timeout`` wall seconds;
-* while paused (:meth:`pause`: a test or a user holding the world still);
-* while it would run faster than ``rate_cap`` simulated seconds per wall
-  second (0: no cap).
+* until the camera has published the frame stamped ``T`` (once a camera
+  has been heard at all), at most ``frame_timeout`` wall seconds;
+* then, while answers are expected (a memory is loaded), until the
+  navigation chain's answer stamped ``T`` (the localizer's hypothesis)
+  came, at most ``answer_timeout`` wall seconds;
+
+and it also holds while paused (:meth:`pause`: a test or a user holding
+the world still) and while it would run faster than ``rate_cap``
+simulated seconds per wall second (0: no cap).  With ``answer_latency``
+one frame period the simulation steps on, the camera renders frame ``T +
+period`` and the aligner works on frame ``T`` at the same time (a
+pipeline of three); with 0 each frame is rendered and answered before
+time moves on.
 
 So simulated time goes as fast as rendering and the nodes answer, and a
 loaded machine gives the same run, only slower.  The bounded waits are the
@@ -51,7 +57,7 @@ def frame_index_at_or_after(t_ns, rate):
 
 @dataclass(frozen=True)
 class LockstepParams:
-    step: float = 0.01              # [s simulated] kinematics and /clock step
+    step: float = 0.02              # [s simulated] kinematics and /clock step (the joystick's rhythm)
     frame_rate: float = 8.0         # [frames / s simulated] the camera's rate
     answer_latency: float = 0.125   # [s simulated] the chain's answer to frame T is awaited at T + this
     frame_timeout: float = 5.0      # [s wall] longest hold for one camera frame
@@ -89,10 +95,13 @@ class Lockstep:
     """The simulated clock: :meth:`hold` says whether it must stay, :meth:`advance` moves it on.
 
     The caller loops: ``reason = hold(wall)``; if None, ``t = advance(wall)``,
-    publish ``t`` on /clock and step the simulation to it; else wait a little
-    (handling the bus) and ask again.  :meth:`on_frame` and
+    publish ``t`` on /clock and step the simulation to it (on a frame time,
+    :attr:`frame_due`, publishing the pose the camera renders); else wait a
+    little (handling the bus) and ask again.  :meth:`on_frame` and
     :meth:`on_answer` take the stamps [ns] of published frames and answers.
     """
+
+    frame_due = False   # the last advance landed on a frame time
 
     def __init__(self, params: LockstepParams, start_ns=0):
         self.params = params.check()
@@ -101,8 +110,7 @@ class Lockstep:
         self.now_ns = int(start_ns)
         # The clock starts at start_ns; the first frame time is the first one after it.
         self.next_frame = frame_index_at_or_after(self.now_ns + 1, params.frame_rate)
-        self.frame_wanted = None            # the frame time [ns] the clock stands on, until that frame came
-        self.pending = collections.deque()  # frame times [ns] whose answers are awaited
+        self.pending = collections.deque()  # frame times [ns] reached whose frame and answer are awaited
         self.last_frame_ns = self.last_answer_ns = -1
         self.camera_seen = False
         self.expect_answers = False
@@ -120,41 +128,39 @@ class Lockstep:
 
     # --- what the simulation hears --------------------------------------------------------
     def on_frame(self, stamp_ns):
-        """The camera published the frame stamped ``stamp_ns``."""
+        """The camera published the frame stamped ``stamp_ns`` (and so passed every earlier frame time)."""
         self.camera_seen = True
         self.last_frame_ns = max(self.last_frame_ns, int(stamp_ns))
-        if self.frame_wanted is not None and self.last_frame_ns >= self.frame_wanted:
-            if self.expect_answers:
-                self.pending.append(self.frame_wanted)
-            self.frame_wanted = None
 
     def on_answer(self, stamp_ns):
         """The chain answered the frame stamped ``stamp_ns`` (and so every earlier one)."""
         self.last_answer_ns = max(self.last_answer_ns, int(stamp_ns))
-        while self.pending and self.pending[0] <= self.last_answer_ns:
-            self.pending.popleft()
 
     def set_expect_answers(self, expect):
         """Answers are expected (a memory is loaded) or not (then none is awaited)."""
         self.expect_answers = bool(expect)
-        if not self.expect_answers:
-            self.pending.clear()
 
     def pause(self, paused):
         self.paused = bool(paused)
 
     # --- the clock ------------------------------------------------------------------------
-    def _answer_point(self):
-        return self.pending[0] + self.latency_ns if self.pending else None
+    def _due_reason(self):
+        """What the oldest due frame time still waits for ("camera", "answer"), or None; drops done ones."""
+        while self.pending and self.now_ns >= self.pending[0] + self.latency_ns:
+            t = self.pending[0]
+            if self.camera_seen and self.last_frame_ns < t:
+                return "camera"
+            if self.expect_answers and self.last_answer_ns < t:
+                return "answer"
+            self.pending.popleft()
+        return None
 
     def _reason(self, wall):
         if self.paused:
             return "paused"
-        if self.frame_wanted is not None and self.camera_seen:
-            return "camera"
-        point = self._answer_point()
-        if point is not None and self.now_ns >= point:
-            return "answer"
+        reason = self._due_reason()
+        if reason is not None:
+            return reason
         if self.params.rate_cap > 0 and self._start is not None:
             wall0, sim0 = self._start
             if (self._next_ns() - sim0) / NS > self.params.rate_cap * (wall - wall0):
@@ -167,12 +173,12 @@ class Lockstep:
         reason = self._reason(wall)
         if reason != self._hold_reason:
             self._hold_reason, self._hold_since = reason, wall
-        if reason == "camera" and wall - self._hold_since >= self.params.frame_timeout:
-            self.stats.frames_missed += 1
-            self.frame_wanted = None
-            return self.hold(wall)
-        if reason == "answer" and wall - self._hold_since >= self.params.answer_timeout:
-            self.stats.answers_missed += 1
+        timeout = {"camera": self.params.frame_timeout, "answer": self.params.answer_timeout}.get(reason)
+        if timeout is not None and wall - self._hold_since >= timeout:
+            if reason == "camera":
+                self.stats.frames_missed += 1
+            else:
+                self.stats.answers_missed += 1
             self.pending.popleft()
             self._hold_reason = None
             return self.hold(wall)
@@ -187,16 +193,14 @@ class Lockstep:
 
     def _next_ns(self):
         nxt = min(self.now_ns + self.step_ns, frame_time_ns(self.next_frame, self.params.frame_rate))
-        point = self._answer_point()
-        if point is not None and point > self.now_ns:
-            nxt = min(nxt, point)
+        if self.pending and self.pending[0] + self.latency_ns > self.now_ns:
+            nxt = min(nxt, self.pending[0] + self.latency_ns)
         return nxt
 
     def advance(self, wall):
-        """Step simulated time to the next step, frame time or answer point; returns it [ns].
+        """Step simulated time to the next step, frame time or due point; returns it [ns].
 
-        Call only when :meth:`hold` said None.  On a frame time the clock then
-        waits for that frame (:attr:`frame_due` is true until the next advance).
+        Call only when :meth:`hold` said None.
         """
         if self._start is None:
             self._start = (wall, self.now_ns)
@@ -206,10 +210,8 @@ class Lockstep:
         self.frame_due = self.now_ns == frame_time_ns(self.next_frame, self.params.frame_rate)
         if self.frame_due:
             self.next_frame += 1
-            self.frame_wanted = self.now_ns   # the truth at this stamp is published after this call
+            self.pending.append(self.now_ns)   # the truth at this stamp is published after this call
         return self.now_ns
-
-    frame_due = False
 
     def factor(self, wall):
         """Simulated seconds per wall second since the first advance (None before)."""

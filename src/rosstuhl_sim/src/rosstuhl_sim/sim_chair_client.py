@@ -6,7 +6,9 @@ calls (``cmd_vel``, ``sim/set_pose``, ``sim/appearance``, recorder
 services, the FollowRoute action).  :func:`teach` drives a scenario's
 route with the scripted demonstrator while the recorder records;
 :func:`repeat` puts the chair down beside the first place and follows the
-itinerary.  Both record the ground truth they drove.  This is a rospy
+itinerary.  Both record the ground truth they drove.  Their times are the
+client's :meth:`SimChairClient.clock`: ROS time under ``/use_sim_time``
+(the lockstep mode), else the monotonic clock.  This is a rospy
 client library (it needs a running master), used by ``nodes/sim_demo``
 and ``test/rostest_closed_loop.py``; the logic without ROS is in
 :mod:`rosstuhl_sim.demonstrator`, :mod:`rosstuhl_sim.sim_demo` and
@@ -17,6 +19,7 @@ import threading
 import time
 
 import numpy as np
+from rosstuhl_base.node_clock import node_clock, uses_sim_time
 from rosstuhl_base.quaternion import yaw_from_quaternion
 
 from .leg_tracking import LegTracker, itinerary_legs
@@ -43,8 +46,10 @@ class SimChairClient:
 
         from rosstuhl_nav.msg import FollowRouteAction, Hypothesis
         self.rospy, self.Twist, self.Pose2D = rospy, Twist, Pose2D
+        self.clock = node_clock(rospy.get_param, rospy.get_time)
+        self.sim_time = uses_sim_time(rospy.get_param)
         self.lock = threading.Lock()
-        self.truth = None          # (t, x, y, yaw, v): arrival time [s, monotonic], pose, linear speed
+        self.truth = None          # (t, x, y, yaw, v): arrival time [s, self.clock], pose, linear speed
         self.angular = 0.0         # [rad/s] of the newest ground truth
         self.status = None
         self.images = 0
@@ -62,7 +67,7 @@ class SimChairClient:
 
     def on_truth(self, msg):
         p, tw = msg.pose.pose, msg.twist.twist
-        row = (time.monotonic(), p.position.x, p.position.y, yaw_from_quaternion(p.orientation), tw.linear.x)
+        row = (self.clock(), p.position.x, p.position.y, yaw_from_quaternion(p.orientation), tw.linear.x)
         with self.lock:
             self.truth = row
             self.angular = tw.angular.z
@@ -76,13 +81,24 @@ class SimChairClient:
         self.images += 1
 
     def on_hypothesis(self, msg):
-        row = (time.monotonic(), msg.index, msg.heading, msg.idf, float(msg.reverse))
+        row = (self.clock(), msg.index, msg.heading, msg.idf, float(msg.reverse))
         with self.lock:
             self.hypothesis = row
             if self.hypotheses is not None:
                 self.hypotheses.append(row)
 
+    def sleep(self, seconds):
+        """Sleep ``seconds`` on :attr:`clock`; under sim time at most max(5 s, 10 x seconds) of wall time,
+        so a clock that stopped for good (a dead simulator) cannot hang the caller, whose loop checks it."""
+        if not self.sim_time:
+            time.sleep(seconds)
+            return
+        end, wall_end = self.clock() + seconds, time.monotonic() + max(5.0, 10.0 * seconds)
+        while self.clock() < end and time.monotonic() < wall_end and not self.rospy.is_shutdown():
+            time.sleep(0.002)
+
     def wait_for(self, what, cond, timeout, alive):
+        # Wall time on purpose: a give-up bound for a system that may not be running (nor its clock) at all.
         end = time.monotonic() + timeout
         while not cond():
             if not alive():
@@ -121,13 +137,13 @@ def teach(chair, scenario, progress, alive, key=""):
     chair.put_down(x0, y0, yaw0)
     chair.wait_for("the chair at the route's start",
                    lambda: chair.truth and math.hypot(chair.truth[1] - x0, chair.truth[2] - y0) < 0.05, 10, alive)
-    time.sleep(1.0)   # a few camera frames of the start before recording
+    chair.sleep(1.0)   # a few camera frames of the start before recording
     answer = start(scenario.name)
     if not answer.success:
         raise SystemDown(f"the recorder refused to start: {answer.message}")
     with chair.lock:
         chair.track = []
-    t0 = time.monotonic()
+    t0 = chair.clock()
     driver = Demonstrator(route, DemonstratorParams(speed=scenario.teach_speed, lookahead=scenario.teach_lookahead))
     places = list(route.places)
     marked, places_xy = [], {}
@@ -143,30 +159,30 @@ def teach(chair, scenario, progress, alive, key=""):
     while not driver.done:
         if not alive():
             raise SystemDown("the system stopped while teaching")
-        if time.monotonic() > deadline:
+        if chair.clock() > deadline:
             raise SystemDown(f"the scripted driver did not finish the route in {deadline - t0:.0f} s")
         _, x, y, yaw, _ = chair.truth
         linear, angular = driver.command(x, y, yaw)
         chair.drive(linear, angular)
         while len(marked) < len(places) - 1 and driver.progress >= places[len(marked)][1]:
             mark_now(places[len(marked)][0])
-        progress(time.monotonic(), teach_line("teach", driver.progress, route.length, marked))
-        time.sleep(0.05)
+        progress(chair.clock(), teach_line("teach", driver.progress, route.length, marked))
+        chair.sleep(0.05)
     for _ in range(5):
         chair.drive(0.0, 0.0)
-        time.sleep(0.05)
+        chair.sleep(0.05)
     chair.wait_for("the chair to stop", lambda: abs(chair.truth[4]) < 0.01, 10, alive)
     while len(marked) < len(places):
         mark_now(places[len(marked)][0])
-    time.sleep(0.5)
+    chair.sleep(0.5)
     reply = stop()
     if not reply.success:
         raise SystemDown(f"the recorder could not stop: {reply.message}")
     with chair.lock:
         taught, chair.track = [[r[1], r[2]] for r in chair.track], None
     teaching = Teaching(key, reply.session, reply.snapshot_count, taught, places_xy,
-                        time.monotonic() - t0, time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime()))
-    progress(time.monotonic(), teach_line("teach", route.length, route.length, marked, reply.snapshot_count) +
+                        chair.clock() - t0, time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime()))
+    progress(chair.clock(), teach_line("teach", route.length, route.length, marked, reply.snapshot_count) +
              f", session {reply.session}", force=True)
     return teaching
 
@@ -192,28 +208,28 @@ def repeat(chair, scenario, teaching, progress, alive):
     chair.put_down(x, y, yaw)
     chair.wait_for("the chair at the repeat's start",
                    lambda: chair.truth and math.hypot(chair.truth[1] - x, chair.truth[2] - y) < 0.05, 10, alive)
-    time.sleep(1.5)   # views of the new pose and lighting reach the aligner
+    chair.sleep(1.5)   # views of the new pose and lighting reach the aligner
     if not chair.client.wait_for_server(chair.rospy.Duration(30)):
         raise SystemDown("no FollowRoute action server (visual_navigation/follow_route)")
     with chair.lock:
         chair.track, chair.hypotheses = [], []
-    t0 = time.monotonic()
+    t0 = chair.clock()
     chair.client.send_goal(FollowRouteGoal(itinerary=list(scenario.itinerary)))
     active = (GoalStatus.PENDING, GoalStatus.ACTIVE, GoalStatus.PREEMPTING)
     cancelled, travelled = False, 0.0
     while chair.client.get_state() in active:
         if not alive():
             raise SystemDown("the system stopped during the repeat")
-        now = time.monotonic()
+        now = chair.clock()
         if now - t0 > scenario.timeout and not cancelled:
             progress(now, f"[repeat] no result after {scenario.timeout:.0f} s: cancelling the goal", force=True)
             chair.client.cancel_goal()
             cancelled = True
         travelled = _follow(chair, tracker, progress, now, t0, travelled)
-        time.sleep(0.05)
-    ended = time.monotonic()
+        chair.sleep(0.05)
+    ended = chair.clock()
     chair.client.wait_for_result(chair.rospy.Duration(5.0))   # the status can arrive before the result
-    time.sleep(0.5)   # the chair's standstill after the end belongs to the record
+    chair.sleep(0.5)   # the chair's standstill after the end belongs to the record
     with chair.lock:
         track, hyps = chair.track, chair.hypotheses
         chair.track = chair.hypotheses = None

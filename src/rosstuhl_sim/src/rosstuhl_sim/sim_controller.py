@@ -82,6 +82,10 @@ class SimController:
     encoder_garbage_period : float
         If > 0, a burst of random bytes goes down the encoder line this often
         [s] (line noise, to exercise the reader's resynchronisation).
+    clock : callable () -> s
+        The time frames received by :meth:`receive` are handled at: the
+        monotonic clock in real time, the simulated clock in lockstep mode
+        (the same clock :meth:`tick` is given).
     """
 
     joystick_period = 0.02      # the joystick module's rhythm [s]
@@ -92,8 +96,10 @@ class SimController:
 
     def __init__(self, transport, profile=None, model=None, encoder_sink: Optional[Callable] = None,
                  gear=1, battery_percent=87, battery_voltage=25.4, encoder_garbage_period=0.0,
-                 frame_log: Optional[Callable] = None):
+                 frame_log: Optional[Callable] = None, clock: Callable[[], float] = xenocan.XenoInterface.now):
         self.transport = transport
+        self.clock = clock
+        self.joystick_frames_sent = 0        # joystick module frames (each redirected one is answered)
         self.profile = profile or xenocan.Profile()
         self.codec = xenocan.Codec(self.profile)
         self.model = model or ChairModel()
@@ -208,7 +214,7 @@ class SimController:
     def _count_or_handle(self, received):
         """Handle or count one receive result; False when nothing came."""
         if received.status == xenocan.ReceiveStatus.frame:
-            self.handle(received.frame, xenocan.XenoInterface.now())
+            self.handle(received.frame, self.clock())
         elif received.status == xenocan.ReceiveStatus.malformed:
             self.counters.frames_malformed += 1
         elif received.status == xenocan.ReceiveStatus.rejected:
@@ -229,6 +235,7 @@ class SimController:
         if self._due("joystick", now, self.joystick_period):
             frame = self.codec.joystick(self.joystick_id, *self.user_joystick)
             self._send(frame)
+            self.joystick_frames_sent += 1
             if self.joystick_id == self.profile.joystick_active_id:
                 self._obey(self.user_joystick, now)   # the power module hears its own bus
         if now < self.horn_until and self._due("horn", now, self.horn_frame_period):

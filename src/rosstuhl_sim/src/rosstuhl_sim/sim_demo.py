@@ -86,6 +86,11 @@ def build_parser():
     p.add_argument("--gui", action="store_true", help="also show the Kivy touchscreen GUI (needs a display)")
     p.add_argument("--rviz", action="store_true", help="also open rviz with the route views (needs a display)")
     p.add_argument("--quiet", action="store_true", help="no progress lines, only the summary")
+    p.add_argument("--real-time", action="store_true",
+                   help="run on the wall clock as the real chair does (default: lockstep simulated time, as fast "
+                        "as the camera renders and the nodes answer; docs/simulation.md)")
+    p.add_argument("--rate-cap", type=float, default=None, metavar="FACTOR",
+                   help="lockstep: at most FACTOR simulated seconds per wall second (default: no cap)")
     return p
 
 
@@ -97,6 +102,10 @@ def parse_args(argv):
             raise DemoError(f"--{name} must be a finite number, got {value}")
     if args.timeout is not None and args.timeout <= 0:
         raise DemoError(f"--timeout must be > 0 s, got {args.timeout}")
+    if args.rate_cap is not None and not (math.isfinite(args.rate_cap) and args.rate_cap > 0):
+        raise DemoError(f"--rate-cap must be a number > 0 (simulated s per wall s), got {args.rate_cap}")
+    if args.rate_cap is not None and args.real_time:
+        raise DemoError("--rate-cap is for lockstep simulated time; --real-time runs at 1x")
     if (args.gui or args.rviz) and not os.environ.get("DISPLAY"):
         raise DemoError(f"--{'gui' if args.gui else 'rviz'} needs a display: DISPLAY is not set "
                         "(e.g. run under xvfb-run, or without the option)")

@@ -46,7 +46,12 @@ class XenoInterface {
   // items dropped because the callback thread lagged behind.
   uint64_t callback_errors() const { return callback_errors_; }
   uint64_t callbacks_dropped() const { return callbacks_dropped_; }
-  static double now();  // the monotonic clock the protocol runs on [s]
+  static double now();  // the monotonic clock [s]: the protocol's clock unless set_time() was called
+  // Simulated time (a simulator's /clock under /use_sim_time): from the first call on, the
+  // protocol's clock is the last `t` [s] given here, so its timeouts and keep-alives follow it
+  // (a paused clock times nothing out).
+  void set_time(double t);
+  double time() const;  // the protocol's clock now [s]
 
  private:
   void loop();
@@ -58,6 +63,8 @@ class XenoInterface {
   XenoProtocol protocol_;
   mutable std::mutex mutex_;  // guards protocol_ and transport_ use
   std::atomic<bool> running_{false};
+  std::atomic<bool> external_clock_{false};
+  std::atomic<double> external_time_{0.0};
   std::thread io_thread_;
   std::thread dispatch_thread_;
 

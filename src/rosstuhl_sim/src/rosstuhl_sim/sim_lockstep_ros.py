@@ -1,0 +1,120 @@
+"""sim_chair's lockstep mode on ROS: the :class:`rosstuhl_sim.lockstep.Lockstep` clock with its topics.
+
+sim_chair_node builds one when ``~lockstep`` is set: it publishes ``/clock``,
+hears the camera's frames (``sensors/omnicamera/omni_info``, small, sent
+after each image), the chain's answers (``~answer_topic``: any message
+type with a Header first, only its stamp is read) and whether a memory is
+loaded (``visual_navigation/aligner/memory``), and offers ``~pause``.
+"""
+import struct
+import threading
+import time
+
+import rospy
+from rosgraph_msgs.msg import Clock
+from std_srvs.srv import SetBool, SetBoolResponse
+
+from omnicam.msg import OmniCameraInfo
+from rosstuhl_nav.msg import MemoryLayout
+from rosstuhl_sim.lockstep import NS, Lockstep, LockstepParams
+
+# The clock starts at 1 s: ROS time 0 means "no clock yet" to every rospy node.
+START_NS = NS
+CAN_ANSWER_WAIT = 0.05     # [s wall] longest wait for the xeno interface's answer to one joystick frame
+
+
+def header_stamp_ns(buff):
+    """The stamp [ns] of a serialized message that begins with a std_msgs/Header (seq, secs, nsecs)."""
+    _seq, secs, nsecs = struct.unpack_from("<III", buff)
+    return secs * NS + nsecs
+
+
+def lockstep_params():
+    camera = rospy.get_param("~camera", "sim_camera")
+    return LockstepParams(step=float(rospy.get_param("~lockstep_step", 0.02)),
+                          frame_rate=float(rospy.get_param(f"{camera}/rate", 8.0)),
+                          answer_latency=float(rospy.get_param("~answer_latency", 0.125)),
+                          frame_timeout=float(rospy.get_param("~frame_timeout", 5.0)),
+                          answer_timeout=float(rospy.get_param("~answer_timeout", 2.0)),
+                          rate_cap=float(rospy.get_param("~rate_cap", 0.0))).check("sim_chair")
+
+
+class LockstepClockNode:
+    """The simulated clock of sim_chair with its subscriptions; :meth:`spin` runs the simulation on it."""
+
+    def __init__(self):
+        self.lock = Lockstep(lockstep_params(), start_ns=START_NS)
+        self.mutex = threading.Lock()       # the callbacks' threads and the loop share the clock
+        self.clock_pub = rospy.Publisher("/clock", Clock, queue_size=10)
+        rospy.Subscriber("sensors/omnicamera/omni_info", OmniCameraInfo, self.locked(
+            lambda m: self.lock.on_frame(m.header.stamp.to_nsec())), queue_size=10)
+        rospy.Subscriber(rospy.get_param("~answer_topic", "visual_navigation/localizer/hypothesis"), rospy.AnyMsg,
+                         self.locked(lambda m: self.lock.on_answer(header_stamp_ns(m._buff))), queue_size=10)
+        rospy.Subscriber("visual_navigation/aligner/memory", MemoryLayout, self.locked(
+            lambda m: self.lock.set_expect_answers(m.size > 0)), queue_size=1)
+        rospy.Service("~pause", SetBool, self.on_pause)
+        self.next_log_ns = START_NS
+        p = self.lock.params
+        rospy.loginfo(f"sim_chair: lockstep simulated time, step {p.step} s, frames at {p.frame_rate:g} fps, "
+                      f"answers awaited at frame + {p.answer_latency} s, rate cap {p.rate_cap or 'none'}")
+
+    def locked(self, fn):
+        def call(msg):
+            with self.mutex:
+                fn(msg)
+        return call
+
+    def on_pause(self, req):
+        with self.mutex:
+            self.lock.pause(req.data)
+        rospy.loginfo(f"sim_chair: clock {'paused' if req.data else 'resumed'} at {self.lock.now:.3f} s")
+        return SetBoolResponse(success=True, message="paused" if req.data else "running")
+
+    def now(self):
+        """Simulated time [s]."""
+        return self.lock.now
+
+    def stamp(self):
+        return rospy.Time(self.lock.now_ns // NS, self.lock.now_ns % NS)
+
+    def spin(self, sim, step):
+        """Until shutdown: hold or advance the clock, publish it, ``step(now, frame_due)`` the simulation.
+
+        Wall time here is the lockstep's own (bounded waits, the rate cap): how long to wait, never what
+        time it is in the simulation.
+        """
+        while not rospy.is_shutdown():
+            with self.mutex:
+                reason = self.lock.hold(time.monotonic())
+                if reason is None:
+                    self.lock.advance(time.monotonic())
+                frame_due = self.lock.frame_due
+            if reason is not None:
+                sim.receive(0.002)          # the bus is heard while the clock stands
+                continue
+            self.clock_pub.publish(Clock(clock=self.stamp()))
+            sent, obeyed = sim.joystick_frames_sent, sim.counters.frames_obeyed
+            step(self.now(), frame_due)
+            self.await_can(sim, sent, obeyed)
+            self.log_stats()
+
+    def await_can(self, sim, sent, obeyed):
+        """The xeno interface answers each redirected joystick frame with one 0x081: wait for it (bounded)."""
+        redirected = sim.joystick_id != sim.profile.joystick_active_id
+        if not (redirected and sim.joystick_frames_sent > sent):
+            sim.receive(0.0)
+            return
+        end = time.monotonic() + CAN_ANSWER_WAIT
+        while sim.counters.frames_obeyed == obeyed and time.monotonic() < end and not rospy.is_shutdown():
+            sim.receive(0.002)
+
+    def log_stats(self):
+        """One line every 60 simulated seconds: the factor so far and where the wall time went."""
+        if self.lock.now_ns < self.next_log_ns:
+            return
+        self.next_log_ns = self.lock.now_ns + 60 * NS
+        factor, s = self.lock.factor(time.monotonic()), self.lock.stats
+        rospy.loginfo(f"sim_chair: lockstep at {self.lock.now:.1f} s, {factor or 0:.2f}x real time; held for "
+                      f"frames {s.held_camera_s:.1f} s, answers {s.held_answer_s:.1f} s, rate cap "
+                      f"{s.held_rate_s:.1f} s, paused {s.held_paused_s:.1f} s wall; missed {s.frames_missed} "
+                      f"frames, {s.answers_missed} answers")

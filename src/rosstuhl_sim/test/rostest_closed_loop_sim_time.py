@@ -1,0 +1,105 @@
+#!/usr/bin/env python3
+"""rostest: rostest_closed_loop's tests on lockstep simulated time, and a clock paused mid-repeat.
+
+The pause: while the chair follows the route, ``sim_chair/pause`` holds the
+clock for ``~pause_s`` wall seconds.  No simulated time may pass, no node may
+stop the chair (``global_stop`` stays false, ``xeno/status`` not stopped),
+abort the goal or log a timeout (``/rosout``) in that time, and once the
+clock goes on the repeat completes as the unpaused one did.
+"""
+import re
+import threading
+import time
+
+import numpy as np
+import rospy
+import rostest
+from actionlib_msgs.msg import GoalStatus
+from rosgraph_msgs.msg import Log
+from std_msgs.msg import Bool
+from std_srvs.srv import SetBool
+
+from rosstuhl_base.msg import XenoStatus
+from rostest_closed_loop import CI_TARGETS, ClosedLoopTest, alive
+from rosstuhl_sim.route_geometry import Polyline
+from rosstuhl_sim.sim_chair_client import repeat
+from rosstuhl_sim.sim_report import Track, measure
+
+# What a node says when its clock ran out on something (stop sources, commands, watchdogs, the localizer).
+TIMED_OUT = re.compile(r"time[d ]?out|timeout|silent|stale|lapse|no .* for|too old|lost", re.IGNORECASE)
+
+
+class Watch:
+    """What the system says while the clock stands: stops, stopped status, log lines."""
+
+    def __init__(self):
+        self.lock = threading.Lock()
+        self.stops, self.stopped, self.logs = [], [], []
+        self.recording = False
+        rospy.Subscriber("global_stop", Bool, lambda m: self.add(self.stops, m.data), queue_size=50)
+        rospy.Subscriber("xeno/status", XenoStatus, lambda m: self.add(self.stopped, m.stopped), queue_size=50)
+        rospy.Subscriber("/rosout_agg", Log, lambda m: self.add(self.logs, f"{m.name}: {m.msg}"), queue_size=200)
+
+    def add(self, where, value):
+        with self.lock:
+            if self.recording:
+                where.append(value)
+
+    def record(self, on):
+        with self.lock:
+            self.recording = on
+            if on:
+                self.stops, self.stopped, self.logs = [], [], []
+
+
+class ClosedLoopSimTimeTest(ClosedLoopTest):
+    def test_0_the_clock_is_the_simulators(self):
+        self.assertTrue(rospy.get_param("/use_sim_time"))
+        t0, w0 = rospy.get_time(), time.monotonic()
+        time.sleep(1.0)
+        rospy.loginfo("closed loop sim time: %.2f simulated s in %.2f wall s", rospy.get_time() - t0,
+                      time.monotonic() - w0)
+        self.assertGreater(rospy.get_time(), t0)
+
+    def test_5_a_paused_clock_stops_nothing_and_the_repeat_completes(self):
+        watch, pause = Watch(), rospy.ServiceProxy("sim_chair/pause", SetBool)
+        c, pause_s = self.chair, float(rospy.get_param("~pause_s", 6.0))
+        result = {}
+
+        def pause_when_driving():
+            c.wait_for("the chair driving", lambda: c.truth is not None and c.truth[4] > 0.2, 120, alive)
+            c.sleep(3.0)
+            watch.record(True)
+            result["before"] = rospy.get_time()
+            pause(True)
+            time.sleep(pause_s)      # wall seconds: the point of the test
+            result["during"] = rospy.get_time() - result["before"]
+            result["state"] = c.client.get_state()
+            watch.record(False)
+            result["watch"] = (list(watch.stops), list(watch.stopped), list(watch.logs))
+            pause(False)
+
+        thread = threading.Thread(target=pause_when_driving, daemon=True)
+        thread.start()
+        state, res, track, hyps, ended = repeat(c, self.scenario, self.teaching, self.progress, alive)
+        thread.join(10)
+        stops, stopped, logs = result["watch"]
+        rospy.loginfo("closed loop sim time: paused %.0f wall s, %.3f simulated s passed; %d global_stop, "
+                      "%d status, %d log lines", pause_s, result["during"], len(stops), len(stopped), len(logs))
+        self.assertLess(result["during"], 0.05)
+        self.assertEqual(result["state"], GoalStatus.ACTIVE)
+        self.assertFalse(any(stops), stops)
+        self.assertFalse(any(stopped), stopped)
+        self.assertEqual([line for line in logs if TIMED_OUT.search(line)], [])
+        self.assertEqual(state, GoalStatus.SUCCEEDED, res.reason if res else state)
+        taught = Polyline(np.asarray(self.teaching.taught_xy))
+        r = measure(taught, {k: tuple(v) for k, v in self.teaching.places_xy.items()}, Track.from_rows(track),
+                    self.scenario.itinerary, res.success, res.reason, list(res.places_reached), end_time=ended,
+                    targets=CI_TARGETS)
+        rospy.loginfo("closed loop sim time, paused repeat: %s", r.summary())
+        self.assertTrue(r.completed, r.summary())
+
+
+if __name__ == "__main__":
+    rospy.init_node("closed_loop_sim_time_test")
+    rostest.rosrun("rosstuhl_sim", "closed_loop_sim_time", ClosedLoopSimTimeTest)
