@@ -1,10 +1,12 @@
 """Route-following controller heuristic (3.2.3)."""
 import math
 
+import numpy as np
 import pytest
 
 from rosstuhl_nav.route_following_controller import (RouteFollowingController, RouteFollowingControllerParams,
-                                                     steering_heading, velocity, wrap_angle)
+                                                     path_curvature, path_yaws, steering_heading, velocity,
+                                                     wrap_angle)
 
 P = RouteFollowingControllerParams()
 
@@ -97,3 +99,121 @@ def test_output_is_silent_while_idle_and_sends_one_zero_when_driving_ends():
     assert c.output(1.2) == (P.max_linear, 0.0)
     assert c.output(2.0) == (0.0, 0.0)                 # stale: one zero ...
     assert c.output(2.1) is None and c.output(3.0) is None   # ... then silence
+
+
+# -- the feedforward law: the taught path's turn rate from the snapshots' odometry ----------------------
+def arc(radius, degrees, step=0.25, start=(0.0, 0.0, 0.0)):
+    """(N, 3) x y yaw of snapshots every ``step`` m along an arc (+ degrees = left), starting at ``start``."""
+    x0, y0, yaw0 = start
+    n = int(round(abs(math.radians(degrees)) * radius / step))
+    sign = math.copysign(1.0, degrees)
+    rows = []
+    for k in range(n + 1):
+        a = sign * k * step / radius
+        # centre of the arc at radius to the left (sign +) or right of the start pose
+        cx, cy = x0 - sign * radius * math.sin(yaw0), y0 + sign * radius * math.cos(yaw0)
+        rows.append((cx + sign * radius * math.sin(yaw0 + a), cy - sign * radius * math.cos(yaw0 + a),
+                     wrap_angle(yaw0 + a)))
+    return np.array(rows)
+
+
+def line(length, step=0.25, start=(0.0, 0.0, 0.0)):
+    x0, y0, yaw = start
+    s = np.arange(0.0, length + 1e-9, step)
+    return np.column_stack([x0 + s * math.cos(yaw), y0 + s * math.sin(yaw), np.full(len(s), yaw)])
+
+
+NAN_POSE = np.vstack([line(1.0), [[np.nan, np.nan, np.nan]], line(1.0, start=(1.25, 0.0, 0.0))])
+
+
+@pytest.mark.parametrize("path, starts, index, lookahead, expected", [
+    (line(3.0), [0], 0, 1.0, 0.0),                                  # straight
+    (arc(2.0, 90), [0], 2, 1.0, 0.5),                               # 2 m left turn: 1/2 rad/m
+    (arc(2.5, -90), [0], 0, 1.0, -0.4),                             # 2.5 m right turn
+    (arc(2.0, 90)[::-1], [0], 0, 1.0, -0.5),                        # the left turn driven back: a right turn
+    (arc(2.0, 170, start=(0, 0, 2.5)), [0], 4, 1.0, 0.5),           # yaw steps across +-pi are wrapped
+    (np.vstack([line(1.0), arc(2.0, 90, start=(1.0, 0, 0))[1:]]), [0], 2, 1.0, 0.30),  # 0.36 rad over 1.22 m
+    # (the window ends at the first snapshot 1 m away or more: 0.5 m straight, three 0.24 m arc steps)
+    (np.vstack([line(1.0), arc(2.0, 90, start=(1.0, 0, 0))[1:]]), [0], 2, 0.25, 0.0),  # a short look-ahead: not yet
+    (arc(2.0, 90), [0, 3], 1, 1.0, 0.5),                            # the window ends at the segment's end
+    (arc(2.0, 90), [0, 3], 2, 1.0, math.nan),                       # a segment's last snapshot: nothing ahead
+    (arc(2.0, 90), [0], 13, 1.0, math.nan),                         # the memory's last snapshot
+    (arc(2.0, 90), [0], -1, 1.0, math.nan),                         # no hypothesis index
+    (arc(2.0, 90), [0], 99, 1.0, math.nan),                         # beyond the memory
+    (NAN_POSE, [0], 2, 1.0, math.nan),                              # an unknown pose in the window
+    (NAN_POSE, [0], 6, 1.0, 0.0),                                   # past it
+    (np.array([[0, 0, 0], [0, 0, 0.5], [0, 0, 1.0]]), [0], 0, 1.0, math.nan),   # a turn on the spot at teach
+    (np.zeros((0, 3)), [], 0, 1.0, math.nan),                       # no memory
+])
+def test_path_curvature(path, starts, index, lookahead, expected):
+    got = path_curvature(path, starts, index, lookahead)
+    if math.isnan(expected):
+        assert math.isnan(got)
+    else:
+        assert got == pytest.approx(expected, abs=0.01)
+
+
+def test_path_curvature_is_bounded():
+    sharp = np.array([[0, 0, 0], [0.1, 0, 1.0], [0.2, 0, 2.0]])
+    assert path_curvature(sharp, [0], 0, 1.0) == pytest.approx(10.0)
+    assert path_curvature(sharp, [0], 0, 1.0, max_curvature=2.0) == 2.0
+    assert path_curvature(-sharp, [0], 0, 1.0, max_curvature=2.0) == -2.0
+
+
+def test_path_yaws_from_quaternions():
+    yaws = np.array([0.0, 1.0, -2.0, math.pi - 0.01])
+    poses = np.column_stack([np.arange(4.0), -np.arange(4.0), np.zeros(4), np.zeros(4), np.zeros(4),
+                             np.sin(yaws / 2), np.cos(yaws / 2)])
+    poses[1, :] = np.nan
+    got = path_yaws(poses)
+    assert got.shape == (4, 3)
+    assert np.allclose(got[[0, 2, 3]], np.column_stack([[0, 2, 3], [0, -2, -3], yaws[[0, 2, 3]]]))
+    assert np.isnan(got[1]).all()
+
+
+FF = RouteFollowingControllerParams(law="feedforward")
+
+
+@pytest.mark.parametrize("law, heading, reverse, curvature, expected", [
+    ("feedforward", 0.0, False, 0.5, FF.max_linear * 0.5),          # on the arc, aligned: the arc's own turn rate
+    ("feedforward", 0.0, False, -0.4, -FF.max_linear * 0.4),
+    ("feedforward", math.pi, True, 0.5, FF.max_linear * 0.5),       # reversed: the curvature is in travel order
+    ("feedforward", 0.1, False, 0.5, 0.1 * FF.angular_gain + FF.max_linear * 0.5),   # plus the heading term
+    ("feedforward", 0.0, False, 5.0, FF.max_angular),               # bounded by max_angular
+    ("feedforward", 0.0, False, math.nan, 0.0),                     # no curvature: the converging law
+    ("converging", 0.0, False, 0.5, 0.0),                           # the other laws ignore it
+    ("heading", 0.0, False, 0.5, 0.0),
+])
+def test_the_feedforward_law_adds_the_taught_turn_rate(law, heading, reverse, curvature, expected):
+    params = RouteFollowingControllerParams(law=law)
+    linear, angular = velocity(heading, reverse, params, math.nan, curvature)
+    assert linear == params.max_linear
+    assert angular == pytest.approx(expected)
+
+
+def test_the_feedforward_scales_with_the_commanded_speed_and_stops_on_the_spot():
+    linear, angular = velocity(0.25, False, FF, math.nan, 0.5)         # 14 deg: slower, so less feedforward
+    assert linear < FF.max_linear
+    assert angular == pytest.approx(0.25 * FF.angular_gain + linear * 0.5)
+    assert velocity(1.0, False, FF, math.nan, 0.5) == (0.0, FF.rotate_speed)   # turning on the spot: no extra
+
+
+def quaternion_rows(path):
+    return np.column_stack([path[:, 0], path[:, 1], np.zeros(len(path)), np.zeros(len(path)), np.zeros(len(path)),
+                            np.sin(path[:, 2] / 2), np.cos(path[:, 2] / 2)])
+
+
+def test_controller_steers_by_the_loaded_layout():
+    c = RouteFollowingController(FF)
+    path = np.vstack([line(2.0), arc(2.0, 90, start=(2.0, 0, 0))[1:]])   # 9 straight snapshots, then the arc
+    c.on_hypothesis(0.0, 0.0, False, True, 9)
+    assert c.command(0.1) == (FF.max_linear, 0.0)                      # no layout yet: the converging law
+    c.on_layout(len(path), [0], quaternion_rows(path))
+    assert c.command(0.1)[1] == pytest.approx(FF.max_linear * 0.5, abs=0.01)
+    c.on_hypothesis(0.2, 0.0, False, True, 0)
+    assert c.command(0.3)[1] == pytest.approx(0.0, abs=1e-9)           # still on the straight
+    c.on_layout(len(path) + 1, [0], quaternion_rows(path))             # poses of another length: none
+    c.on_hypothesis(0.4, 0.0, False, True, 9)
+    assert c.command(0.5)[1] == 0.0
+    c.on_layout(0, [], [])                                             # nothing loaded
+    assert c.command(0.5)[1] == 0.0

@@ -15,14 +15,29 @@ route): ``max_correction * tanh(Tx / offset_scale)`` radians are added to
 the heading the chair steers by (with the sign flipped on reversed
 segments, where the snapshot looks backwards).  Without a Tx (NaN) the
 converging law is the heading law.
+
+``law="feedforward"`` is the converging law plus the taught path's own
+turn rate: the memory's odometry poses (the aligner's layout) give the
+curvature kappa [rad/m, + = left] of the path from the hypothesis'
+snapshot ``lookahead_m`` ahead in travel order, and ``linear * kappa`` is
+added to the angular velocity.  Without it the chair only turns once it
+lags the snapshot: on a 2 m arc at 0.5 m/s that lag is 14 deg (the
+heading error a gain of 1/s needs for 0.25 rad/s), the chair drifts to the
+outside of the curve and the off-route correction pulls it back after the
+curve.  The synthetic memory holds a reversed segment's snapshots in
+travel order, so the same sum of yaw steps is the chair's turn there too.
+Without poses (no layout, NaN rows, a snapshot at a segment's end) the
+feedforward law is the converging law.
 """
 import math
 from dataclasses import dataclass
 
+import numpy as np
+
 from omnicam.text_files import short
 from rosstuhl_base.cmd_vel_gate import CommandGate
 
-LAWS = ("converging", "heading")
+LAWS = ("converging", "heading", "feedforward")
 
 
 @dataclass
@@ -38,9 +53,12 @@ class RouteFollowingControllerParams:
     max_angular: float = 0.6                      # [rad/s]
     rotate_speed: float = 0.4                     # [rad/s] on the spot
     timeout: float = 0.5                          # [s] a hypothesis older than this stops the chair
-    law: str = "converging"                       # "converging" or "heading" (the dissertation's)
+    law: str = "converging"                       # "converging", "feedforward" or "heading" (the dissertation's)
     max_correction_deg: float = 20.0              # [deg] largest steering correction towards the route
     offset_scale: float = 1.0                     # Tx giving tanh(1) = 76 % of max_correction
+    # [m] of taught path ahead of the hypothesis' snapshot whose mean curvature the feedforward law uses
+    lookahead_m: float = 1.0
+    max_curvature: float = 2.0                    # [rad/m] bound on that curvature (a turn on the spot at teach)
     rate: float = 20.0                            # [Hz] of cmd_vel (velocity_controller stops after 0.2 s without)
 
     @property
@@ -59,7 +77,8 @@ class RouteFollowingControllerParams:
         if self.law not in LAWS:
             raise ValueError(f"controller parameter law must be one of {', '.join(LAWS)}, got {short(self.law)}")
         for name in ("rotate_threshold_deg", "max_linear", "full_speed_heading_deg", "angular_gain", "max_angular",
-                     "rotate_speed", "timeout", "max_correction_deg", "offset_scale", "rate"):
+                     "rotate_speed", "timeout", "max_correction_deg", "offset_scale", "lookahead_m", "max_curvature",
+                     "rate"):
             value = getattr(self, name)
             if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0):
                 raise ValueError(f"controller parameter {name} must be a positive number, got {value!r}")
@@ -93,10 +112,49 @@ def correction(offset, reverse, params):
     return params.max_correction * math.tanh(towards / params.offset_scale)
 
 
-def velocity(heading, reverse=False, params=RouteFollowingControllerParams(), offset=math.nan):
+def path_yaws(poses):
+    """(N, 7) odometry poses x y z qx qy qz qw -> (N, 3) x [m], y [m], yaw [rad] (NaN rows stay NaN)."""
+    p = np.asarray(poses, dtype=float).reshape(-1, 7)
+    qx, qy, qz, qw = p[:, 3], p[:, 4], p[:, 5], p[:, 6]
+    yaw = np.arctan2(2 * (qw * qz + qx * qy), 1 - 2 * (qy * qy + qz * qz))
+    return np.column_stack([p[:, 0], p[:, 1], yaw])
+
+
+def path_curvature(xy_yaw, segment_starts, index, lookahead_m, max_curvature=math.inf):
+    """Mean curvature [rad/m, + = left] of the taught path from snapshot ``index`` ``lookahead_m`` ahead.
+
+    ``xy_yaw`` : (N, 3) x, y [m], yaw [rad] of the synthetic memory's snapshots in
+    travel order (:func:`path_yaws`); poses of different segments may come from
+    different demonstrations' frames, so the window ends at the segment's end
+    (the next entry of ``segment_starts`` above ``index``).  The window ends at
+    the first snapshot at least ``lookahead_m`` of path away (or the segment's
+    last); the curvature is its summed wrapped yaw steps over its length,
+    bounded by ``max_curvature``.  NaN where it is unknown: no snapshot ahead in
+    the segment, a NaN pose in the window, an index outside the memory, or a
+    window under 5 cm long (a turn on the spot).
+    """
+    n = len(xy_yaw)
+    if not 0 <= index < n - 1:
+        return math.nan
+    end = min([s for s in segment_starts if s > index] + [n])
+    length = turn = 0.0
+    j = index
+    while j + 1 < end and length < lookahead_m:
+        a, b = xy_yaw[j], xy_yaw[j + 1]
+        length += math.hypot(b[0] - a[0], b[1] - a[1])
+        turn += wrap_angle(b[2] - a[2])
+        j += 1
+    if not (math.isfinite(length) and math.isfinite(turn)) or length < 0.05:
+        return math.nan
+    return max(-max_curvature, min(max_curvature, turn / length))
+
+
+def velocity(heading, reverse=False, params=RouteFollowingControllerParams(), offset=math.nan, curvature=math.nan):
     """(linear [m/s], angular [rad/s]) for a relative heading [rad, + = left].
 
-    ``offset`` is the off-route direction Tx of the same snapshot (NaN: none).
+    ``offset`` is the off-route direction Tx of the same snapshot (NaN: none);
+    ``curvature`` the taught path's ahead in travel order (:func:`path_curvature`,
+    rad/m, + = left; NaN: none), used by the feedforward law only.
 
     Examples
     --------
@@ -109,27 +167,43 @@ def velocity(heading, reverse=False, params=RouteFollowingControllerParams(), of
     # The speed follows the heading error only: a correction towards the route is no reason to slow down.
     linear = params.max_linear * min(1.0, params.full_speed_heading / max(abs(h), 1e-9))
     steer = h + correction(offset, reverse, params)
-    angular = max(-params.max_angular, min(params.max_angular, params.angular_gain * steer))
+    feedforward = linear * curvature if params.law == "feedforward" and math.isfinite(curvature) else 0.0
+    angular = max(-params.max_angular, min(params.max_angular, params.angular_gain * steer + feedforward))
     return linear, angular
 
 
 class RouteFollowingController:
     """Keeps the last hypothesis and says what to command at a given time.
 
-    The node calls :meth:`on_hypothesis` per hypothesis and :meth:`command`
-    at its control rate; stale, missing or failed hypotheses give (0, 0).
+    The node calls :meth:`on_layout` per loaded memory, :meth:`on_hypothesis`
+    per hypothesis and :meth:`command` at its control rate; stale, missing or
+    failed hypotheses give (0, 0).
     """
 
     def __init__(self, params=None):
         self.params = (params or RouteFollowingControllerParams()).check()
-        self._last = None   # (time, heading, reverse, localized, offset)
+        self._last = None   # (time, heading, reverse, localized, offset, index)
         self._gate = CommandGate()
+        self._path = np.zeros((0, 3))   # (N, 3) x y yaw of the loaded memory's snapshots
+        self._starts = []
+
+    def on_layout(self, size, segment_starts, poses):
+        """A loaded memory (aligner layout): ``size`` snapshots, (size, 7) odometry ``poses``
+        (x y z qx qy qz qw; empty or of another length: no feedforward)."""
+        p = np.asarray(poses, dtype=float)
+        ok = size > 0 and p.size == 7 * size
+        self._path = path_yaws(p) if ok else np.zeros((0, 3))
+        self._starts = [int(s) for s in segment_starts]
+
+    def curvature(self, index):
+        """The loaded path's curvature ahead of snapshot ``index`` (:func:`path_curvature`; NaN: none)."""
+        return path_curvature(self._path, self._starts, index, self.params.lookahead_m, self.params.max_curvature)
 
     def on_hypothesis(self, now, heading, reverse, localized=True, index=0, offset=math.nan):
         if index < 0 or not math.isfinite(heading):
             self._last = None
             return
-        self._last = (now, heading, reverse, localized, offset)
+        self._last = (now, heading, reverse, localized, offset, index)
 
     def reset(self):
         self._last = None
@@ -143,7 +217,7 @@ class RouteFollowingController:
     def command(self, now):
         if self._last is None:
             return 0.0, 0.0
-        t, heading, reverse, localized, offset = self._last
+        t, heading, reverse, localized, offset, index = self._last
         if not localized or now - t > self.params.timeout:
             return 0.0, 0.0
-        return velocity(heading, reverse, self.params, offset)
+        return velocity(heading, reverse, self.params, offset, self.curvature(index))

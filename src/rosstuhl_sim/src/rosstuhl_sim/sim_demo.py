@@ -36,6 +36,7 @@ from .errors import SimError
 # (docs/navigation.md, "Closed-loop steering").  "converging" is the file as it is.
 STEERING_PRESETS = {
     "converging": {},
+    "feedforward": {"law": "feedforward"},
     "dissertation": {"law": "heading", "subcolumn": "false", "off_route": "false", "snapshot_turn_deg": "inf",
                      "max_advance_per_m": "inf", "gate": "inf", "settle_count": "1"},
 }
