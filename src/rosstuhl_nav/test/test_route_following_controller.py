@@ -172,14 +172,17 @@ def test_path_yaws_from_quaternions():
 
 
 FF = RouteFollowingControllerParams(law="feedforward")
+D = FF.curvature_deadband
 
 
 @pytest.mark.parametrize("law, heading, reverse, curvature, expected", [
-    ("feedforward", 0.0, False, 0.5, FF.max_linear * 0.5),          # on the arc, aligned: the arc's own turn rate
-    ("feedforward", 0.0, False, -0.4, -FF.max_linear * 0.4),
-    ("feedforward", math.pi, True, 0.5, FF.max_linear * 0.5),       # reversed: the curvature is in travel order
-    ("feedforward", 0.1, False, 0.5, 0.1 * FF.angular_gain + FF.max_linear * 0.5),   # plus the heading term
+    ("feedforward", 0.0, False, 0.5, FF.max_linear * (0.5 - D)),    # on the arc, aligned: its turn rate less D
+    ("feedforward", 0.0, False, -0.4, -FF.max_linear * (0.4 - D)),
+    ("feedforward", math.pi, True, 0.5, FF.max_linear * (0.5 - D)),  # reversed: the curvature is in travel order
+    ("feedforward", 0.1, False, 0.5, 0.1 * FF.angular_gain + FF.max_linear * (0.5 - D)),   # plus the heading term
     ("feedforward", 0.0, False, 5.0, FF.max_angular),               # bounded by max_angular
+    ("feedforward", 0.0, False, 0.08, 0.0),                         # odometry drift on a straight: below D
+    ("feedforward", 0.0, False, -D, 0.0),
     ("feedforward", 0.0, False, math.nan, 0.0),                     # no curvature: the converging law
     ("converging", 0.0, False, 0.5, 0.0),                           # the other laws ignore it
     ("heading", 0.0, False, 0.5, 0.0),
@@ -191,10 +194,18 @@ def test_the_feedforward_law_adds_the_taught_turn_rate(law, heading, reverse, cu
     assert angular == pytest.approx(expected)
 
 
+def test_without_a_deadband_the_feedforward_is_the_whole_curvature():
+    params = RouteFollowingControllerParams(law="feedforward", curvature_deadband=0.0)
+    assert velocity(0.0, False, params, math.nan, 0.08)[1] == pytest.approx(params.max_linear * 0.08)
+    for bad in (-0.1, math.nan, "0.1"):
+        with pytest.raises(ValueError, match="curvature_deadband"):
+            RouteFollowingControllerParams(curvature_deadband=bad).check()
+
+
 def test_the_feedforward_scales_with_the_commanded_speed_and_stops_on_the_spot():
     linear, angular = velocity(0.25, False, FF, math.nan, 0.5)         # 14 deg: slower, so less feedforward
     assert linear < FF.max_linear
-    assert angular == pytest.approx(0.25 * FF.angular_gain + linear * 0.5)
+    assert angular == pytest.approx(0.25 * FF.angular_gain + linear * (0.5 - D))
     assert velocity(1.0, False, FF, math.nan, 0.5) == (0.0, FF.rotate_speed)   # turning on the spot: no extra
 
 
@@ -209,7 +220,7 @@ def test_controller_steers_by_the_loaded_layout():
     c.on_hypothesis(0.0, 0.0, False, True, 9)
     assert c.command(0.1) == (FF.max_linear, 0.0)                      # no layout yet: the converging law
     c.on_layout(len(path), [0], quaternion_rows(path))
-    assert c.command(0.1)[1] == pytest.approx(FF.max_linear * 0.5, abs=0.01)
+    assert c.command(0.1)[1] == pytest.approx(FF.max_linear * (0.5 - D), abs=0.01)
     c.on_hypothesis(0.2, 0.0, False, True, 0)
     assert c.command(0.3)[1] == pytest.approx(0.0, abs=1e-9)           # still on the straight
     c.on_layout(len(path) + 1, [0], quaternion_rows(path))             # poses of another length: none

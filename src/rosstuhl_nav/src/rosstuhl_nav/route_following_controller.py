@@ -19,8 +19,9 @@ converging law is the heading law.
 ``law="feedforward"`` is the converging law plus the taught path's own
 turn rate: the memory's odometry poses (the aligner's layout) give the
 curvature kappa [rad/m, + = left] of the path from the hypothesis'
-snapshot ``lookahead_m`` ahead in travel order, and ``linear * kappa`` is
-added to the angular velocity.  Without it the chair only turns once it
+snapshot ``lookahead_m`` ahead in travel order, less ``curvature_deadband``
+in magnitude (odometry drift), times ``linear`` is added to the angular
+velocity.  Without it the chair only turns once it
 lags the snapshot: on a 2 m arc at 0.5 m/s that lag is 14 deg (the
 heading error a gain of 1/s needs for 0.25 rad/s), the chair drifts to the
 outside of the curve and the off-route correction pulls it back after the
@@ -56,9 +57,14 @@ class RouteFollowingControllerParams:
     law: str = "converging"                       # "converging", "feedforward" or "heading" (the dissertation's)
     max_correction_deg: float = 20.0              # [deg] largest steering correction towards the route
     offset_scale: float = 1.0                     # Tx giving tanh(1) = 76 % of max_correction
-    # [m] of taught path ahead of the hypothesis' snapshot whose mean curvature the feedforward law uses
-    lookahead_m: float = 1.0
+    # [m] of taught path ahead of the hypothesis' snapshot whose mean curvature the feedforward law uses.
+    # 0.5 m: the next snapshot.  1 m reached up to 1.6 m ahead where the snapshots came 0.5-1 m apart on a
+    # loaded machine, and the chair cut into the next curve from the straight before it.
+    lookahead_m: float = 0.5
     max_curvature: float = 2.0                    # [rad/m] bound on that curvature (a turn on the spot at teach)
+    # [rad/m] taken off |curvature| (soft deadband): the taught odometry's yaw drifts by 0.03-0.08 rad/m on
+    # straights and was 15-20 % off in 2 m-radius quarter turns; the VCA heading corrects the rest.
+    curvature_deadband: float = 0.1
     rate: float = 20.0                            # [Hz] of cmd_vel (velocity_controller stops after 0.2 s without)
 
     @property
@@ -82,6 +88,9 @@ class RouteFollowingControllerParams:
             value = getattr(self, name)
             if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0):
                 raise ValueError(f"controller parameter {name} must be a positive number, got {value!r}")
+        d = self.curvature_deadband
+        if not (isinstance(d, (int, float)) and math.isfinite(d) and d >= 0):
+            raise ValueError(f"controller parameter curvature_deadband must be a number >= 0, got {d!r}")
         if self.full_speed_heading_deg > self.rotate_threshold_deg:
             raise ValueError("full_speed_heading_deg must not exceed rotate_threshold_deg")
         return self
@@ -149,6 +158,14 @@ def path_curvature(xy_yaw, segment_starts, index, lookahead_m, max_curvature=mat
     return max(-max_curvature, min(max_curvature, turn / length))
 
 
+def feedforward_curvature(curvature, params):
+    """The curvature [rad/m] the feedforward law turns by: ``curvature_deadband`` taken off its magnitude
+    (0 below it); 0 for a NaN curvature or another law."""
+    if params.law != "feedforward" or not math.isfinite(curvature):
+        return 0.0
+    return math.copysign(max(0.0, abs(curvature) - params.curvature_deadband), curvature)
+
+
 def velocity(heading, reverse=False, params=RouteFollowingControllerParams(), offset=math.nan, curvature=math.nan):
     """(linear [m/s], angular [rad/s]) for a relative heading [rad, + = left].
 
@@ -167,7 +184,7 @@ def velocity(heading, reverse=False, params=RouteFollowingControllerParams(), of
     # The speed follows the heading error only: a correction towards the route is no reason to slow down.
     linear = params.max_linear * min(1.0, params.full_speed_heading / max(abs(h), 1e-9))
     steer = h + correction(offset, reverse, params)
-    feedforward = linear * curvature if params.law == "feedforward" and math.isfinite(curvature) else 0.0
+    feedforward = linear * feedforward_curvature(curvature, params)
     angular = max(-params.max_angular, min(params.max_angular, params.angular_gain * steer + feedforward))
     return linear, angular
 
