@@ -11,7 +11,7 @@ import time
 import numpy as np
 
 from rosstuhl_gui.remote import (ChairStatus, FollowResult, Leg, MemorySummary, Progress, Remote, RemoteError,
-                                 ResultBox, Views, plan_preview)
+                                 ResultBox, Views, itinerary_reached, plan_preview)
 
 
 class FakeRemote(Remote):
@@ -84,14 +84,17 @@ class FakeRemote(Remote):
             if self.box is None or self.box.done:
                 return
             self.index += 1
-            reached = self.preview.places[:min(len(self.preview.places), 1 + self.index // self.per_place)]
-            p = Progress(self.preview.places, reached, self.index, 0.1 * ((-1) ** self.index), 3.5)
+            passed = self.preview.places[:min(len(self.preview.places), 1 + self.index // self.per_place)]
+            # as the real remote: the itinerary's places only, not those the plan passes on the way
+            itinerary = self.preview.itinerary
+            p = Progress(itinerary, tuple(itinerary_reached(passed, itinerary)), self.index,
+                         0.1 * ((-1) ** self.index), 3.5)
             self.progress_ = p
-            done = len(reached) == len(self.preview.places)
+            done = len(passed) == len(self.preview.places)
         if self.on_progress:
             self.on_progress(p)
-        if done:
-            self._end(FollowResult(True, f"reached {self.preview.places[-1]}", tuple(reached)))
+        if done:   # the server's result lists every place passed
+            self._end(FollowResult(True, f"reached {self.preview.places[-1]}", tuple(passed)))
 
     def _end(self, result):
         with self.lock:

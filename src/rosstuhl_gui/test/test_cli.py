@@ -74,6 +74,26 @@ def test_follow_reports_places_and_succeeds():
     assert "reached door" in out and "(3/3)" in out and "done: reached pond" in out
 
 
+class PassingRemote(FakeRemote):
+    """Its plans pass every place of the memory between two of the itinerary's (door -> pond passes bench),
+    and a loop passes door twice, as the real planner's do."""
+
+    def plan(self, itinerary, timeout=None):
+        from rosstuhl_gui.remote import plan_preview
+        preview = super().plan(itinerary, timeout)
+        places = ("door", "bench", "pond", "door", "bench", "pond") if tuple(itinerary) == ("door", "pond") else \
+            preview.places
+        return plan_preview(itinerary, places, preview.legs)
+
+
+def test_follow_counts_the_itinerary_places_only():
+    code, out, err, remote = run(["follow", "door", "pond"], PassingRemote(auto_step=0.001))
+    assert code == 0, err
+    assert "(2/2)" in out and "done: reached pond" in out
+    assert not re.search(r"\(\d/[^2]\)|\([3-9]/", out), out      # never "6/2" nor "3/2"
+    assert "bench" not in re.sub(r"plan.*\n", "", out.split("reached", 1)[1])
+
+
 def test_follow_refused_while_a_preflight_check_fails():
     from rosstuhl_gui.preflight_gate import preflight_from_statuses
     remote = FakeRemote(auto_step=0.001)

@@ -22,7 +22,7 @@ import shlex
 import sys
 import threading
 
-from .remote import RemoteError
+from .remote import RemoteError, itinerary_reached
 from .errors import RosstuhlGuiError
 
 __all__ = ["main", "Shell", "build_parser"]
@@ -120,7 +120,7 @@ class Commands:
             self.remote.cancel(timeout=args.timeout)
             return 1
         self.say(format_plan(preview))
-        bar = _Progress(preview.places, self.out, self.progress and not getattr(args, "no_progress", False))
+        bar = _Progress(preview.itinerary, self.out, self.progress and not getattr(args, "no_progress", False))
         try:
             while True:
                 result = self.remote.wait(0.1)
@@ -178,7 +178,7 @@ class Commands:
 
 
 class _Progress:
-    """A tqdm bar of places with the localization in its postfix (or plain lines)."""
+    """A tqdm bar of the itinerary's places with the localization in its postfix (or plain lines)."""
 
     def __init__(self, places, out, bar):
         self.places, self.out, self.reached = places, out, 0
@@ -203,7 +203,7 @@ class _Progress:
     def close(self, result=None):
         if self.bar is not None:
             if result is not None and result.success:
-                self.bar.update(len(result.places_reached) - self.bar.n)
+                self.bar.update(len(itinerary_reached(result.places_reached, self.places)) - self.bar.n)
             self.bar.close()
             self.bar = None
 

@@ -75,11 +75,25 @@ class PlanPreview:
         return max(0, self.snapshot_count - 1) * SNAPSHOT_DISTANCE_M
 
 
+def itinerary_reached(reached, itinerary):
+    """The itinerary's places among ``reached`` (every place of the plan passed so far), in itinerary order.
+
+    The plan passes places between the itinerary's (and one place may be passed twice on a loop): only
+    an itinerary place reached after the ones before it counts, so a counter of them reads "2 of 3",
+    never "6 of 5".
+    """
+    out = []
+    for place in reached:
+        if len(out) < len(itinerary) and place == itinerary[len(out)]:
+            out.append(place)
+    return out
+
+
 @dataclass(frozen=True)
 class Progress:
     """Feedback while a route is followed."""
-    places: Tuple[str, ...]           # the plan's places, in order
-    places_reached: Tuple[str, ...]
+    places: Tuple[str, ...]           # the itinerary's places, in order (the plan's where it is not known)
+    places_reached: Tuple[str, ...]   # those reached so far, in order (:func:`itinerary_reached`)
     snapshot_index: int               # -1: not localized yet
     heading: float                    # [rad], + = left (CCW)
     idf: float                        # image difference of the matched snapshot (lower = more similar)

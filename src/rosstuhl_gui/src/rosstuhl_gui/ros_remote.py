@@ -29,7 +29,7 @@ from rosstuhl_nav.srv import AlignerPicture, Index, MarkPlace, Plan, StartRecord
 
 from .preflight_gate import PREFIX, Preflight, preflight_from_statuses
 from .remote import (ChairStatus, FollowResult, Leg, MemorySummary, Progress, Remote, RemoteError,
-                     ResultBox, Views, plan_preview)
+                     ResultBox, Views, itinerary_reached, plan_preview)
 
 ACTION = "visual_navigation/follow_route"
 INDEX = "visual_navigation/index"
@@ -196,7 +196,7 @@ class RosRemote(Remote):
     def current_route(self):
         if self.is_following():
             with self._lock:
-                return self._progress or Progress(self._preview.places, (), -1, 0.0, 0.0)
+                return self._progress or Progress(self._preview.itinerary, (), -1, 0.0, 0.0)
         own = self._own_goal_id()          # ended (else is_following): its end is known, not a route
         with self._lock:
             gid, heard = self._active
@@ -207,9 +207,11 @@ class RosRemote(Remote):
             if not places or loaded < heard:   # the aligner has not loaded this goal's plan yet
                 places = itinerary
             fb = self._feedback[1] if self._feedback and self._feedback[0] == gid else None
+        places = tuple(itinerary) or places   # the counter counts the itinerary's places only
         if fb is None:
             return Progress(places, (), -1, 0.0, 0.0)
-        return Progress(places, tuple(fb.places_reached), int(fb.snapshot_index), float(fb.heading), float(fb.idf))
+        return Progress(places, tuple(itinerary_reached(fb.places_reached, places)), int(fb.snapshot_index),
+                        float(fb.heading), float(fb.idf))
 
     # --- memories and plans -------------------------------------------------
     def _index(self, rescan, timeout):
@@ -240,11 +242,11 @@ class RosRemote(Remote):
                                         "(is navigation.launch running?)")
         preview = self.plan(itinerary, timeout)
         box = ResultBox()
-        places = preview.places
+        places = tuple(itinerary)   # the counter counts the itinerary's places, not the plan's on the way
 
         def feedback(fb):
-            p = Progress(places, tuple(fb.places_reached), int(fb.snapshot_index), float(fb.heading),
-                         float(fb.idf))
+            p = Progress(places, tuple(itinerary_reached(fb.places_reached, places)), int(fb.snapshot_index),
+                         float(fb.heading), float(fb.idf))
             with self._lock:
                 if self._box is box:
                     self._progress = p

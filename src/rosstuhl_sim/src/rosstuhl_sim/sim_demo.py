@@ -29,6 +29,8 @@ from typing import Dict, List
 from omnicam.cli_args import OneLineParser, int_in
 from omnicam.text_files import one_line, short
 
+from rosstuhl_gui.remote import itinerary_reached
+
 from .sim_scenario import Scenario, ScenarioError, check_appearance
 from .errors import SimError
 
@@ -239,19 +241,6 @@ def teach_line(phase, travelled, length, places, snapshots=None):
     if snapshots is not None:
         text += f", {snapshots} snapshots"
     return text
-
-
-def itinerary_reached(reached, itinerary):
-    """The itinerary's places among ``reached`` (every place of the plan passed so far), in itinerary order.
-
-    The plan passes places between the itinerary's (and one place may be passed twice on a loop): only
-    an itinerary place reached after the ones before it counts.
-    """
-    out = []
-    for place in reached:
-        if len(out) < len(itinerary) and place == itinerary[len(out)]:
-            out.append(place)
-    return out
 
 
 def report_lines(res):
