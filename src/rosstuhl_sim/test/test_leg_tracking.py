@@ -5,7 +5,8 @@ import math
 import numpy as np
 import pytest
 
-from rosstuhl_sim.leg_tracking import itinerary_legs, place_arc_lengths, place_visits, track_legs
+from rosstuhl_sim.leg_tracking import (hypotheses_off_leg, itinerary_legs, leg_snapshot_ranges, place_arc_lengths,
+                                       place_visits, track_legs)
 from rosstuhl_sim.route_geometry import Polyline
 from rosstuhl_sim.sim_report import Track, measure
 
@@ -145,3 +146,51 @@ def test_a_place_is_reached_when_the_chair_stopped_there_not_when_its_turn_on_th
     (b,) = [e for e in tracker.events if e.kind == "reached" and e.place == "B"]
     assert b.distance == pytest.approx(0.06, abs=1e-6)                # the closest approach decides
     assert abs(b.t - track.t[turning[0]]) < 0.2                       # at the stop, 2 s before the closest point
+
+
+# -- which pass of a shared spot the localizer took (the loop's repeated views) -------------------------
+PLAN_INDEXES = [0, 20, 40, 60, 80]        # a snapshot per 0.5 m: A B C D E of the loop
+
+
+def loop_hypotheses(track, wrong=(0.0, 0.0), shift=0):
+    """(t, index) at 0.5 m per snapshot along the 40 m loop; ``shift`` off between ``wrong`` [m, m]."""
+    out, s = [], 0.0
+    for k in range(1, len(track.t)):
+        s += math.hypot(track.x[k] - track.x[k - 1], track.y[k] - track.y[k - 1])
+        index = int(round(2 * s))
+        if wrong[0] <= s < wrong[1]:
+            index += shift
+        out.append((track.t[k], index))
+    return out[::10]
+
+
+@pytest.mark.parametrize("wrong, shift, flagged_leg", [
+    ((0.0, 0.0), 0, None),     # the right pass all the way
+    ((38.0, 41.0), -76, 3),    # back at A's spot the localizer takes the first pass's snapshots
+    ((15.0, 19.0), 40, 1),     # on B -> C it jumps ahead to D -> E
+    ((15.0, 41.0), 2, None),   # two snapshots ahead: within the slack
+])
+def test_a_hypothesis_of_the_other_pass_is_off_the_leg(wrong, shift, flagged_leg):
+    track = drive([[0, 0], [10, 0], [10, 10], [0, 10], [0, 0]])
+    itinerary = ["A", "B", "C", "D", "E"]
+    tracker = track_legs(itinerary_legs(LOOP, LOOP_PLACES, itinerary), LOOP_PLACES, track.t, track.x, track.y)
+    ranges = leg_snapshot_ranges(itinerary, itinerary, PLAN_INDEXES)
+    assert ranges == [(0, 20), (20, 40), (40, 60), (60, 80)]
+    off = hypotheses_off_leg(tracker, loop_hypotheses(track, wrong, shift), ranges)
+    assert {leg for _, _, leg in off} == ({flagged_leg} if flagged_leg is not None else set())
+
+
+def test_leg_snapshot_ranges_skip_the_plan_places_between_and_refuse_a_missing_one():
+    # itinerary A -> C -> E, the plan passes B and D on the way
+    assert leg_snapshot_ranges(["A", "C", "E"], ["A", "B", "C", "D", "E"], PLAN_INDEXES) == [(0, 40), (40, 80)]
+    # a loop's place twice: the second A is the plan's second A
+    assert leg_snapshot_ranges(["A", "B", "A"], ["A", "B", "A"], [0, 20, 40]) == [(0, 20), (20, 40)]
+    with pytest.raises(ValueError, match="does not pass the itinerary's B in order"):
+        leg_snapshot_ranges(["A", "C", "B"], ["A", "B", "C"], [0, 20, 40])
+
+
+def test_hypotheses_before_the_track_or_without_an_index_are_skipped():
+    track = drive([[0, 0], [10, 0]])
+    tracker = track_legs(itinerary_legs(LOOP, LOOP_PLACES, ["A", "B"]), LOOP_PLACES, track.t, track.x, track.y)
+    assert hypotheses_off_leg(tracker, [(track.t[0] - 1.0, 70), (track.t[5], -1)], [(0, 20)]) == []
+    assert hypotheses_off_leg(tracker, [(track.t[5], 23)], [(0, 20)]) == [(track.t[5], 23, 0)]

@@ -274,3 +274,42 @@ def place_visits(tracker: LegTracker, t0=0.0) -> List[Dict[str, Optional[float]]
                     "x": None if e is None else round(e.x, 3), "y": None if e is None else round(e.y, 3),
                     "turn_round": order in turns})
     return out
+
+
+def leg_snapshot_ranges(itinerary, plan_places, place_indexes):
+    """Per itinerary leg, the (first, last) synthetic-memory snapshot index of its part of the plan.
+
+    ``plan_places`` / ``place_indexes``: the loaded plan's places in travel order and each one's snapshot
+    index (the aligner's layout); the plan may pass places between the itinerary's, so each itinerary place
+    is matched to the plan's next place of that name.  Raises ValueError when the plan lacks one.
+    """
+    at, j = [], 0
+    for place in itinerary:
+        while j < len(plan_places) and plan_places[j] != place:
+            j += 1
+        if j == len(plan_places):
+            raise ValueError(f"the plan {list(plan_places)} does not pass the itinerary's {place} in order")
+        at.append(int(place_indexes[j]))
+        j += 1
+    return list(zip(at, at[1:]))
+
+
+def hypotheses_off_leg(tracker: LegTracker, hypotheses, ranges, slack=2):
+    """The hypotheses of a snapshot outside the leg the chair was on (ground truth) when they came.
+
+    ``hypotheses``: (t, snapshot index) pairs on the tracker's clock (index < 0: none yet, skipped);
+    ``ranges``: :func:`leg_snapshot_ranges`; ``slack`` snapshots either side are the leg's too (the
+    localizer may see the next leg's first snapshot before the tracker decides the place).  A localizer
+    that took the other pass of a spot a route passes twice shows here.  Returns (t, index, leg) triples.
+    """
+    t = np.asarray(tracker.t, dtype=float)
+    out = []
+    for when, index in hypotheses:
+        i = int(np.searchsorted(t, when, side="right")) - 1
+        if index < 0 or i < 0 or not math.isfinite(tracker.leg_of[i]):
+            continue
+        leg = int(tracker.leg_of[i])
+        lo, hi = ranges[leg]
+        if not lo - slack <= index <= hi + slack:
+            out.append((float(when), int(index), leg))
+    return out
