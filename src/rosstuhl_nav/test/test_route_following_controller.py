@@ -70,9 +70,11 @@ def test_bad_parameters_are_refused(field, value):
     (2.0, True, -1),     # reversed segment: the snapshot's right is the chair's left
     (float("nan"), False, 0),
 ])
-def test_the_converging_law_steers_towards_the_route(offset, reverse, sign):
+@pytest.mark.parametrize("law", ["converging", "feedforward"])
+def test_the_converging_law_steers_towards_the_route(offset, reverse, sign, law):
     heading = math.pi if reverse else 0.0    # aligned with the snapshot
-    linear, angular = velocity(heading, reverse, P, offset)
+    params = RouteFollowingControllerParams(law=law)   # the feedforward law is the converging law plus
+    linear, angular = velocity(heading, reverse, params, offset, 0.0)
     assert linear == P.max_linear                      # no slowing down for the correction
     expected = P.angular_gain * P.max_correction * math.tanh(abs(offset) / P.offset_scale) if sign else 0.0
     assert angular == pytest.approx(sign * min(expected, P.max_angular))

@@ -115,7 +115,7 @@ def correction(offset, reverse, params):
     Tx > 0 means the chair is right of the route as the snapshot was taken;
     on a reversed segment the chair travels the other way, so that is its left.
     """
-    if params.law != "converging" or not math.isfinite(offset):
+    if params.law not in ("converging", "feedforward") or not math.isfinite(offset):
         return 0.0
     towards = -offset if reverse else offset
     return params.max_correction * math.tanh(towards / params.offset_scale)
