@@ -67,12 +67,14 @@ route_following_controller:
   max_angular: 0.6                   # [rad/s]
   rotate_speed: 0.4                  # [rad/s]
   timeout: 0.5                       # [s]
-  law: converging                    # converging, feedforward or heading (the dissertation's)
+  law: feedforward                   # feedforward, converging or heading (the dissertation's)
   max_correction_deg: 20.0
   offset_scale: 1.0
   lookahead_m: 0.5                   # [m] feedforward law: taught path ahead whose curvature it uses
   max_curvature: 2.0                 # [rad/m]
   curvature_deadband: 0.1            # [rad/m] taken off |curvature| (odometry's yaw drift)
+  end_gain: 0.5                      # [1/s] feedforward law: linear <= max(end_speed, end_gain * path left)
+  end_speed: 0.15                    # [m/s]
   rate: 20.0                         # [Hz]
 
 route_following_server:

@@ -28,7 +28,7 @@
   <arg name="max_advance_per_m" default="" doc="the hypothesis' advance bound; inf: none"/>
   <arg name="gate" default="" doc="[m] odometry gate half-width; inf: off"/>
   <arg name="gate_per_m" default="" doc="[m/m] its growth per metre driven since the hypothesis last changed"/>
-  <arg name="law" default="" doc="converging (heading + off-route correction) or heading (the dissertation's)"/>
+  <arg name="law" default="" doc="converging (heading + off-route correction), feedforward (converging + the taught turn rate) or heading (the dissertation's)"/>
   <arg name="max_linear" default="" doc="[m/s] top speed"/>
   <arg name="require_autonomous_mode" default=""/>
   <arg name="settle_count" default="" doc="hypotheses in a row on the last snapshot before success"/>

@@ -5,8 +5,8 @@ import numpy as np
 import pytest
 
 from rosstuhl_nav.route_following_controller import (RouteFollowingController, RouteFollowingControllerParams,
-                                                     path_curvature, path_yaws, steering_heading, velocity,
-                                                     wrap_angle)
+                                                     end_speed_limit, path_curvature, path_left, path_yaws,
+                                                     steering_heading, velocity, wrap_angle)
 
 P = RouteFollowingControllerParams()
 
@@ -230,3 +230,33 @@ def test_controller_steers_by_the_loaded_layout():
     assert c.command(0.5)[1] == 0.0
     c.on_layout(0, [], [])                                             # nothing loaded
     assert c.command(0.5)[1] == 0.0
+
+
+@pytest.mark.parametrize("left, law, expected", [
+    (5.0, "feedforward", FF.max_linear),            # far from the end
+    (1.0, "feedforward", FF.max_linear),            # end_gain 0.5/s * 1 m = max_linear
+    (0.5, "feedforward", 0.25),
+    (0.1, "feedforward", FF.end_speed),             # on the last snapshot: creep until the server's success
+    (0.0, "feedforward", FF.end_speed),
+    (math.nan, "feedforward", FF.max_linear),       # unknown (an earlier segment, no layout)
+    (0.0, "converging", FF.max_linear),             # the other laws drive on at full speed
+])
+def test_the_feedforward_law_slows_down_to_the_routes_end(left, law, expected):
+    params = RouteFollowingControllerParams(law=law)
+    assert end_speed_limit(left, params) == pytest.approx(expected)
+    assert velocity(0.0, False, params, math.nan, 0.0, left)[0] == pytest.approx(expected)
+
+
+def test_path_left_and_the_controller_count_the_last_segment_only():
+    path = line(2.0)                                                  # 9 snapshots, 0.25 m apart
+    assert path_left(path, 0) == pytest.approx(2.0) and path_left(path, 8) == 0.0
+    assert math.isnan(path_left(path, 9)) and math.isnan(path_left(path, -1))
+    assert math.isnan(path_left(NAN_POSE, 2))
+    c = RouteFollowingController(FF)
+    two = np.vstack([line(2.0), line(2.0, start=(50.0, 0.0, 0.0))])   # segment 2 in another frame
+    c.on_layout(len(two), [0, 9], quaternion_rows(two))
+    assert math.isnan(c.left(8)) and c.left(9) == pytest.approx(2.0) and c.left(17) == 0.0
+    c.on_hypothesis(0.0, 0.0, False, True, 16)                        # 0.25 m before the end
+    assert c.command(0.1)[0] == pytest.approx(FF.end_speed)
+    c.on_hypothesis(0.2, 0.0, False, True, 8)                         # end of segment 1: no slowing down
+    assert c.command(0.3)[0] == FF.max_linear

@@ -15,14 +15,14 @@ from rosstuhl_sim.sim_scenario import ScenarioError, load_scenario, parse_scenar
 CONFIG = os.path.join(os.path.dirname(__file__), "..", "config", "scenarios")
 
 
-@pytest.mark.parametrize("name", ["default", "short", "remotes"])
+@pytest.mark.parametrize("name", ["default", "short", "remotes", "opposite_turns", "loop"])
 def test_shipped_scenarios_load_and_their_camera_params_match(name):
     sc = load_scenario(os.path.join(CONFIG, f"{name}.yaml"))
     with open(os.path.join(CONFIG, f"{name}_camera.yaml")) as f:
         shipped = yaml.safe_load(f)
     assert shipped == yaml.safe_load(yaml.safe_dump(sim_demo.camera_params(sc))), \
         f"{name}_camera.yaml is stale: rewrite it from sim_demo.camera_params"
-    assert sc.itinerary[0] == sc.route.places[0][0]
+    assert sc.itinerary[0] in [p[0] for p in sc.route.places]   # opposite_turns starts at its last place
 
 
 def test_default_scenario_has_a_reversed_leg_and_fits_the_time_budget():
@@ -320,7 +320,9 @@ def test_scenarios_are_found_by_name_or_from_where_the_user_stands(tmp_path, mon
 
 def test_steering_presets_are_navigation_overrides_only():
     from rosstuhl_nav.recorder import RecorderNodeParams
-    assert sim_demo.STEERING_PRESETS["converging"] == {}     # navigation.yaml as it is
+    assert sim_demo.STEERING_PRESETS["feedforward"] == {}     # navigation.yaml as it is
+    assert sim_demo.STEERING_PRESETS["converging"] == {"law": "converging"}
     assert sim_demo.memory_settings("converging")["snapshot_turn_deg"] == str(RecorderNodeParams.snapshot_turn_deg)
+    assert sim_demo.memory_settings("feedforward") == sim_demo.memory_settings("converging")   # one memory
     assert sim_demo.memory_settings("dissertation")["snapshot_turn_deg"] == "inf"
     assert all(v in ("inf", "false", "heading", "1") for v in sim_demo.STEERING_PRESETS["dissertation"].values())

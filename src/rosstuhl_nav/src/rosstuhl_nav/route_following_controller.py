@@ -54,7 +54,7 @@ class RouteFollowingControllerParams:
     max_angular: float = 0.6                      # [rad/s]
     rotate_speed: float = 0.4                     # [rad/s] on the spot
     timeout: float = 0.5                          # [s] a hypothesis older than this stops the chair
-    law: str = "converging"                       # "converging", "feedforward" or "heading" (the dissertation's)
+    law: str = "feedforward"                      # "feedforward", "converging" or "heading" (the dissertation's)
     max_correction_deg: float = 20.0              # [deg] largest steering correction towards the route
     offset_scale: float = 1.0                     # Tx giving tanh(1) = 76 % of max_correction
     # [m] of taught path ahead of the hypothesis' snapshot whose mean curvature the feedforward law uses.
@@ -65,6 +65,11 @@ class RouteFollowingControllerParams:
     # [rad/m] taken off |curvature| (soft deadband): the taught odometry's yaw drifts by 0.03-0.08 rad/m on
     # straights and was 15-20 % off in 2 m-radius quarter turns; the VCA heading corrects the rest.
     curvature_deadband: float = 0.1
+    # Feedforward law, the route's end: linear <= max(end_speed, end_gain * path left to the memory's last
+    # snapshot).  The server stops the chair once settle_count hypotheses name the last snapshot: at 2.5
+    # hypotheses/s and full speed the chair ran 0.55 m past the last place.
+    end_gain: float = 0.5                         # [1/s]
+    end_speed: float = 0.15                       # [m/s]
     rate: float = 20.0                            # [Hz] of cmd_vel (velocity_controller stops after 0.2 s without)
 
     @property
@@ -84,7 +89,7 @@ class RouteFollowingControllerParams:
             raise ValueError(f"controller parameter law must be one of {', '.join(LAWS)}, got {short(self.law)}")
         for name in ("rotate_threshold_deg", "max_linear", "full_speed_heading_deg", "angular_gain", "max_angular",
                      "rotate_speed", "timeout", "max_correction_deg", "offset_scale", "lookahead_m", "max_curvature",
-                     "rate"):
+                     "end_gain", "end_speed", "rate"):
             value = getattr(self, name)
             if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0):
                 raise ValueError(f"controller parameter {name} must be a positive number, got {value!r}")
@@ -158,6 +163,24 @@ def path_curvature(xy_yaw, segment_starts, index, lookahead_m, max_curvature=mat
     return max(-max_curvature, min(max_curvature, turn / length))
 
 
+def path_left(xy_yaw, index):
+    """Odometry path length [m] from snapshot ``index`` of ``xy_yaw`` ((N, 3) x y yaw, one segment: the
+    segments' frames differ) to its last; NaN for an index outside, or a NaN pose on the way."""
+    n = len(xy_yaw)
+    if not 0 <= index < n:
+        return math.nan
+    rest = np.asarray(xy_yaw[index:, :2], dtype=float)
+    return float(np.hypot(*np.diff(rest, axis=0).T).sum()) if len(rest) > 1 else 0.0
+
+
+def end_speed_limit(left, params):
+    """The feedforward law's bound on linear [m/s] with ``left`` [m] of path to the route's end (NaN or
+    another law: none, max_linear)."""
+    if params.law != "feedforward" or not math.isfinite(left):
+        return params.max_linear
+    return min(params.max_linear, max(params.end_speed, params.end_gain * left))
+
+
 def feedforward_curvature(curvature, params):
     """The curvature [rad/m] the feedforward law turns by: ``curvature_deadband`` taken off its magnitude
     (0 below it); 0 for a NaN curvature or another law."""
@@ -166,12 +189,14 @@ def feedforward_curvature(curvature, params):
     return math.copysign(max(0.0, abs(curvature) - params.curvature_deadband), curvature)
 
 
-def velocity(heading, reverse=False, params=RouteFollowingControllerParams(), offset=math.nan, curvature=math.nan):
+def velocity(heading, reverse=False, params=RouteFollowingControllerParams(), offset=math.nan, curvature=math.nan,
+             left=math.nan):
     """(linear [m/s], angular [rad/s]) for a relative heading [rad, + = left].
 
     ``offset`` is the off-route direction Tx of the same snapshot (NaN: none);
     ``curvature`` the taught path's ahead in travel order (:func:`path_curvature`,
-    rad/m, + = left; NaN: none), used by the feedforward law only.
+    rad/m, + = left; NaN: none) and ``left`` the path [m] to the route's end
+    (:func:`path_left`; NaN: unknown), used by the feedforward law only.
 
     Examples
     --------
@@ -182,7 +207,7 @@ def velocity(heading, reverse=False, params=RouteFollowingControllerParams(), of
     if abs(h) > params.rotate_threshold:
         return 0.0, math.copysign(params.rotate_speed, h)
     # The speed follows the heading error only: a correction towards the route is no reason to slow down.
-    linear = params.max_linear * min(1.0, params.full_speed_heading / max(abs(h), 1e-9))
+    linear = end_speed_limit(left, params) * min(1.0, params.full_speed_heading / max(abs(h), 1e-9))
     steer = h + correction(offset, reverse, params)
     feedforward = linear * feedforward_curvature(curvature, params)
     angular = max(-params.max_angular, min(params.max_angular, params.angular_gain * steer + feedforward))
@@ -216,6 +241,12 @@ class RouteFollowingController:
         """The loaded path's curvature ahead of snapshot ``index`` (:func:`path_curvature`; NaN: none)."""
         return path_curvature(self._path, self._starts, index, self.params.lookahead_m, self.params.max_curvature)
 
+    def left(self, index):
+        """Path [m] from snapshot ``index`` to the loaded memory's last, within its last segment (NaN:
+        ``index`` in an earlier segment, whose poses are in another frame, or unknown)."""
+        last = max([0] + self._starts)
+        return path_left(self._path[last:], index - last) if index >= last else math.nan
+
     def on_hypothesis(self, now, heading, reverse, localized=True, index=0, offset=math.nan):
         if index < 0 or not math.isfinite(heading):
             self._last = None
@@ -237,4 +268,4 @@ class RouteFollowingController:
         t, heading, reverse, localized, offset, index = self._last
         if not localized or now - t > self.params.timeout:
             return 0.0, 0.0
-        return velocity(heading, reverse, self.params, offset, self.curvature(index))
+        return velocity(heading, reverse, self.params, offset, self.curvature(index), self.left(index))

@@ -35,10 +35,10 @@ from .sim_scenario import Scenario, ScenarioError, check_appearance
 from .errors import SimError
 
 # --law NAME: navigation.launch arguments over rosstuhl_nav/config/navigation.yaml
-# (docs/navigation.md, "Closed-loop steering").  "converging" is the file as it is.
+# (docs/navigation.md, "Closed-loop steering").  "feedforward" is the file as it is.
 STEERING_PRESETS = {
-    "converging": {},
-    "feedforward": {"law": "feedforward"},
+    "feedforward": {},
+    "converging": {"law": "converging"},
     "dissertation": {"law": "heading", "subcolumn": "false", "off_route": "false", "snapshot_turn_deg": "inf",
                      "max_advance_per_m": "inf", "gate": "inf", "settle_count": "1"},
 }
@@ -77,8 +77,9 @@ def build_parser():
     p.add_argument("--teach-only", action="store_true", help="teach (or reuse) and stop before the repeat")
     p.add_argument("--pipeline", default=None,
                    help="pipeline YAML (default: rosstuhl_nav/config/pipeline_lbp.yaml; e.g. pipeline_sobel.yaml)")
-    p.add_argument("--law", choices=sorted(STEERING_PRESETS), default="converging",
-                   help="steering: converging (default) or the dissertation's heading-only law")
+    p.add_argument("--law", choices=sorted(STEERING_PRESETS), default="feedforward",
+                   help="steering: feedforward (default: converging plus the taught turn rate), converging or the "
+                        "dissertation's heading-only law")
     p.add_argument("--offset", type=float, default=None, help="start offset [m] beside the route (+ = left)")
     p.add_argument("--yaw", type=float, default=None, help="start yaw [deg] relative to the route")
     p.add_argument("--appearance", default=None,
@@ -204,7 +205,7 @@ class Layout:
         return os.path.join(self.root, "runs", f"{stamp}_{law}")
 
 
-def layout_for(out_dir, scenario: Scenario, law="converging"):
+def layout_for(out_dir, scenario: Scenario, law="feedforward"):
     return Layout(os.path.join(out_dir, f"{scenario.name}-{scenario.teach_key(memory_settings(law))}"))
 
 
