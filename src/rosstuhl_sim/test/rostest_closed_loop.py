@@ -4,8 +4,11 @@
 Everything runs for real (sim_demo.launch: simulated chair on UDP CAN and a
 pty, xeno_interface, wheel_odometry, stop_multiplexer, velocity_controller,
 the whole navigation system, the GL-rendered camera).  This node teaches
-the short scenario with the scripted driver through the recorder services,
-follows it through actionlib, and measures on ``sim/ground_truth``.
+the scenario of ``~scenario`` (closed_loop.test: opposite_turns, two 2 m
+quarter turns in opposite directions repeated from C back to A, both legs
+against the taught direction) with the scripted driver through the
+recorder services, follows it through actionlib, and measures on
+``sim/ground_truth`` (cross-track error to the leg being driven).
 """
 import math
 import time
@@ -26,16 +29,21 @@ from rosstuhl_sim.sim_scenario import load_scenario
 
 
 # This test's own bounds (the asserts below): completed = every place reached in order within 0.5 m (ground
-# truth), the server's success and these; the demo's stricter targets are sim_report.TARGETS.
-CI_TARGETS = Targets(reach_m=0.5, cross_track_mean_m=0.25, cross_track_p95_m=0.6, cross_track_max_m=0.6,
-                     final_distance_m=0.5)
+# truth), the server's success and these; the demo's stricter targets are sim_report.TARGETS.  Measured on
+# opposite_turns with the feedforward law at load 19-26 (2026-12-24): mean 0.06, p95 0.20, max 0.23, final
+# 0.10 m; the suite's runs of that law at 1.5-2.6 camera frames/s reached mean 0.11, max 0.28 m and (before
+# the slow-down to the route's end) final 0.55 m: the bounds are about twice the worst of those.
+CI_TARGETS = Targets(reach_m=0.5, cross_track_mean_m=0.15, cross_track_p95_m=0.4, cross_track_max_m=0.45,
+                     final_distance_m=0.45)
 
 
 def alive():
     return not rospy.is_shutdown()
 
 
-class ClosedLoopTest(unittest.TestCase):
+class TaughtScenario(unittest.TestCase):
+    """Teaches ``~scenario`` once for the class (rostest_repeated_views.py uses it too)."""
+
     @classmethod
     def setUpClass(cls):
         cls.scenario = load_scenario(rospy.get_param("~scenario"))
@@ -48,26 +56,35 @@ class ClosedLoopTest(unittest.TestCase):
         cls.teaching = teach(c, cls.scenario, cls.progress, alive)
         cls.taught = Polyline(np.asarray(cls.teaching.taught_xy))
 
-    def test_1_teaching_recorded_snapshots_and_every_place(self):
-        t = self.teaching
-        self.assertEqual(sorted(t.places_xy), ["A", "B", "C"])
-        # 14.3 m at one snapshot per 0.5 m (the 45 deg curve adds turn snapshots only where they come
-        # first); fewer when the camera's frames come late on a loaded machine.
-        self.assertGreaterEqual(t.snapshots, 26, t)
-        self.assertGreater(Polyline(np.asarray(t.taught_xy)).length, 13.0)
-
-    def test_2_repeat_completes_close_to_the_taught_path(self):
-        state, result, track, hyps, ended = repeat(self.chair, self.scenario, self.teaching, self.progress, alive)
+    def measured(self, state, result, track, ended):
+        """The repeat's :class:`rosstuhl_sim.sim_report.RepeatResult` on ground truth, held to CI_TARGETS."""
         self.assertEqual(state, GoalStatus.SUCCEEDED, result.reason if result else state)
         r = measure(self.taught, {k: tuple(v) for k, v in self.teaching.places_xy.items()}, Track.from_rows(track),
                     self.scenario.itinerary, result.success, result.reason, list(result.places_reached),
                     end_time=ended, targets=CI_TARGETS)
-        rospy.loginfo("closed loop: %s", r.summary())
+        rospy.loginfo("%s: %s", self.scenario.name, r.summary())
+        return r
+
+
+class ClosedLoopTest(TaughtScenario):
+    def test_1_teaching_recorded_snapshots_and_every_place(self):
+        t = self.teaching
+        self.assertEqual(sorted(t.places_xy), sorted(self.scenario.itinerary))
+        # One snapshot per 0.5 m (2 per metre) and turn snapshots in the curves; fewer when the
+        # camera's frames come late on a loaded machine.
+        length = self.scenario.route.length
+        self.assertGreaterEqual(t.snapshots, int(1.2 * length), t)   # 26 for 17.3 m at load 25
+        self.assertGreater(Polyline(np.asarray(t.taught_xy)).length, length - 1.0)
+
+    def test_2_repeat_completes_close_to_the_taught_path(self):
+        state, result, track, hyps, ended = repeat(self.chair, self.scenario, self.teaching, self.progress, alive)
+        r = self.measured(state, result, track, ended)
         self.assertTrue(r.completed, r.summary())
-        self.assertEqual(r.places_reached, ["A", "B", "C"])
-        self.assertLess(r.cross_track_max_m, 0.6, r.summary())
-        self.assertLess(r.cross_track_mean_m, 0.25, r.summary())
-        self.assertLess(r.final_distance_m, 0.5, r.summary())
+        self.assertEqual(r.places_reached, list(self.scenario.itinerary))
+        self.assertLessEqual(r.cross_track_max_m, CI_TARGETS.cross_track_max_m, r.summary())
+        self.assertLessEqual(r.cross_track_p95_m, CI_TARGETS.cross_track_p95_m, r.summary())
+        self.assertLessEqual(r.cross_track_mean_m, CI_TARGETS.cross_track_mean_m, r.summary())
+        self.assertLessEqual(r.final_distance_m, CI_TARGETS.final_distance_m, r.summary())
         self.assertTrue(hyps and max(h[1] for h in hyps) > 10)
 
     def start_driving(self):
