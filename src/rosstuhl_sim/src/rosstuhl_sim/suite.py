@@ -5,7 +5,7 @@ A suite file::
     name: families                    # names the output's table and figure
     scenarios: [tight_s_bend, loop]   # shipped names (config/scenarios) or paths, relative to the file
     seeds: [0, 1, 2]                  # the simulated chair's wheel-noise seeds (--chair-seed)
-    laws: [converging]                # steering laws (--law)
+    laws: [feedforward]               # steering laws (--law; default: the demo's, feedforward)
     appearances: [{}, {sky: night}]   # repeat appearances ({}: the scenario's own)
     pipelines: [pipeline_lbp.yaml]    # optional (rosstuhl_nav/config names or paths)
     timeout: 600                      # [s] wall time of one run before it is given up
@@ -136,7 +136,7 @@ def load_suite(path, shipped_scenarios, laws=None):
             raise SuiteError(f"{path}: scenarios: {exc}") from None
         scenarios.append(found)
     seeds = _list(data, "seeds", [0], int, path)
-    chosen_laws = _list(data, "laws", ["converging"], str, path)
+    chosen_laws = _list(data, "laws", ["feedforward"], str, path)   # the demo's default
     for law in chosen_laws:
         if law not in laws:
             raise SuiteError(f"{path}: laws: unknown law {law[:80]!r} ({', '.join(laws)})")
