@@ -206,7 +206,8 @@ def velocity(heading, reverse=False, params=RouteFollowingControllerParams(), of
     h = steering_heading(heading, reverse)
     if abs(h) > params.rotate_threshold:
         return 0.0, math.copysign(params.rotate_speed, h)
-    # The speed follows the heading error only: a correction towards the route is no reason to slow down.
+    # The speed follows the heading error (and the route's end) only: a correction towards the route is no
+    # reason to slow down.
     linear = end_speed_limit(left, params) * min(1.0, params.full_speed_heading / max(abs(h), 1e-9))
     steer = h + correction(offset, reverse, params)
     feedforward = linear * feedforward_curvature(curvature, params)
