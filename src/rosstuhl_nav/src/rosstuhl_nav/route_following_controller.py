@@ -15,14 +15,30 @@ route): ``max_correction * tanh(Tx / offset_scale)`` radians are added to
 the heading the chair steers by (with the sign flipped on reversed
 segments, where the snapshot looks backwards).  Without a Tx (NaN) the
 converging law is the heading law.
+
+``law="feedforward"`` is the converging law plus the taught path's own
+turn rate: the memory's odometry poses (the aligner's layout) give the
+curvature kappa [rad/m, + = left] of the path from the hypothesis'
+snapshot ``lookahead_m`` ahead in travel order, less ``curvature_deadband``
+in magnitude (odometry drift), times ``linear`` is added to the angular
+velocity.  Without it the chair only turns once it
+lags the snapshot: on a 2 m arc at 0.5 m/s that lag is 14 deg (the
+heading error a gain of 1/s needs for 0.25 rad/s), the chair drifts to the
+outside of the curve and the off-route correction pulls it back after the
+curve.  The synthetic memory holds a reversed segment's snapshots in
+travel order, so the same sum of yaw steps is the chair's turn there too.
+Without poses (no layout, NaN rows, a snapshot at a segment's end) the
+feedforward law is the converging law.
 """
 import math
 from dataclasses import dataclass
 
+import numpy as np
+
 from omnicam.text_files import short
 from rosstuhl_base.cmd_vel_gate import CommandGate
 
-LAWS = ("converging", "heading")
+LAWS = ("converging", "heading", "feedforward")
 
 
 @dataclass
@@ -38,9 +54,22 @@ class RouteFollowingControllerParams:
     max_angular: float = 0.6                      # [rad/s]
     rotate_speed: float = 0.4                     # [rad/s] on the spot
     timeout: float = 0.5                          # [s] a hypothesis older than this stops the chair
-    law: str = "converging"                       # "converging" or "heading" (the dissertation's)
+    law: str = "feedforward"                      # "feedforward", "converging" or "heading" (the dissertation's)
     max_correction_deg: float = 20.0              # [deg] largest steering correction towards the route
     offset_scale: float = 1.0                     # Tx giving tanh(1) = 76 % of max_correction
+    # [m] of taught path ahead of the hypothesis' snapshot whose mean curvature the feedforward law uses.
+    # 0.5 m: the next snapshot.  1 m reached up to 1.6 m ahead where the snapshots came 0.5-1 m apart on a
+    # loaded machine, and the chair cut into the next curve from the straight before it.
+    lookahead_m: float = 0.5
+    max_curvature: float = 2.0                    # [rad/m] bound on that curvature (a turn on the spot at teach)
+    # [rad/m] taken off |curvature| (soft deadband): the taught odometry's yaw drifts by 0.03-0.08 rad/m on
+    # straights and was 15-20 % off in 2 m-radius quarter turns; the VCA heading corrects the rest.
+    curvature_deadband: float = 0.1
+    # Feedforward law, the route's end: linear <= max(end_speed, end_gain * path left to the memory's last
+    # snapshot).  The server stops the chair once settle_count hypotheses name the last snapshot: at 2.5
+    # hypotheses/s and full speed the chair ran 0.55 m past the last place.
+    end_gain: float = 0.5                         # [1/s]
+    end_speed: float = 0.15                       # [m/s]
     rate: float = 20.0                            # [Hz] of cmd_vel (velocity_controller stops after 0.2 s without)
 
     @property
@@ -59,10 +88,14 @@ class RouteFollowingControllerParams:
         if self.law not in LAWS:
             raise ValueError(f"controller parameter law must be one of {', '.join(LAWS)}, got {short(self.law)}")
         for name in ("rotate_threshold_deg", "max_linear", "full_speed_heading_deg", "angular_gain", "max_angular",
-                     "rotate_speed", "timeout", "max_correction_deg", "offset_scale", "rate"):
+                     "rotate_speed", "timeout", "max_correction_deg", "offset_scale", "lookahead_m", "max_curvature",
+                     "end_gain", "end_speed", "rate"):
             value = getattr(self, name)
             if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0):
                 raise ValueError(f"controller parameter {name} must be a positive number, got {value!r}")
+        d = self.curvature_deadband
+        if not (isinstance(d, (int, float)) and math.isfinite(d) and d >= 0):
+            raise ValueError(f"controller parameter curvature_deadband must be a number >= 0, got {d!r}")
         if self.full_speed_heading_deg > self.rotate_threshold_deg:
             raise ValueError("full_speed_heading_deg must not exceed rotate_threshold_deg")
         return self
@@ -87,16 +120,83 @@ def correction(offset, reverse, params):
     Tx > 0 means the chair is right of the route as the snapshot was taken;
     on a reversed segment the chair travels the other way, so that is its left.
     """
-    if params.law != "converging" or not math.isfinite(offset):
+    if params.law not in ("converging", "feedforward") or not math.isfinite(offset):
         return 0.0
     towards = -offset if reverse else offset
     return params.max_correction * math.tanh(towards / params.offset_scale)
 
 
-def velocity(heading, reverse=False, params=RouteFollowingControllerParams(), offset=math.nan):
+def path_yaws(poses):
+    """(N, 7) odometry poses x y z qx qy qz qw -> (N, 3) x [m], y [m], yaw [rad] (NaN rows stay NaN)."""
+    p = np.asarray(poses, dtype=float).reshape(-1, 7)
+    qx, qy, qz, qw = p[:, 3], p[:, 4], p[:, 5], p[:, 6]
+    yaw = np.arctan2(2 * (qw * qz + qx * qy), 1 - 2 * (qy * qy + qz * qz))
+    return np.column_stack([p[:, 0], p[:, 1], yaw])
+
+
+def path_curvature(xy_yaw, segment_starts, index, lookahead_m, max_curvature=math.inf):
+    """Mean curvature [rad/m, + = left] of the taught path from snapshot ``index`` ``lookahead_m`` ahead.
+
+    ``xy_yaw`` : (N, 3) x, y [m], yaw [rad] of the synthetic memory's snapshots in
+    travel order (:func:`path_yaws`); poses of different segments may come from
+    different demonstrations' frames, so the window ends at the segment's end
+    (the next entry of ``segment_starts`` above ``index``).  The window ends at
+    the first snapshot at least ``lookahead_m`` of path away (or the segment's
+    last); the curvature is its summed wrapped yaw steps over its length,
+    bounded by ``max_curvature``.  NaN where it is unknown: no snapshot ahead in
+    the segment, a NaN pose in the window, an index outside the memory, or a
+    window under 5 cm long (a turn on the spot).
+    """
+    n = len(xy_yaw)
+    if not 0 <= index < n - 1:
+        return math.nan
+    end = min([s for s in segment_starts if s > index] + [n])
+    length = turn = 0.0
+    j = index
+    while j + 1 < end and length < lookahead_m:
+        a, b = xy_yaw[j], xy_yaw[j + 1]
+        length += math.hypot(b[0] - a[0], b[1] - a[1])
+        turn += wrap_angle(b[2] - a[2])
+        j += 1
+    if not (math.isfinite(length) and math.isfinite(turn)) or length < 0.05:
+        return math.nan
+    return max(-max_curvature, min(max_curvature, turn / length))
+
+
+def path_left(xy_yaw, index):
+    """Odometry path length [m] from snapshot ``index`` of ``xy_yaw`` ((N, 3) x y yaw, one segment: the
+    segments' frames differ) to its last; NaN for an index outside, or a NaN pose on the way."""
+    n = len(xy_yaw)
+    if not 0 <= index < n:
+        return math.nan
+    rest = np.asarray(xy_yaw[index:, :2], dtype=float)
+    return float(np.hypot(*np.diff(rest, axis=0).T).sum()) if len(rest) > 1 else 0.0
+
+
+def end_speed_limit(left, params):
+    """The feedforward law's bound on linear [m/s] with ``left`` [m] of path to the route's end (NaN or
+    another law: none, max_linear)."""
+    if params.law != "feedforward" or not math.isfinite(left):
+        return params.max_linear
+    return min(params.max_linear, max(params.end_speed, params.end_gain * left))
+
+
+def feedforward_curvature(curvature, params):
+    """The curvature [rad/m] the feedforward law turns by: ``curvature_deadband`` taken off its magnitude
+    (0 below it); 0 for a NaN curvature or another law."""
+    if params.law != "feedforward" or not math.isfinite(curvature):
+        return 0.0
+    return math.copysign(max(0.0, abs(curvature) - params.curvature_deadband), curvature)
+
+
+def velocity(heading, reverse=False, params=RouteFollowingControllerParams(), offset=math.nan, curvature=math.nan,
+             left=math.nan):
     """(linear [m/s], angular [rad/s]) for a relative heading [rad, + = left].
 
-    ``offset`` is the off-route direction Tx of the same snapshot (NaN: none).
+    ``offset`` is the off-route direction Tx of the same snapshot (NaN: none);
+    ``curvature`` the taught path's ahead in travel order (:func:`path_curvature`,
+    rad/m, + = left; NaN: none) and ``left`` the path [m] to the route's end
+    (:func:`path_left`; NaN: unknown), used by the feedforward law only.
 
     Examples
     --------
@@ -106,30 +206,53 @@ def velocity(heading, reverse=False, params=RouteFollowingControllerParams(), of
     h = steering_heading(heading, reverse)
     if abs(h) > params.rotate_threshold:
         return 0.0, math.copysign(params.rotate_speed, h)
-    # The speed follows the heading error only: a correction towards the route is no reason to slow down.
-    linear = params.max_linear * min(1.0, params.full_speed_heading / max(abs(h), 1e-9))
+    # The speed follows the heading error (and the route's end) only: a correction towards the route is no
+    # reason to slow down.
+    linear = end_speed_limit(left, params) * min(1.0, params.full_speed_heading / max(abs(h), 1e-9))
     steer = h + correction(offset, reverse, params)
-    angular = max(-params.max_angular, min(params.max_angular, params.angular_gain * steer))
+    feedforward = linear * feedforward_curvature(curvature, params)
+    angular = max(-params.max_angular, min(params.max_angular, params.angular_gain * steer + feedforward))
     return linear, angular
 
 
 class RouteFollowingController:
     """Keeps the last hypothesis and says what to command at a given time.
 
-    The node calls :meth:`on_hypothesis` per hypothesis and :meth:`command`
-    at its control rate; stale, missing or failed hypotheses give (0, 0).
+    The node calls :meth:`on_layout` per loaded memory, :meth:`on_hypothesis`
+    per hypothesis and :meth:`command` at its control rate; stale, missing or
+    failed hypotheses give (0, 0).
     """
 
     def __init__(self, params=None):
         self.params = (params or RouteFollowingControllerParams()).check()
-        self._last = None   # (time, heading, reverse, localized, offset)
+        self._last = None   # (time, heading, reverse, localized, offset, index)
         self._gate = CommandGate()
+        self._path = np.zeros((0, 3))   # (N, 3) x y yaw of the loaded memory's snapshots
+        self._starts = []
+
+    def on_layout(self, size, segment_starts, poses):
+        """A loaded memory (aligner layout): ``size`` snapshots, (size, 7) odometry ``poses``
+        (x y z qx qy qz qw; empty or of another length: no feedforward)."""
+        p = np.asarray(poses, dtype=float)
+        ok = size > 0 and p.size == 7 * size
+        self._path = path_yaws(p) if ok else np.zeros((0, 3))
+        self._starts = [int(s) for s in segment_starts]
+
+    def curvature(self, index):
+        """The loaded path's curvature ahead of snapshot ``index`` (:func:`path_curvature`; NaN: none)."""
+        return path_curvature(self._path, self._starts, index, self.params.lookahead_m, self.params.max_curvature)
+
+    def left(self, index):
+        """Path [m] from snapshot ``index`` to the loaded memory's last, within its last segment (NaN:
+        ``index`` in an earlier segment, whose poses are in another frame, or unknown)."""
+        last = max([0] + self._starts)
+        return path_left(self._path[last:], index - last) if index >= last else math.nan
 
     def on_hypothesis(self, now, heading, reverse, localized=True, index=0, offset=math.nan):
         if index < 0 or not math.isfinite(heading):
             self._last = None
             return
-        self._last = (now, heading, reverse, localized, offset)
+        self._last = (now, heading, reverse, localized, offset, index)
 
     def reset(self):
         self._last = None
@@ -143,7 +266,7 @@ class RouteFollowingController:
     def command(self, now):
         if self._last is None:
             return 0.0, 0.0
-        t, heading, reverse, localized, offset = self._last
+        t, heading, reverse, localized, offset, index = self._last
         if not localized or now - t > self.params.timeout:
             return 0.0, 0.0
-        return velocity(heading, reverse, self.params, offset)
+        return velocity(heading, reverse, self.params, offset, self.curvature(index), self.left(index))
