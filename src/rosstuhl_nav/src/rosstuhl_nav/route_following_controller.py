@@ -147,3 +147,54 @@ class RouteFollowingController:
         if not localized or now - t > self.params.timeout:
             return 0.0, 0.0
         return velocity(heading, reverse, self.params, offset)
+
+
+class RouteFollowingControllerRunner:
+    """The node's triggering without ROS: a command on each hypothesis, a timer for keep-alive and stale zero.
+
+    The old node published on a ``rate`` Hz timer only, so a fresh heading
+    waited 0 - 1/rate s (25 ms on average at 20 Hz) before it reached
+    ``cmd_vel``.  Now :meth:`on_hypothesis` publishes at once, and
+    :meth:`on_timer` (called at ``params.rate`` Hz) publishes only when
+    nothing went out for a timer period: it repeats a still-fresh command
+    (the velocity controller stops the chair after 0.2 s without
+    ``cmd_vel``, and hypotheses may come slower than that) and sends the
+    stale-command zero once the last hypothesis is older than
+    ``params.timeout`` (:meth:`RouteFollowingController.output`: one zero,
+    then silence).
+
+    Parameters
+    ----------
+    core : RouteFollowingController
+    publish : callable ((linear [m/s], angular [rad/s])) -> None
+    Times ``now`` [s] are the node's clock (``rospy.get_time()``: sim time
+    under ``/use_sim_time``).  Thread-safe: the node's subscriber and timer
+    run on different threads.
+    """
+
+    def __init__(self, core, publish):
+        import threading
+        self.core, self._publish = core, publish
+        self._lock = threading.Lock()
+        self._last_sent = -math.inf   # [s] when a command last went out
+
+    def _send(self, now):
+        out = self.core.output(now)   # None while idle: cmd_vel is free for other drivers
+        if out is not None:
+            self._publish(out)
+            self._last_sent = now
+        return out
+
+    def on_hypothesis(self, now, heading, reverse, localized=True, index=0, offset=math.nan):
+        """A new hypothesis (arrival time ``now``): its command goes out now; returns it (or None)."""
+        with self._lock:
+            self.core.on_hypothesis(now, heading, reverse, localized, index, offset)
+            return self._send(now)
+
+    def on_timer(self, now):
+        """The ``rate`` Hz tick: keep-alive or the stale zero when nothing went out for a period; returns it."""
+        with self._lock:
+            # Slack of a tenth of a period: a tick a little early must not skip a repeat it owes.
+            if now - self._last_sent < 0.9 / self.core.params.rate:
+                return None
+            return self._send(now)
