@@ -47,8 +47,27 @@ class StorageTest(unittest.TestCase):
         cls.stop = proxy("visual_navigation/recorder/stop", StopRecording)
         cls.mark = proxy("visual_navigation/recorder/mark_place", MarkPlace)
         deadline = rospy.get_time() + 20
-        while cls.odom.get_num_connections() == 0 or cls.image.get_num_connections() == 0:
+        while cls.odom.get_num_connections() == 0:
             assert rospy.get_time() < deadline, "the recorder does not subscribe"
+            rospy.sleep(0.05)
+        rospy.sleep(0.5)
+        # Idle, the recorder takes no images (they cost a share of a core for nothing during a repeat).
+        assert cls.image.get_num_connections() == 0, "an idle recorder subscribes to the images"
+
+    def start_session(self, prefix):
+        """start, then wait for the recorder's image subscription (made before start answers)."""
+        started = self.start(prefix)
+        self.assertTrue(started.success, started.message)
+        deadline = rospy.get_time() + 5
+        while self.image.get_num_connections() == 0:
+            self.assertLess(rospy.get_time(), deadline, "the recording recorder does not take the images")
+            rospy.sleep(0.02)
+        return started
+
+    def assert_images_dropped(self):
+        deadline = rospy.get_time() + 5
+        while self.image.get_num_connections() > 0:
+            self.assertLess(rospy.get_time(), deadline, "the stopped recorder still takes the images")
             rospy.sleep(0.05)
 
     def drive(self, metres, first="A", last="B", x0=0.0):
@@ -82,12 +101,12 @@ class StorageTest(unittest.TestCase):
 
     def test_1_record_index_plan(self):
         self.assertFalse(self.mark("A").success)            # not recording
-        started = self.start("demo")
-        self.assertTrue(started.success, started.message)
+        started = self.start_session("demo")
         self.assertFalse(self.start("demo").success)        # already recording
         self.drive(3.0)
         stopped = self.stop()
         self.assertTrue(stopped.success, stopped.message)
+        self.assert_images_dropped()
         self.assertEqual(stopped.session, started.session)
         self.assertGreaterEqual(stopped.snapshot_count, 6)
         memory = self.wait_for_memory(started.session)
@@ -105,8 +124,7 @@ class StorageTest(unittest.TestCase):
         self.assertEqual(self.plan([]).message, "empty itinerary: give at least two places")
 
     def test_2_killed_recorder_recovers_and_never_overwrites(self):
-        started = self.start("demo")
-        self.assertTrue(started.success, started.message)
+        started = self.start_session("demo")
         self.drive(2.0, first="C", last=None, x0=10.0)
         rospy.sleep(0.5)                                    # > flush_period
         master = rosgraph.Master("/storage_test")

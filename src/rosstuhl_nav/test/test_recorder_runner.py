@@ -99,3 +99,61 @@ def test_after_a_complete_stop_the_new_memory_gets_its_tau(tmp_path):
     ok, message, session, count = runner.stop()     # no images: no snapshots, so no tau, and the stop still succeeds
     assert ok and count == 0 and message.startswith(f"no tau calibrated: session '{session}': 0 snapshots")
     assert logs and logs[0][0] == "warn"
+
+
+class Subscriptions:
+    """What the node's rospy.Subscriber calls would leave live: (topic, connect) per handle."""
+
+    def __init__(self):
+        self.live = []
+
+    def __call__(self, topic, cls, connect):
+        sub = Subscriptions.Handle(self, (topic, connect))
+        self.live.append(sub.key)
+        return sub
+
+    class Handle:
+        def __init__(self, owner, key):
+            self.owner, self.key = owner, key
+
+        def unregister(self):
+            self.owner.live.remove(self.key)
+
+
+def switch_topics():
+    import roslib.message
+    from sensor_msgs.msg import CompressedImage, Image
+    from rosstuhl_nav.recorder import DEFAULT_TOPICS
+    topics, problems = parse_topics([list(t) for t in DEFAULT_TOPICS] + [["cam/compressed",
+                                                                          "sensor_msgs/CompressedImage"]],
+                                    roslib.message.get_message_class)
+    assert problems == [] and any(c is Image for _, c in topics) and any(c is CompressedImage for _, c in topics)
+    return topics
+
+
+def test_an_idle_recorder_subscribes_to_no_images_and_a_session_to_all_topics(tmp_path):
+    from rosstuhl_nav.recorder import TopicSwitch
+    subs, topics = Subscriptions(), switch_topics()
+    runner, out = make(tmp_path, min_free_bytes=0)
+    runner.switch = TopicSwitch(topics, subs)
+    idle = sorted(t for t, _ in subs.live)
+    assert "sensors/omnicamera/image_raw" not in idle and "cam/compressed" not in idle
+    assert "odom" in idle and "sensors/omnicamera/omni_info" in idle and len(idle) == len(topics) - 2
+    ok, _, session = runner.start("demo")
+    assert ok and sorted(t for t, _ in subs.live) == sorted(t for t, _ in topics)
+    assert ("sensors/omnicamera/image_raw", True) in subs.live        # the images wait for their connection
+    assert runner.start("again")[0] is False and len(subs.live) == len(topics)   # refused: nothing doubled
+    assert runner.stop()[0] is True
+    assert sorted(t for t, _ in subs.live) == idle                    # stopped: images dropped again
+    runner.switch.close()
+    assert subs.live == []
+
+
+def test_a_refused_start_leaves_the_images_unsubscribed(tmp_path):
+    from rosstuhl_nav.recorder import TopicSwitch
+    subs, topics = Subscriptions(), switch_topics()
+    runner, out = make(tmp_path, min_free_bytes=2 ** 62)              # too little free space: refused
+    runner.switch = TopicSwitch(topics, subs)
+    assert runner.start("demo")[0] is False
+    assert all(t != "sensors/omnicamera/image_raw" for t, _ in subs.live)
+    assert runner.stop()[0] is False and len(subs.live) == len(topics) - 2

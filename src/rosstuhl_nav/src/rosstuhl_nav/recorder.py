@@ -298,6 +298,53 @@ def parse_topics(entries, message_class):
     return pairs, problems
 
 
+# Message types whose subscription costs a share of a core for nothing while no session runs (rospy
+# deserialises every frame): subscribed only while recording.
+HEAVY_TYPES = ("sensor_msgs/Image", "sensor_msgs/CompressedImage")
+
+
+class TopicSwitch:
+    """Which recorded topics are subscribed: light ones always, heavy ones (images) only while recording.
+
+    An idle recorder that kept its image subscription cost 4.6 % of a core
+    during a repeat (docs/performance.md, "Closed-loop latency").
+
+    Parameters
+    ----------
+    topics : [(topic, message class)] as :func:`parse_topics` returns them
+    subscribe : callable (topic, message class, connect) -> handle with ``unregister()`` (a rospy.Subscriber
+        in the node); ``connect`` is True for the heavy topics, subscribed as a session starts: the node
+        then waits briefly for a publisher's connection
+    heavy : message type names subscribed only while recording
+    """
+
+    def __init__(self, topics, subscribe, heavy=HEAVY_TYPES):
+        self._subscribe = subscribe
+        self.heavy = [(t, c) for t, c in topics if getattr(c, "_type", "") in heavy]
+        self._always = [subscribe(t, c, False) for t, c in topics if (t, c) not in self.heavy]
+        self._while_recording = []
+
+    def update(self, recording):
+        """Subscribe the heavy topics when ``recording`` turns true, drop them when it turns false."""
+        if recording and not self._while_recording:
+            self._while_recording = [self._subscribe(t, c, True) for t, c in self.heavy]
+        elif not recording:
+            self.drop(self._while_recording)
+
+    def subscribed(self):
+        """The number of live subscriptions (light + heavy)."""
+        return len(self._always) + len(self._while_recording)
+
+    def close(self):
+        self.drop(self._while_recording)
+        self.drop(self._always)
+
+    @staticmethod
+    def drop(handles):
+        while handles:
+            handles.pop().unregister()
+
+
 def status_msg(recorder, session, stamp):
     """rosstuhl_nav/RecorderStatus of ``recorder`` now (``session``: the one to report when not recording)."""
     from rosstuhl_nav.msg import RecorderStatus
@@ -327,11 +374,17 @@ class RecorderRunner:
     after_stop : callable (session) -> str, optional
         Run after a session stopped complete (the node: calibrate its tau, memory_tau.py); what it
         returns is the StopRecording message.
+    switch : TopicSwitch, optional
+        Told whether a session runs after every start and stop, so images are
+        subscribed only while recording (subscribed before the session begins,
+        so its first frames are not lost to the connection set-up).
     """
 
-    def __init__(self, recorder, clock, publish_status, log=lambda level, text: None, after_stop=None):
+    def __init__(self, recorder, clock, publish_status, log=lambda level, text: None, after_stop=None,
+                 switch=None):
         self.recorder, self.clock, self._publish, self.log = recorder, clock, publish_status, log
         self.after_stop = after_stop
+        self.switch = switch
         self.last_session = ""
 
     def recover(self):
@@ -352,9 +405,11 @@ class RecorderRunner:
 
     def start(self, prefix):
         """StartRecording: (success, message, session)."""
+        self._switch(True)
         try:
             session = self.recorder.start(prefix or None)
         except (RecorderError, ValueError, OSError) as exc:
+            self._switch(self.recorder.recording)   # refused: idle again, unless already recording
             return False, str(exc), ""
         self.log("info", f"recording session {session}")
         self.last_session = session
@@ -364,7 +419,7 @@ class RecorderRunner:
     def stop(self):
         """StopRecording: (success, message, session, snapshots)."""
         try:
-            session, count = self.recorder.stop()
+            session, count = self._stop()
         except IncompleteSession as exc:   # ended, but not all of it reached the disk
             self.log("error", str(exc))
             self.publish_status()
@@ -375,6 +430,16 @@ class RecorderRunner:
         self.publish_status()
         self.log("info", f"session {session} stopped, {count} snapshots")
         return True, self.after_stop(session) if self.after_stop else "", session, count
+
+    def _stop(self):
+        try:
+            return self.recorder.stop()
+        finally:
+            self._switch(self.recorder.recording)
+
+    def _switch(self, recording):
+        if self.switch is not None:
+            self.switch.update(recording)
 
     def mark(self, place):
         """MarkPlace: (success, message)."""
