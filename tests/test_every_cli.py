@@ -79,6 +79,11 @@ MISTAKES = {
     "rosstuhl_sim/nodes/suite": [
         (["/nonexistent/suite.yaml"], r"^suite: /nonexistent/suite.yaml: cannot read the suite \(.*No such file"),
     ],
+    "rosstuhl_sim/scripts/latency_bench": [
+        (["--bogus"], r"^latency_bench: error: unrecognized arguments: --bogus$"),
+        (["--json", "/nonexistent/latency.json"], r"^latency_bench: error: --json /nonexistent/latency.json: "
+                                                  r"no such folder$"),
+    ],
     "rosstuhl_sim/scripts/safety_table": [
         (["--trials", "0"], r"^safety_table: error: argument --trials: must be in 1..1000, got 0$"),
     ],
