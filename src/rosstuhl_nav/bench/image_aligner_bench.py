@@ -16,7 +16,11 @@ omnidirectional views (rosstuhl_nav.synthetic):
   ``off_route_directions`` call (the aligner now), and with ``off_route``
   off; with the ratios, and whether the two ways gave identical offsets,
 - the ratio of what one view costs when snapshots are preprocessed at load
-  versus re-preprocessing the window's snapshots for every view.
+  versus re-preprocessing the window's snapshots for every view,
+- the same global view through the relocalization index
+  (``~global_index_above`` below N: the exact VCA and off-route term on the
+  index's ``~global_candidates`` = 256 snapshots only), and whether its best
+  snapshot is brute force's.
 Global-view times are wall time (``*_ms``) and process CPU time over every
 thread (``*_cpu_ms``), each the least of the repeats, with the load average:
 on a machine shared with other work the wall time mostly measures the
@@ -76,6 +80,18 @@ def align_per_snapshot_loop(al, image, info):
     return idx, headings, np.asarray(D, dtype=float), al.memory.stamps[idx], al.memory.reverse[idx], offsets
 
 
+def global_index(pre, config, mem, view, info, brute, repeat):
+    """The global view through the relocalization index: wall / CPU ms, and is its best snapshot brute force's."""
+    al = image_aligner.ImageAligner(pre, idf=config["idf"], global_index_above=1)
+    al.load(mem)
+    al.set_window(0, -1)
+    t, c = best_of_wall_cpu(lambda: al.align(view, info), repeat)
+    out = al.align(view, info)
+    same = int(out[0][np.argmin(out[2])]) == int(brute[0][np.argmin(brute[2])])
+    return {"global_index_ms": round(1e3 * t, 2), "global_index_cpu_ms": round(1e3 * c, 2),
+            "global_index_candidates": int(len(out[0])), "global_index_same_best": bool(same)}
+
+
 def main():
     here = os.path.dirname(os.path.abspath(__file__))
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
@@ -123,6 +139,7 @@ def main():
             figures.update(global_loop_ms=round(1e3 * t_loop, 1), loop_over_batch=round(t_loop / t_batch, 1),
                            loop_over_batch_cpu=round(cpu_loop / cpu_batch, 1),
                            identical=bool(np.array_equal(old[5], new[5]) and np.array_equal(old[2], new[2])))
+        figures.update(global_index(pre, config, mem, view, info, new, args.repeat))
         al.off_route = False
         t_off, cpu_off = best_of_wall_cpu(lambda: al.align(view, info), args.repeat)
         per_view_naive = t_window + 11 * t_pre   # re-preprocessing the 11 window snapshots for every view
