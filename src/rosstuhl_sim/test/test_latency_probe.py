@@ -1,10 +1,9 @@
-"""The latency probe's arithmetic (LatencyProbe): matching commands to hypotheses, spreads, CPU shares."""
+"""The latency probe's arithmetic (LatencyProbe): finding the command that carries each view, spreads, CPU shares."""
 import math
 
 import pytest
 
-from rosstuhl_sim.latency_probe import (MATCH_WINDOW_S, LatencyProbe, cpu_shares, next_command, report_lines,
-                                        spread)
+from rosstuhl_sim.latency_probe import LatencyProbe, cpu_shares, next_command, report_lines, spread
 
 
 def test_spread_in_milliseconds_and_empty_is_nan():
@@ -14,25 +13,55 @@ def test_spread_in_milliseconds_and_empty_is_nan():
     assert e["n"] == 0 and math.isnan(e["p95_ms"])
 
 
-def test_the_next_command_is_the_first_at_or_after_the_hypothesis_arrival():
-    hyps = [(1.050, 1.000), (1.150, 1.100), (5.000, 4.950)]      # (arrival, view stamp)
-    cmds = [1.040, 1.052, 1.151, 1.200]
+def test_the_carrying_command_is_the_first_new_value_after_the_previous_hypothesis():
+    hyps = [(1.050, 1.000, True), (1.150, 1.100, True), (5.000, 4.950, True)]   # (arrival, view stamp, localized)
+    cmds = [(0.990, (0.5, 0.0)), (1.052, (0.5, 0.1)), (1.100, (0.5, 0.1)),     # a keep-alive repeats 0.1
+            (1.148, (0.5, 0.2)), (1.200, (0.5, 0.2))]
     lat, unmatched = next_command(hyps, cmds)
-    assert lat == pytest.approx([0.052, 0.051])                   # 1.040 came before: not this view's command
-    assert unmatched == 1                                         # nothing within the window after 5.0 s
+    # 0.990 came before the view was taken; 1.148 overtook its hypothesis (1.150) on the way to the probe.
+    assert lat == pytest.approx([0.052, 0.048])
+    assert unmatched == 1                                          # nothing new within the window after 5.0 s
+
+
+def test_a_repeated_value_or_an_unlocalized_view_is_not_measured():
+    hyps = [(1.05, 1.0, True), (1.15, 1.1, True), (1.25, 1.2, False), (1.35, 1.3, True)]
+    cmds = [(1.06, (0.5, 0.1)), (1.16, (0.5, 0.1)), (1.26, (0.0, 0.0)), (1.36, (0.5, 0.3))]
+    lat, unmatched = next_command(hyps, cmds)
+    assert lat == pytest.approx([0.06, 0.06]) and unmatched == 1   # the second view's command repeats the first's
+
+
+def simulate(triggered, frames=300, fps=13.1, through=0.040, reaction=0.002, probe_late=0.0):
+    """Commands of a controller on a 20 Hz timer or triggered per hypothesis; the probe sees hypotheses late.
+
+    (A camera rate that is no simple fraction of the timer's, so the timer's wait takes every phase.)
+    """
+    stamps = [k / fps for k in range(frames)]
+    at_controller = [s + through for s in stamps]
+    if triggered:
+        times = [a + reaction for a in at_controller]
+        cmds = [(t, (0.5, 0.001 * (k + 1))) for k, t in enumerate(times)]
+    else:
+        ticks = [k / 20 + 0.013 for k in range(int(frames / fps * 20) + 20)]
+        cmds, k = [], -1
+        for t in ticks:
+            while k + 1 < frames and at_controller[k + 1] <= t:
+                k += 1
+            cmds.append((t, (0.5, 0.001 * (k + 1))))
+    hyps = [(a + probe_late, s, True) for a, s in zip(at_controller, stamps)]
+    return next_command(hyps, cmds)
 
 
 def test_a_timer_driven_controller_shows_its_wait_and_a_triggered_one_does_not():
-    """The old node: commands on a 20 Hz timer; the new: one per hypothesis, 2 ms later."""
-    stamps = [k / 15 for k in range(300)]                         # a 15 Hz camera
-    arrivals = [s + 0.040 for s in stamps]                        # 40 ms through the aligner and localizer
-    timer = [k / 20 + 0.013 for k in range(401)]
-    triggered = [a + 0.002 for a in arrivals]
-    old, _ = next_command(list(zip(arrivals, stamps)), timer)
-    new, _ = next_command(list(zip(arrivals, stamps)), triggered)
-    assert spread(new)["max_ms"] == pytest.approx(42.0)
+    old, _ = simulate(False)
+    new, unmatched = simulate(True)
+    assert unmatched == 0 and spread(new)["max_ms"] == pytest.approx(42.0)
     assert 60.0 < spread(old)["p95_ms"] <= 90.0                   # up to a whole timer period more
     assert spread(old)["p50_ms"] > spread(new)["p50_ms"] + 15.0
+
+
+def test_a_probe_that_wakes_late_still_finds_the_triggered_command():
+    late, unmatched = simulate(True, probe_late=0.030)           # the probe sees each hypothesis 30 ms late
+    assert unmatched == 0 and spread(late)["max_ms"] == pytest.approx(42.0)
 
 
 def test_cpu_shares_over_the_repeat_window():
@@ -48,21 +77,22 @@ def test_summary_and_its_lines():
         t = 10.0 + k * 0.1
         probe.on_result(t + 0.03, t)
         probe.on_hypothesis(t + 0.035, t, localized=k != 3)       # one unlocalized view: not measured
-        probe.on_cmd_vel(t + 0.037)
+        probe.on_cmd_vel(t + 0.037, (0.5, 0.01 * k))
         probe.on_cpu(t, "/recorder", 0.001 * k)
     s = probe.summary()
     assert s["stamp_to_result"]["n"] == 10 and s["stamp_to_result"]["p50_ms"] == pytest.approx(30.0)
+    assert s["stamp_to_hypothesis"]["n"] == 9
     assert s["stamp_to_cmd_vel"]["n"] == 9 and s["stamp_to_cmd_vel"]["max_ms"] == pytest.approx(37.0)
     assert s["hypotheses_without_command"] == 0 and s["repeat_s"] == pytest.approx(0.9)
     assert s["cpu_share"]["/recorder"] == pytest.approx(0.01)
     lines = report_lines(s)
     assert lines[2].startswith("image stamp -> next cmd_vel: p50 37.0 ms") and "/recorder 1.0" in lines[-1]
-    assert f"within {MATCH_WINDOW_S:g} s: 0" in lines[3]
+    assert lines[3].endswith("could not be told apart: 0")
 
 
 def test_a_clock_that_goes_back_starts_the_commands_again():
     probe = LatencyProbe()
-    probe.on_cmd_vel(100.0)
-    probe.on_cmd_vel(0.5)                                         # a new sim time
+    probe.on_cmd_vel(100.0, (0.5, 0.0))
+    probe.on_cmd_vel(0.5, (0.5, 0.1))                            # a new sim time
     probe.on_hypothesis(0.4, 0.38)
     assert probe.summary()["stamp_to_cmd_vel"]["max_ms"] == pytest.approx(120.0)

@@ -7,19 +7,24 @@ A probe on the demo's master (``nodes/latency_probe_node``, started by
 * ``visual_navigation/aligner/result`` and ``visual_navigation/localizer/hypothesis``
   carry the header of the camera view they were computed from, so
   ``arrival - header.stamp`` is the image stamp -> result (hypothesis) latency;
-* ``cmd_vel`` has no header: for each localized hypothesis, **stamp -> next
-  cmd_vel** is the arrival of the first ``cmd_vel`` at or after that
-  hypothesis' arrival, minus the view's stamp -- the earliest command that
-  can carry that view.  A command that overtakes its hypothesis on the way
-  to the probe (its own thread) is not matched, so the figure errs high.
-  Hypotheses with no command within :data:`MATCH_WINDOW_S` (the controller
-  idle, the goal over) are counted, not measured.
+* ``cmd_vel`` has no header, so the command that carries a view is found
+  by its value: **stamp -> next cmd_vel** is, for each localized
+  hypothesis, the arrival of the first ``cmd_vel`` that arrives after the
+  previous hypothesis did and whose value differs from the command before
+  it (a keep-alive repeats the last value; a new hypothesis gives a new
+  one), minus the view's stamp.  Not by arrival order alone: on a loaded
+  machine the probe wakes late, and a command that left the controller
+  after its hypothesis may reach the probe's callback first.  Hypotheses
+  whose command cannot be told apart (the same value as the one before,
+  nothing before the next hypothesis or within :data:`MATCH_WINDOW_S`: the
+  controller idle, the goal over) are counted, not measured.
 
 It also keeps the CPU time of each node (``/proc/<pid>/stat``, sampled by
 the node) to report each node's share of a core over the repeat (the
 first to the last hypothesis).  Times in seconds; figures in ms.
 """
 import bisect
+import math
 
 import numpy as np
 
@@ -36,15 +41,25 @@ def spread(values_s):
 
 
 def next_command(hypotheses, commands, window=MATCH_WINDOW_S):
-    """(latencies [s], unmatched count): for each (arrival, stamp) hypothesis, first command arrival >= its arrival.
+    """(latencies [s], unmatched count) of the commands that carry each hypothesis' view.
 
-    ``commands`` are arrival times in increasing order.
+    ``hypotheses``: (arrival, stamp, localized) in arrival order;
+    ``commands``: (arrival, value) in arrival order.  The command of
+    hypothesis k is the first one arriving after hypothesis k - 1 did (and
+    after view k's stamp), before hypothesis k + 1 and within ``window`` of
+    hypothesis k's arrival, whose value differs from its predecessor's.
+    Only localized hypotheses are measured.
     """
-    out, unmatched = [], 0
-    for arrival, stamp in hypotheses:
-        i = bisect.bisect_left(commands, arrival)
-        if i < len(commands) and commands[i] - arrival <= window:
-            out.append(commands[i] - stamp)
+    changes = [t for i, (t, v) in enumerate(commands) if i == 0 or v != commands[i - 1][1]]
+    out, unmatched, previous = [], 0, -math.inf
+    for k, (arrival, stamp, localized) in enumerate(hypotheses):
+        following = hypotheses[k + 1][0] if k + 1 < len(hypotheses) else math.inf
+        i = bisect.bisect_left(changes, max(previous, stamp))
+        previous = arrival
+        if not localized:
+            continue
+        if i < len(changes) and changes[i] < following and changes[i] - arrival <= window:
+            out.append(changes[i] - stamp)
         else:
             unmatched += 1
     return out, unmatched
@@ -78,13 +93,13 @@ class LatencyProbe:
         self.results.append((arrival, stamp))
 
     def on_hypothesis(self, arrival, stamp, localized=True):
-        if localized:
-            self.hypotheses.append((arrival, stamp))
+        self.hypotheses.append((arrival, stamp, bool(localized)))
 
-    def on_cmd_vel(self, arrival):
-        if self.commands and arrival < self.commands[-1]:   # the clock went back (a new sim time): start again
+    def on_cmd_vel(self, arrival, value):
+        """A command (``value``: e.g. (linear.x, angular.z)) arrived."""
+        if self.commands and arrival < self.commands[-1][0]:   # the clock went back (a new sim time): start again
             self.commands.clear()
-        self.commands.append(arrival)
+        self.commands.append((arrival, value))
 
     def on_cpu(self, t, node, cpu_seconds):
         self.cpu.append((t, node, cpu_seconds))
@@ -93,10 +108,10 @@ class LatencyProbe:
         """Dict of the figures: stamp -> result / hypothesis / next cmd_vel spreads, unmatched count, CPU shares."""
         to_cmd, unmatched = next_command(self.hypotheses, self.commands)
         out = {"stamp_to_result": spread([a - s for a, s in self.results]),
-               "stamp_to_hypothesis": spread([a - s for a, s in self.hypotheses]),
+               "stamp_to_hypothesis": spread([a - s for a, s, ok in self.hypotheses if ok]),
                "stamp_to_cmd_vel": spread(to_cmd), "hypotheses_without_command": unmatched}
         if self.hypotheses:
-            start, end = self.hypotheses[0][0], self.hypotheses[-1][0]
+            start, end = self.hypotheses[0][0], self.hypotheses[-1][0]   # the repeat
             out["repeat_s"] = round(end - start, 1)
             out["cpu_share"] = cpu_shares(self.cpu, start, end)
         return out
@@ -111,7 +126,7 @@ def report_lines(summary):
         s = summary.get(key, spread([]))
         lines.append(f"{what}: p50 {s['p50_ms']} ms, p95 {s['p95_ms']} ms, max {s['max_ms']} ms (n = {s['n']})")
     unmatched = summary.get("hypotheses_without_command", 0)
-    lines.append(f"hypotheses with no cmd_vel within {MATCH_WINDOW_S:g} s: {unmatched}")
+    lines.append(f"localized hypotheses whose command could not be told apart: {unmatched}")
     shares = summary.get("cpu_share", {})
     if shares:
         top = sorted(shares.items(), key=lambda kv: -kv[1])
