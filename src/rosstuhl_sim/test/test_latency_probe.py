@@ -13,19 +13,20 @@ def test_spread_in_milliseconds_and_empty_is_nan():
     assert e["n"] == 0 and math.isnan(e["p95_ms"])
 
 
-def test_the_carrying_command_is_the_first_new_value_after_the_previous_hypothesis():
-    hyps = [(1.050, 1.000, True), (1.150, 1.100, True), (5.000, 4.950, True)]   # (arrival, view stamp, localized)
-    cmds = [(0.990, (0.5, 0.0)), (1.052, (0.5, 0.1)), (1.100, (0.5, 0.1)),     # a keep-alive repeats 0.1
-            (1.148, (0.5, 0.2)), (1.200, (0.5, 0.2))]
+def test_the_carrying_command_is_the_first_with_its_value_after_the_view():
+    A, B, C = (0.5, 0.1), (0.5, 0.2), (0.5, 0.3)
+    hyps = [(1.050, 1.000, A), (1.150, 1.100, B), (5.000, 4.950, C)]      # (arrival, view stamp, expected)
+    cmds = [(0.990, A), (1.052, A), (1.100, A), (1.148, B), (1.200, B)]   # keep-alives repeat a value
     lat, unmatched = next_command(hyps, cmds)
     # 0.990 came before the view was taken; 1.148 overtook its hypothesis (1.150) on the way to the probe.
     assert lat == pytest.approx([0.052, 0.048])
-    assert unmatched == 1                                          # nothing new within the window after 5.0 s
+    assert unmatched == 1                                          # no command with C's value after 4.95 s
 
 
 def test_a_repeated_value_or_an_unlocalized_view_is_not_measured():
-    hyps = [(1.05, 1.0, True), (1.15, 1.1, True), (1.25, 1.2, False), (1.35, 1.3, True)]
-    cmds = [(1.06, (0.5, 0.1)), (1.16, (0.5, 0.1)), (1.26, (0.0, 0.0)), (1.36, (0.5, 0.3))]
+    A, B = (0.5, 0.1), (0.5, 0.3)
+    hyps = [(1.05, 1.0, A), (1.15, 1.1, A), (1.25, 1.2, None), (1.35, 1.3, B)]
+    cmds = [(1.06, A), (1.16, A), (1.26, (0.0, 0.0)), (1.36, B)]
     lat, unmatched = next_command(hyps, cmds)
     assert lat == pytest.approx([0.06, 0.06]) and unmatched == 1   # the second view's command repeats the first's
 
@@ -37,17 +38,17 @@ def simulate(triggered, frames=300, fps=13.1, through=0.040, reaction=0.002, pro
     """
     stamps = [k / fps for k in range(frames)]
     at_controller = [s + through for s in stamps]
+    value = [(0.5, 0.001 * (k + 1)) for k in range(frames)]
     if triggered:
-        times = [a + reaction for a in at_controller]
-        cmds = [(t, (0.5, 0.001 * (k + 1))) for k, t in enumerate(times)]
+        cmds = [(a + reaction, v) for a, v in zip(at_controller, value)]
     else:
-        ticks = [k / 20 + 0.013 for k in range(int(frames / fps * 20) + 20)]
         cmds, k = [], -1
-        for t in ticks:
+        for t in [k / 20 + 0.013 for k in range(int(frames / fps * 20) + 20)]:
             while k + 1 < frames and at_controller[k + 1] <= t:
                 k += 1
-            cmds.append((t, (0.5, 0.001 * (k + 1))))
-    hyps = [(a + probe_late, s, True) for a, s in zip(at_controller, stamps)]
+            if k >= 0:
+                cmds.append((t, value[k]))
+    hyps = [(a + probe_late, s, v) for a, s, v in zip(at_controller, stamps, value)]
     return next_command(hyps, cmds)
 
 
@@ -60,7 +61,7 @@ def test_a_timer_driven_controller_shows_its_wait_and_a_triggered_one_does_not()
 
 
 def test_a_probe_that_wakes_late_still_finds_the_triggered_command():
-    late, unmatched = simulate(True, probe_late=0.030)           # the probe sees each hypothesis 30 ms late
+    late, unmatched = simulate(True, probe_late=0.100)           # the probe sees each hypothesis 100 ms late
     assert unmatched == 0 and spread(late)["max_ms"] == pytest.approx(42.0)
 
 
@@ -76,7 +77,7 @@ def test_summary_and_its_lines():
     for k in range(10):
         t = 10.0 + k * 0.1
         probe.on_result(t + 0.03, t)
-        probe.on_hypothesis(t + 0.035, t, localized=k != 3)       # one unlocalized view: not measured
+        probe.on_hypothesis(t + 0.035, t, None if k == 3 else (0.5, 0.01 * k))   # one unlocalized view
         probe.on_cmd_vel(t + 0.037, (0.5, 0.01 * k))
         probe.on_cpu(t, "/recorder", 0.001 * k)
     s = probe.summary()
@@ -87,12 +88,12 @@ def test_summary_and_its_lines():
     assert s["cpu_share"]["/recorder"] == pytest.approx(0.01)
     lines = report_lines(s)
     assert lines[2].startswith("image stamp -> next cmd_vel: p50 37.0 ms") and "/recorder 1.0" in lines[-1]
-    assert lines[3].endswith("could not be told apart: 0")
+    assert lines[3].endswith("could not be told apart: 0") and len(s["raw"]["commands"]) == 10
 
 
 def test_a_clock_that_goes_back_starts_the_commands_again():
     probe = LatencyProbe()
     probe.on_cmd_vel(100.0, (0.5, 0.0))
     probe.on_cmd_vel(0.5, (0.5, 0.1))                            # a new sim time
-    probe.on_hypothesis(0.4, 0.38)
+    probe.on_hypothesis(0.4, 0.38, (0.5, 0.1))
     assert probe.summary()["stamp_to_cmd_vel"]["max_ms"] == pytest.approx(120.0)

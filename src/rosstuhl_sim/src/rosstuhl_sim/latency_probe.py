@@ -8,15 +8,15 @@ A probe on the demo's master (``nodes/latency_probe_node``, started by
   carry the header of the camera view they were computed from, so
   ``arrival - header.stamp`` is the image stamp -> result (hypothesis) latency;
 * ``cmd_vel`` has no header, so the command that carries a view is found
-  by its value: **stamp -> next cmd_vel** is, for each localized
-  hypothesis, the arrival of the first ``cmd_vel`` that arrives after the
-  previous hypothesis did and whose value differs from the command before
-  it (a keep-alive repeats the last value; a new hypothesis gives a new
-  one), minus the view's stamp.  Not by arrival order alone: on a loaded
-  machine the probe wakes late, and a command that left the controller
-  after its hypothesis may reach the probe's callback first.  Hypotheses
-  whose command cannot be told apart (the same value as the one before,
-  nothing before the next hypothesis or within :data:`MATCH_WINDOW_S`: the
+  by its value: the probe runs its own copy of the controller's core on the
+  same hypotheses (:class:`rosstuhl_nav.route_following_controller.RouteFollowingController`
+  with the controller's parameters) and **stamp -> next cmd_vel** is the
+  arrival of the first ``cmd_vel`` at or after the view's stamp with the
+  value that hypothesis gives, minus the stamp.  Not by arrival order: on a
+  loaded machine the probe's callbacks run late, and a command that left the
+  controller after its hypothesis often reaches the probe's callback first.
+  Hypotheses whose command cannot be told apart (the same value as the
+  hypothesis before, no such command within :data:`MATCH_WINDOW_S`: the
   controller idle, the goal over) are counted, not measured.
 
 It also keeps the CPU time of each node (``/proc/<pid>/stat``, sampled by
@@ -24,7 +24,6 @@ the node) to report each node's share of a core over the repeat (the
 first to the last hypothesis).  Times in seconds; figures in ms.
 """
 import bisect
-import math
 
 import numpy as np
 
@@ -43,25 +42,32 @@ def spread(values_s):
 def next_command(hypotheses, commands, window=MATCH_WINDOW_S):
     """(latencies [s], unmatched count) of the commands that carry each hypothesis' view.
 
-    ``hypotheses``: (arrival, stamp, localized) in arrival order;
-    ``commands``: (arrival, value) in arrival order.  The command of
-    hypothesis k is the first one arriving after hypothesis k - 1 did (and
-    after view k's stamp), before hypothesis k + 1 and within ``window`` of
-    hypothesis k's arrival, whose value differs from its predecessor's.
-    Only localized hypotheses are measured.
+    ``hypotheses``: (arrival, stamp, expected) in arrival order, ``expected``
+    the command value the controller gives for it (None: not measured, e.g.
+    not localized); ``commands``: (arrival, value) in arrival order.  The
+    command of a hypothesis is the first one arriving at or after its
+    view's stamp, within ``window`` of its arrival, with its expected value;
+    a hypothesis expecting the same value as the one before is counted as
+    unmatched (a keep-alive of that one would pass for it).
     """
-    changes = [t for i, (t, v) in enumerate(commands) if i == 0 or v != commands[i - 1][1]]
-    out, unmatched, previous = [], 0, -math.inf
-    for k, (arrival, stamp, localized) in enumerate(hypotheses):
-        following = hypotheses[k + 1][0] if k + 1 < len(hypotheses) else math.inf
-        i = bisect.bisect_left(changes, max(previous, stamp))
-        previous = arrival
-        if not localized:
+    times = [t for t, _ in commands]
+    out, unmatched, before = [], 0, None
+    for arrival, stamp, expected in hypotheses:
+        same, before = expected == before, expected
+        if expected is None:
             continue
-        if i < len(changes) and changes[i] < following and changes[i] - arrival <= window:
-            out.append(changes[i] - stamp)
-        else:
+        found = None
+        if not same:
+            for i in range(bisect.bisect_left(times, stamp), len(times)):
+                if times[i] - arrival > window:
+                    break
+                if commands[i][1] == expected:
+                    found = times[i]
+                    break
+        if found is None:
             unmatched += 1
+        else:
+            out.append(found - stamp)
     return out, unmatched
 
 
@@ -92,8 +98,9 @@ class LatencyProbe:
     def on_result(self, arrival, stamp):
         self.results.append((arrival, stamp))
 
-    def on_hypothesis(self, arrival, stamp, localized=True):
-        self.hypotheses.append((arrival, stamp, bool(localized)))
+    def on_hypothesis(self, arrival, stamp, expected):
+        """A hypothesis arrived; ``expected``: the command value it gives (None: not measured)."""
+        self.hypotheses.append((arrival, stamp, expected))
 
     def on_cmd_vel(self, arrival, value):
         """A command (``value``: e.g. (linear.x, angular.z)) arrived."""
@@ -105,15 +112,17 @@ class LatencyProbe:
         self.cpu.append((t, node, cpu_seconds))
 
     def summary(self):
-        """Dict of the figures: stamp -> result / hypothesis / next cmd_vel spreads, unmatched count, CPU shares."""
+        """Dict of the figures: stamp -> result / hypothesis / next cmd_vel spreads, unmatched count, CPU shares,
+    and the raw arrivals (``raw``) they come from."""
         to_cmd, unmatched = next_command(self.hypotheses, self.commands)
         out = {"stamp_to_result": spread([a - s for a, s in self.results]),
-               "stamp_to_hypothesis": spread([a - s for a, s, ok in self.hypotheses if ok]),
+               "stamp_to_hypothesis": spread([a - s for a, s, e in self.hypotheses if e is not None]),
                "stamp_to_cmd_vel": spread(to_cmd), "hypotheses_without_command": unmatched}
         if self.hypotheses:
             start, end = self.hypotheses[0][0], self.hypotheses[-1][0]   # the repeat
             out["repeat_s"] = round(end - start, 1)
             out["cpu_share"] = cpu_shares(self.cpu, start, end)
+        out["raw"] = {"results": self.results, "hypotheses": self.hypotheses, "commands": self.commands}
         return out
 
 
