@@ -6,6 +6,9 @@ import pytest
 
 from rosstuhl_nav.aligner_cascade import StageResult
 from rosstuhl_nav.localizer import Localizer, LocalizerParams
+from rosstuhl_nav.lost_detector import LostParams
+
+EQ42 = LostParams.equation_4_2()   # the dissertation's rule alone (the tests of tau below)
 
 
 def result(loc, stamp, centre, window, sharp=1.0, floor=0.0, stages=None):
@@ -57,7 +60,7 @@ def test_places_are_reached_in_order_and_stay_reached():
 
 
 def test_failure_fires_once_after_failure_time_above_tau():
-    loc = make(tau=0.5, failure_time=2.0)
+    loc = make(tau=0.5, failure_time=2.0, lost=EQ42)
     assert result(loc, 0.0, 0, (0, 6)).failure is None
     for t in (1.0, 2.0, 3.0):                         # above tau from t = 1
         u = result(loc, t, 0, (0, 6), floor=1.0)
@@ -69,14 +72,14 @@ def test_failure_fires_once_after_failure_time_above_tau():
 
 
 def test_a_good_view_resets_the_failure_timer():
-    loc = make(tau=0.5, failure_time=2.0)
+    loc = make(tau=0.5, failure_time=2.0, lost=EQ42)
     for t in np.arange(0, 10, 0.5):
         floor = 1.0 if int(t) % 2 else 0.0           # 1 s above, 1 s below
         assert result(loc, t, 0, (0, 6), floor=floor).failure is None
 
 
 def test_relocalization_searches_globally_and_jumps_when_below_tau():
-    loc = make(size=40, half_window=3, tau=0.5, failure_time=10.0, relocalize=True)
+    loc = make(size=40, half_window=3, tau=0.5, failure_time=10.0, relocalize=True, lost=EQ42)
     result(loc, 0.0, 2, (0, 6))
     u = result(loc, 1.0, 2, (0, 6), floor=1.0)        # lost: widen to everything
     assert u.window == (0, 40)
@@ -166,12 +169,12 @@ def test_the_hypothesis_may_move_back_within_a_segment():
 
 
 def test_each_segment_has_its_memorys_tau():
-    loc = Localizer(LocalizerParams(tau=math.inf, failure_time=0.5, min_travel=0.0, half_window=3))
+    loc = Localizer(LocalizerParams(tau=math.inf, failure_time=0.5, min_travel=0.0, half_window=3, lost=EQ42))
     loc.set_memory(20, [], [], segment_starts=[0, 10], segment_reverse=[False, False], segment_taus=[2.0, math.inf])
     assert (loc.tau_at(3), loc.tau_at(10)) == (2.0, math.inf)
     for t in (0.0, 0.4, 0.8):                         # in segment 0, above its tau 2: fires after 0.5 s
         u = result(loc, t, 3, (0, 7), floor=3.0)
-    assert u.failure and "above tau 2 " in u.failure
+    assert u.failure and "above tau for 0.8 s (best IDF 3, tau 2)" in u.failure
     loc.set_memory(20, [], [], segment_starts=[0, 10], segment_reverse=[False, False], segment_taus=[2.0, math.inf])
     loc.hypothesis = None
     for t in (0.0, 0.4, 0.8, 1.2):                    # in segment 1, no tau there: never fires
@@ -181,7 +184,7 @@ def test_each_segment_has_its_memorys_tau():
 
 
 def test_a_deeper_cascade_stage_gives_the_match_when_stage_0_is_above_tau():
-    loc = make(half_window=3, tau=0.5, failure_time=0.5, min_travel=0.0)
+    loc = make(half_window=3, tau=0.5, failure_time=0.5, min_travel=0.0, lost=EQ42)
 
     def deeper(idx):          # a stage that sees what stage 0 cannot: the further on, the better, below its tau
         return [StageResult("deep", 1.0, 0.3 - 0.02 * idx, np.full(len(idx), 0.3))]

@@ -7,6 +7,7 @@ import pytest
 from rosstuhl_nav.errors import ServiceUnavailable
 from rosstuhl_nav.localizer import (Localizer, LocalizerParams, LocalizerRunner, Update, failure_msg, hypothesis_msg,
                                     places_msg, resolve_tau)
+from rosstuhl_nav.lost_detector import LostParams
 
 
 class Aligner:
@@ -24,12 +25,12 @@ class Aligner:
 
 
 def make(aligner, **params):
-    out = {"hyp": [], "places": [], "fail": [], "log": []}
+    out = {"hyp": [], "places": [], "fail": [], "log": [], "verdict": []}
     runner = LocalizerRunner(Localizer(LocalizerParams(half_window=2, **params)),
                              publish_hypothesis=lambda header, h: out["hyp"].append((header, h)),
                              publish_places=lambda stamp, places: out["places"].append((stamp, list(places))),
                              publish_failure=lambda stamp, u: out["fail"].append((stamp, u)),
-                             set_window=aligner, log=out["log"].append)
+                             set_window=aligner, log=out["log"].append, publish_verdict=out["verdict"].append)
     return runner, out
 
 
@@ -81,13 +82,27 @@ def test_a_new_layout_forgets_the_window_and_an_empty_one_asks_none():
 
 
 def test_failure_is_published_once_with_the_load_stamp():
-    runner, out = make(Aligner(), tau=1.0, failure_time=0.5)
+    runner, out = make(Aligner(), tau=1.0, failure_time=0.5, lost=LostParams.equation_4_2())
     runner.on_layout("L", 10, [], [])
     for k in range(8):
         view(runner, "h", 0.1 * k, 1, (0, 3), floor=2.0)             # best IDF 2 > tau 1
     assert len(out["fail"]) == 1
     stamp, update = out["fail"][0]
-    assert stamp == "L" and update.failure.startswith("localization failure: best IDF 2 above tau 1 for 0.6 s")
+    assert stamp == "L" and update.failure.startswith("localization failure: best IDF above tau for 0.6 s "
+                                                      "(best IDF 2, tau 1)")
+
+
+def test_a_flat_window_slows_then_stops_then_fails_and_each_verdict_is_published():
+    runner, out = make(Aligner(), failure_time=1.0)
+    runner.on_layout("L", 10, [], [])
+    view(runner, "h", 0.0, 2, (0, 5))                                 # a clear minimum: full speed
+    for k in range(1, 7):                                             # flat: no snapshot stands out
+        runner.on_result("h", 0.25 * k, np.arange(5), np.full(5, 7.0) + 0.01 * k, np.zeros(5), np.zeros(5, bool))
+    assert [v.state for v in out["verdict"]] == ["localized"] + ["slowing"] * 3 + ["stopped"] * 2 + ["failed"]
+    assert [v.speed_scale for v in out["verdict"]] == [1.0, 0.4, 0.4, 0.4, 0.0, 0.0, 0.0]
+    assert [h.localized for _, h in out["hyp"]] == [True] * 4 + [False] * 3
+    assert len(out["fail"]) == 1
+    assert "no snapshot stands out: contrast 1.00 > 0.95 for 1.2 s" in out["fail"][0][1].failure
 
 
 def test_a_bad_result_is_logged_and_ignored():

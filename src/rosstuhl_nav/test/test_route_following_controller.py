@@ -97,3 +97,19 @@ def test_output_is_silent_while_idle_and_sends_one_zero_when_driving_ends():
     assert c.output(1.2) == (P.max_linear, 0.0)
     assert c.output(2.0) == (0.0, 0.0)                 # stale: one zero ...
     assert c.output(2.1) is None and c.output(3.0) is None   # ... then silence
+
+
+@pytest.mark.parametrize("scale, expected", [
+    (1.0, 1.0), (0.4, 0.4), (0.0, 0.0),
+    (1.5, 0.0), (-0.1, 0.0), (math.nan, 0.0),   # nonsense stops the chair
+])
+def test_the_localizers_speed_scale_scales_linear_and_angular_alike(scale, expected):
+    c = RouteFollowingController()
+    c.on_hypothesis(0.0, 0.1, False)
+    full = c.command(0.1)
+    c.on_speed_scale(scale)
+    assert c.command(0.1) == pytest.approx((full[0] * expected, full[1] * expected))
+    c.reset()
+    assert c.command(0.1) == (0.0, 0.0)
+    c.on_hypothesis(0.0, 0.1, False)
+    assert c.command(0.1) == pytest.approx(full)   # reset: full speed again

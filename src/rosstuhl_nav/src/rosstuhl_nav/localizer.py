@@ -58,6 +58,7 @@ from typing import List, Optional, Tuple
 import numpy as np
 
 from .errors import ServiceUnavailable
+from .lost_detector import Evidence, LostDetector, LostParams, StaleView, Verdict, contrast
 
 
 @dataclass
@@ -70,6 +71,7 @@ class LocalizerParams:
     max_advance_per_m: float = 4.0   # snapshots per metre of travel the hypothesis may advance (inf: no bound)
     gate: float = 1.0            # [m] odometry gate half-width (inf: off)
     gate_per_m: float = 0.1      # [m/m] gate growth per metre of travel since the last change (odometry drift)
+    lost: LostParams = field(default_factory=LostParams)   # slow down, stop, fail (its abort_after: failure_time)
 
     def check(self):
         if int(self.half_window) < 0:
@@ -86,7 +88,12 @@ class LocalizerParams:
             raise ValueError(f"gate must be > 0 m (inf: off), got {self.gate}")
         if not self.gate_per_m >= 0:
             raise ValueError(f"gate_per_m must be >= 0, got {self.gate_per_m}")
+        self.detector_params().check()
         return self
+
+    def detector_params(self):
+        """The lost detector's parameters: ``lost`` with ``failure_time`` as its abort_after."""
+        return dataclasses.replace(self.lost, abort_after=self.failure_time)
 
 
 @dataclass(frozen=True)
@@ -108,13 +115,26 @@ class LocalizerNodeParams:
     max_advance_per_m: float = LocalizerParams.max_advance_per_m
     gate: float = LocalizerParams.gate
     gate_per_m: float = LocalizerParams.gate_per_m
+    # Lost detection (rosstuhl_nav.lost_detector.LostParams; docs/navigation.md, "When the chair is lost").
+    lost_contrast: float = LostParams.contrast_lost
+    lost_min_window: int = LostParams.min_window
+    lost_stale_travel: float = LostParams.stale_travel
+    lost_slow_scale: float = LostParams.slow_scale
+    lost_stop_after: float = LostParams.stop_after
+    lost_stop_frames: int = LostParams.stop_frames
+    lost_recover_frames: int = LostParams.recover_frames
+    lost_tau_stops: bool = LostParams.tau_stops
 
     def core(self, tau=math.inf):
         """The :class:`LocalizerParams` of these parameters with failure threshold ``tau`` (checked)."""
+        lost = LostParams(contrast_lost=self.lost_contrast, min_window=self.lost_min_window,
+                          stale_travel=self.lost_stale_travel, slow_scale=self.lost_slow_scale,
+                          stop_after=self.lost_stop_after, stop_frames=self.lost_stop_frames,
+                          recover_frames=self.lost_recover_frames, tau_stops=self.lost_tau_stops)
         return LocalizerParams(half_window=self.half_window, min_travel=self.min_travel, tau=tau,
                                failure_time=self.failure_time, relocalize=self.relocalize,
                                max_advance_per_m=self.max_advance_per_m, gate=self.gate,
-                               gate_per_m=self.gate_per_m).check()
+                               gate_per_m=self.gate_per_m, lost=lost).check()
 
     def check(self):
         if not self.tau > 0:
@@ -169,8 +189,9 @@ class Update:
     new_places: List[str] = field(default_factory=list)
     failure: Optional[str] = None                 # reason, set once when the detector fires
     failure_idf: float = math.nan                 # the best IDF then
-    failure_duration: float = 0.0                 # how long it had been above tau [s]
+    failure_duration: float = 0.0                 # how long it had been doubtful [s]
     stage: str = ""                               # the deeper cascade stage that gave the match, if one did
+    verdict: Optional[Verdict] = None             # the lost detector's answer (speed scale, status line)
 
 
 class Localizer:
@@ -216,7 +237,9 @@ class Localizer:
         self.reached = 0             # how many places (a prefix) are reached
         self._travel = 0.0           # since the last change
         self._last_xy = None
-        self._above_since = None
+        self._odometry_m = 0.0       # total odometry travel (the stale-view rule)
+        self.detector = LostDetector(self.params.detector_params())
+        self.stale = StaleView(self.params.lost.stale_travel)
         self.failed = False
         self.global_search = False
 
@@ -252,7 +275,9 @@ class Localizer:
 
     def on_odometry(self, x, y):
         if self._last_xy is not None:
-            self._travel += math.hypot(x - self._last_xy[0], y - self._last_xy[1])
+            step = math.hypot(x - self._last_xy[0], y - self._last_xy[1])
+            self._travel += step
+            self._odometry_m += step
         self._last_xy = (x, y)
 
     def on_result(self, stamp, indexes, idfs, headings, reverse, offsets=(), stages=()):
@@ -279,9 +304,9 @@ class Localizer:
         previous = self.hypothesis
         candidates = self._candidates(view, previous)
         view, best, above, update.stage = self._match(view, candidates, stages)
-        self._detect_failure(stamp, view, best, above, update)
+        verdict = self._detect_failure(stamp, view, best, above, update)
         self.hypothesis = self._advance(view, best, above, previous)
-        self.hypothesis = self._junction(view, self.hypothesis)
+        self.hypothesis = dataclasses.replace(self._junction(view, self.hypothesis), localized=verdict.localized)
         update.hypothesis = self.hypothesis
         self.global_search = self.params.relocalize and above and not self.failed
         update.window = (0, self.size) if self.global_search else self._window_around(self.hypothesis.index)
@@ -347,18 +372,16 @@ class Localizer:
         return view, best, True, ""
 
     def _detect_failure(self, stamp, view, best, above, update):
-        """Equation 4.2 over time: above tau for longer than failure_time is a failure (said once)."""
-        if not above:
-            self._above_since = None
-            return
-        if self._above_since is None:
-            self._above_since = stamp
-        duration = stamp - self._above_since
-        if duration > self.params.failure_time:
+        """The lost detector's verdict on this result (:mod:`rosstuhl_nav.lost_detector`); a failure is said once."""
+        evidence = Evidence(contrast=contrast(view.idfs, self.params.lost.min_window),
+                            stale=self.stale.on_result(view.indexes, view.idfs, self._odometry_m), above_tau=above)
+        verdict = update.verdict = self.detector.on_evidence(stamp, evidence)
+        if verdict.failure:
             self.failed = True
             best_idf, tau = float(view.idfs[best]), self.tau_at(int(view.indexes[best]))
-            update.failure = f"localization failure: best IDF {best_idf:.4g} above tau {tau:.4g} for {duration:.1f} s"
-            update.failure_idf, update.failure_duration = best_idf, duration
+            update.failure = f"{verdict.failure} (best IDF {best_idf:.4g}, tau {tau:.4g})"
+            update.failure_idf, update.failure_duration = best_idf, verdict.doubt_s
+        return verdict
 
     def _advance(self, view, best, above, previous):
         """The new hypothesis: the match once min_travel is driven, else the old index with this view's numbers."""
@@ -455,6 +478,8 @@ class LocalizerRunner:
         :class:`rosstuhl_nav.errors.ServiceUnavailable`.
     log : callable (text) -> None
         Warnings; they may come per view (the node throttles them).
+    publish_verdict : callable (Verdict) -> None
+        The lost detector's answer to each result (speed scale, status line).
 
     A window is asked for only when it differs from the last one the
     aligner accepted, so a hypothesis that stays costs no service call; a
@@ -463,8 +488,10 @@ class LocalizerRunner:
     published (None before the first layout).
     """
 
-    def __init__(self, core, publish_hypothesis, publish_places, publish_failure, set_window, log=lambda text: None):
+    def __init__(self, core, publish_hypothesis, publish_places, publish_failure, set_window, log=lambda text: None,
+                 publish_verdict=lambda verdict: None):
         self.core = core
+        self.publish_verdict = publish_verdict
         self.publish_hypothesis, self.publish_places = publish_hypothesis, publish_places
         self.publish_failure = publish_failure
         self.set_window, self.log = set_window, log
@@ -531,6 +558,8 @@ class LocalizerRunner:
             if update.stage:
                 self.accepted[update.stage] += 1
             self._note_search(update)
+        if update.verdict is not None:   # before the hypothesis: the controller has the scale to drive it with
+            self.publish_verdict(update.verdict)
         if update.hypothesis is not None:
             self.publish_hypothesis(header, update.hypothesis)
         if update.new_places:

@@ -15,6 +15,11 @@ route): ``max_correction * tanh(Tx / offset_scale)`` radians are added to
 the heading the chair steers by (with the sign flipped on reversed
 segments, where the snapshot looks backwards).  Without a Tx (NaN) the
 converging law is the heading law.
+
+The localizer's lost detector scales the speed down while it doubts
+(:meth:`RouteFollowingController.on_speed_scale`, topic
+``visual_navigation/localizer/speed_scale``): linear and angular velocity
+are both multiplied by the scale, so the chair keeps its curvature.
 """
 import math
 from dataclasses import dataclass
@@ -123,7 +128,12 @@ class RouteFollowingController:
     def __init__(self, params=None):
         self.params = (params or RouteFollowingControllerParams()).check()
         self._last = None   # (time, heading, reverse, localized, offset)
+        self._scale = 1.0   # the localizer's speed scale 0..1
         self._gate = CommandGate()
+
+    def on_speed_scale(self, scale):
+        """The localizer's speed scale (0..1; anything else, NaN included, counts as 0: stop)."""
+        self._scale = float(scale) if 0.0 <= scale <= 1.0 else 0.0
 
     def on_hypothesis(self, now, heading, reverse, localized=True, index=0, offset=math.nan):
         if index < 0 or not math.isfinite(heading):
@@ -133,6 +143,7 @@ class RouteFollowingController:
 
     def reset(self):
         self._last = None
+        self._scale = 1.0
 
     def output(self, now):
         """What to publish on ``cmd_vel`` now, or None (:class:`rosstuhl_base.cmd_vel_gate.CommandGate`:
@@ -146,4 +157,5 @@ class RouteFollowingController:
         t, heading, reverse, localized, offset = self._last
         if not localized or now - t > self.params.timeout:
             return 0.0, 0.0
-        return velocity(heading, reverse, self.params, offset)
+        linear, angular = velocity(heading, reverse, self.params, offset)
+        return linear * self._scale, angular * self._scale

@@ -1,0 +1,206 @@
+"""Lost detection: slow down, stop, give up, from evidence that survives a change of appearance.
+
+Equation 4.2 (best IDF above tau for longer than ``failure_time``) judges
+a view by the size of its IDF.  Under another sky, gain or gamma every IDF
+grows, so a tau calibrated on the taught views fires on good repeats; with
+tau raised far enough not to, a kidnapped chair or a covered camera stays
+below it.  This module judges a view by evidence that a change of
+appearance leaves alone:
+
+- **contrast**: the best IDF of the window over the window's median IDF.
+  On the route one snapshot of the window (the one beside the chair)
+  matches clearly better than those metres away, whatever the light
+  (every IDF of the window grows together); a view from somewhere else,
+  from a covered lens or from another world is about as far from all of
+  them (contrast near 1).  Measured on rendered views (docs/navigation.md,
+  "When the chair is lost"): good repeats under five appearances reach at
+  most 0.8, failures stay above 0.9 but for a few views.
+- **stale**: the aligner's result is identical to the previous one while
+  odometry says the chair moved (a frozen camera repeats its last image;
+  a live one, even standing still, never gives the same IDFs twice once
+  it moved).  It stays set while the results stay identical, so that a
+  chair stopped by it does not drive on.
+- **above tau** (the memory's own tau, equation 4.2's evidence): only
+  slows the chair down (``tau_stops`` False, the default), because a tau
+  calibrated under one light is no evidence under another.
+
+A result with contrast above ``contrast_lost`` or stale is *doubtful*.
+The first doubtful result scales the speed down to ``slow_scale``; after
+``stop_after`` seconds (view stamps) and ``stop_frames`` doubtful results
+in a row the scale is 0 and the hypothesis is not localized (the
+controller stops the chair); after ``abort_after`` seconds the detector
+reports a failure (the goal is aborted).  ``recover_frames`` good results
+in a row end the doubt (before the failure: a failure is final).  A
+result above tau only, with good contrast, scales the speed to
+``slow_scale`` for that result and nothing more.
+
+No clock: every time is the stamp of the view the caller passes in.
+"""
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+STATES = ("localized", "slowing", "stopped", "failed")
+
+
+@dataclass(frozen=True)
+class LostParams:
+    """Parameters of :class:`LostDetector` (section ``localizer`` of config/navigation.yaml, ``lost_*``)."""
+
+    contrast_lost: float = 0.95    # best / median IDF of the window above this: doubtful (inf: off)
+    min_window: int = 4            # fewer snapshots compared: no contrast evidence
+    stale_travel: float = 0.05     # [m] odometry between two identical results that marks a frozen view (inf: off)
+    slow_scale: float = 0.4        # speed scale 0..1 while doubtful (or above tau)
+    stop_after: float = 0.6        # [s] doubtful this long (view stamps): stop
+    stop_frames: int = 2           # ... and at least this many doubtful results in a row
+    abort_after: float = 3.0       # [s] doubtful this long: failure, the goal is aborted
+    recover_frames: int = 2        # good results in a row that end a doubt
+    tau_stops: bool = False        # True: above tau is doubtful too (equation 4.2's evidence stops the chair)
+
+    @classmethod
+    def equation_4_2(cls, **kw):
+        """The dissertation's rule alone: above tau stops the chair at once and fails after abort_after."""
+        return cls(contrast_lost=math.inf, stale_travel=math.inf, tau_stops=True, stop_after=0.0, stop_frames=1,
+                   recover_frames=1,
+                   **kw)
+
+    def check(self):
+        if not self.contrast_lost > 0:
+            raise ValueError(f"lost_contrast must be > 0 (inf: off), got {self.contrast_lost}")
+        if int(self.min_window) < 2:
+            raise ValueError(f"lost_min_window must be >= 2 snapshots, got {self.min_window}")
+        if not self.stale_travel > 0:
+            raise ValueError(f"lost_stale_travel must be > 0 m (inf: off), got {self.stale_travel}")
+        if not 0 <= self.slow_scale <= 1:
+            raise ValueError(f"lost_slow_scale must be in [0, 1], got {self.slow_scale}")
+        if not (math.isfinite(self.stop_after) and self.stop_after >= 0):
+            raise ValueError(f"lost_stop_after must be a finite number >= 0 s, got {self.stop_after}")
+        if int(self.stop_frames) < 1 or int(self.recover_frames) < 1:
+            raise ValueError(f"lost_stop_frames and lost_recover_frames must be >= 1, got "
+                             f"{self.stop_frames} and {self.recover_frames}")
+        if not self.abort_after >= 0:   # below stop_after: the failure comes first (and stops the chair too)
+            raise ValueError(f"failure_time must be >= 0 s, got {self.abort_after}")
+        return self
+
+
+@dataclass(frozen=True)
+class Evidence:
+    """What one aligner result says about being lost."""
+
+    contrast: float = math.nan     # best / median IDF of the window (NaN: too few snapshots)
+    stale: bool = False            # identical to the previous result while the chair moved
+    above_tau: bool = False        # the best IDF is above the memory's tau
+
+
+@dataclass(frozen=True)
+class Verdict:
+    """The detector's answer to one result."""
+
+    state: str                     # one of STATES
+    speed_scale: float             # 0..1, the controller's speed factor
+    reason: str = ""               # why it doubts ("" when localized)
+    doubt_s: float = 0.0           # [s] doubtful for this long
+    failure: str = ""              # set once, on the result that makes it a failure
+
+    @property
+    def localized(self):
+        return self.state in ("localized", "slowing")
+
+    def line(self):
+        """The one-line status the GUI shows ("localized", "lost: slowing (...)", ...)."""
+        if self.state == "localized":
+            return "localized" if self.speed_scale >= 1 else f"localized, slowing: {self.reason}"
+        return f"lost: {self.state} ({self.reason}, {self.doubt_s:.1f} s)"
+
+
+def contrast(idfs, min_window=LostParams.min_window):
+    """Best over median of a window's IDFs ((n,) finite ones), NaN for fewer than ``min_window`` or a zero median."""
+    idfs = np.asarray(idfs, dtype=float)
+    idfs = idfs[np.isfinite(idfs)]
+    if len(idfs) < int(min_window):
+        return math.nan
+    median = float(np.median(idfs))
+    return float(idfs.min()) / median if median > 0 else math.nan
+
+
+class StaleView:
+    """Says whether aligner results repeat while the chair moves (a frozen camera); no clock."""
+
+    def __init__(self, travel_m=LostParams.stale_travel):
+        self.travel_m = travel_m
+        self._last = None
+        self._odometry_at_last = 0.0
+        self.stale = False
+
+    def on_result(self, indexes, idfs, odometry_m):
+        """``odometry_m``: the chair's total odometry travel [m] now.  Returns the stale flag."""
+        key = (tuple(int(i) for i in indexes), tuple(float(d) for d in idfs))
+        same = key == self._last
+        moved = odometry_m - self._odometry_at_last > self.travel_m
+        self.stale = same and (self.stale or moved)
+        if not same or not self.stale:
+            self._last, self._odometry_at_last = key, odometry_m
+        return self.stale
+
+
+class LostDetector:
+    """Per result: :meth:`on_evidence` (stamp [s], Evidence) -> :class:`Verdict`."""
+
+    def __init__(self, params=None):
+        self.params = (params or LostParams()).check()
+        self.reset()
+
+    def reset(self):
+        self._since = None        # stamp of the first doubtful result of this doubt
+        self._doubtful = 0        # doubtful results in a row
+        self._good = 0            # good results in a row during a doubt
+        self._reason = ""
+        self.failed = False
+        self.state = "localized"
+
+    def _why(self, e):
+        p = self.params
+        if e.stale:
+            return "the camera's view does not change while the chair moves"
+        if math.isfinite(e.contrast) and e.contrast > p.contrast_lost:
+            return f"no snapshot stands out: contrast {e.contrast:.2f} > {p.contrast_lost:g}"
+        if e.above_tau and p.tau_stops:
+            return "best IDF above tau"
+        return ""
+
+    def on_evidence(self, stamp, e):
+        p = self.params
+        if self.failed:
+            return Verdict("failed", 0.0, self._reason, self._doubt(stamp))
+        why = self._why(e)
+        if why:
+            self._doubtful += 1
+            self._good = 0
+            self._reason = why
+            if self._since is None:
+                self._since = stamp
+        elif self._since is not None:
+            self._good += 1
+            self._doubtful = 0
+            if self._good >= p.recover_frames:
+                self._since, self._good = None, 0
+        if self._since is None:
+            self.state = "localized"
+            return Verdict("localized", p.slow_scale if e.above_tau else 1.0,
+                           "best IDF above tau" if e.above_tau else "")
+        return self._doubting(stamp)
+
+    def _doubt(self, stamp):
+        return 0.0 if self._since is None else max(0.0, stamp - self._since)
+
+    def _doubting(self, stamp):
+        p = self.params
+        doubt = self._doubt(stamp)
+        if doubt > p.abort_after:
+            self.failed, self.state = True, "failed"
+            return Verdict("failed", 0.0, self._reason, doubt,
+                           failure=f"localization failure: {self._reason} for {doubt:.1f} s")
+        stopping = self.state == "stopped" or (doubt >= p.stop_after and self._doubtful >= p.stop_frames)
+        self.state = "stopped" if stopping else "slowing"
+        return Verdict(self.state, 0.0 if stopping else p.slow_scale, self._reason, doubt)

@@ -1,0 +1,118 @@
+"""Lost detection rules (rosstuhl_nav.lost_detector): one table case per rule."""
+import math
+
+import pytest
+
+from rosstuhl_nav.lost_detector import Evidence, LostDetector, LostParams, StaleView, contrast
+
+GOOD = Evidence(contrast=0.6)
+BAD = Evidence(contrast=0.97)
+STALE = Evidence(contrast=0.6, stale=True)
+TAU = Evidence(contrast=0.6, above_tau=True)
+
+
+@pytest.mark.parametrize("idfs, min_window, expected", [
+    ([10, 20, 20, 30], 4, 0.5),             # best over median
+    ([10, 20, 20], 4, math.nan),            # too few snapshots
+    ([10, math.inf, 20, 20, 30], 4, 0.5),   # inf (not compared) left out
+    ([0, 0, 0, 0], 4, math.nan),            # zero median
+    ([7, 7, 7, 7], 4, 1.0),                 # flat: no snapshot stands out
+])
+def test_contrast(idfs, min_window, expected):
+    got = contrast(idfs, min_window)
+    assert (math.isnan(got) and math.isnan(expected)) or got == pytest.approx(expected)
+
+
+# (stamps [s], evidence per result, expected states, expected speed scales)
+P = LostParams(stop_after=0.6, stop_frames=2, abort_after=3.0, recover_frames=2, slow_scale=0.4)
+CASES = {
+    "good views: full speed": ([0, 0.2, 0.4], [GOOD] * 3, ["localized"] * 3, [1, 1, 1]),
+    "above tau alone only slows": ([0, 0.2, 0.4], [TAU] * 3, ["localized"] * 3, [0.4, 0.4, 0.4]),
+    "doubt slows first, stops after 0.6 s": (
+        [0, 0.25, 0.5, 0.75], [BAD] * 4, ["slowing", "slowing", "slowing", "stopped"], [0.4, 0.4, 0.4, 0]),
+    "one stray doubtful view costs one slow result": (
+        [0, 0.2, 0.4, 0.6], [GOOD, BAD, GOOD, GOOD], ["localized", "slowing", "slowing", "localized"],
+        [1, 0.4, 0.4, 1]),
+    "a stop holds until recover_frames good views": (
+        [0, 0.7, 0.8, 0.9], [BAD, BAD, GOOD, GOOD], ["slowing", "stopped", "stopped", "localized"],
+        [0.4, 0, 0, 1]),
+    "time alone does not stop: needs stop_frames in a row": (
+        [0, 1.0], [BAD, BAD], ["slowing", "stopped"], [0.4, 0]),
+    "a stale view is doubtful": ([0, 0.4, 0.8], [STALE] * 3, ["slowing", "slowing", "stopped"], [0.4, 0.4, 0]),
+    "doubt longer than abort_after fails, and stays failed": (
+        [0, 0.5, 1.0, 3.1, 3.2], [BAD, BAD, BAD, BAD, GOOD], ["slowing", "slowing", "stopped", "failed", "failed"],
+        [0.4, 0.4, 0, 0, 0]),
+}
+
+
+@pytest.mark.parametrize("name", sorted(CASES))
+def test_detector_table(name):
+    stamps, evidence, states, scales = CASES[name]
+    d = LostDetector(P)
+    verdicts = [d.on_evidence(t, e) for t, e in zip(stamps, evidence)]
+    assert [v.state for v in verdicts] == states
+    assert [v.speed_scale for v in verdicts] == pytest.approx(scales)
+
+
+def test_failure_is_said_once_with_its_reason():
+    d = LostDetector(P)
+    failures = [d.on_evidence(t, BAD).failure for t in (0, 1, 2, 3.5, 4)]
+    assert [bool(f) for f in failures] == [False, False, False, True, False]
+    assert failures[3].startswith("localization failure: no snapshot stands out: contrast 0.97 > 0.95 for 3.5 s")
+
+
+def test_tau_stops_makes_above_tau_doubtful():
+    d = LostDetector(LostParams(tau_stops=True))
+    assert [d.on_evidence(t, TAU).state for t in (0, 0.3, 0.7)] == ["slowing", "slowing", "stopped"]
+
+
+def test_contrast_off_and_nan_contrast_are_no_evidence():
+    d = LostDetector(LostParams(contrast_lost=math.inf))
+    assert d.on_evidence(0, BAD).state == "localized"
+    assert LostDetector().on_evidence(0, Evidence()).state == "localized"
+
+
+def test_status_lines():
+    d = LostDetector(P)
+    assert d.on_evidence(0, GOOD).line() == "localized"
+    assert d.on_evidence(0.1, TAU).line() == "localized, slowing: best IDF above tau"
+    assert d.on_evidence(0.2, BAD).line() == "lost: slowing (no snapshot stands out: contrast 0.97 > 0.95, 0.0 s)"
+    d.on_evidence(0.5, BAD)
+    assert d.on_evidence(0.9, BAD).line().startswith("lost: stopped (no snapshot stands out")
+
+
+# (results as (indexes, idfs, odometry [m]), expected stale flags)
+STALE_CASES = {
+    "new IDFs each time": ([((1, 2), (5, 6), 0.0), ((1, 2), (5, 7), 0.2)], [False, False]),
+    "same IDFs standing still": ([((1, 2), (5, 6), 0.0), ((1, 2), (5, 6), 0.0), ((1, 2), (5, 6), 0.01)],
+                                 [False, False, False]),
+    "same IDFs while driving": ([((1, 2), (5, 6), 0.0), ((1, 2), (5, 6), 0.1)], [False, True]),
+    "stays stale while identical, chair stopped": (
+        [((1, 2), (5, 6), 0.0), ((1, 2), (5, 6), 0.1), ((1, 2), (5, 6), 0.1), ((1, 2), (5, 6), 0.1)],
+        [False, True, True, True]),
+    "ends with a new view": ([((1, 2), (5, 6), 0.0), ((1, 2), (5, 6), 0.1), ((1, 2), (5, 9), 0.1)],
+                             [False, True, False]),
+    "a new window is a new view": ([((1, 2), (5, 6), 0.0), ((2, 3), (5, 6), 0.3)], [False, False]),
+}
+
+
+@pytest.mark.parametrize("name", sorted(STALE_CASES))
+def test_stale_view_table(name):
+    results, expected = STALE_CASES[name]
+    s = StaleView(0.05)
+    assert [s.on_result(i, d, m) for i, d, m in results] == expected
+
+
+@pytest.mark.parametrize("field, value, message", [
+    ("contrast_lost", 0, "lost_contrast must be > 0"),
+    ("min_window", 1, "lost_min_window must be >= 2"),
+    ("stale_travel", 0, "lost_stale_travel must be > 0"),
+    ("slow_scale", 1.5, "lost_slow_scale must be in [0, 1]"),
+    ("stop_after", math.inf, "lost_stop_after must be a finite number"),
+    ("stop_frames", 0, "must be >= 1"),
+    ("abort_after", -1, "failure_time must be >= 0 s"),
+])
+def test_params_check(field, value, message):
+    with pytest.raises(ValueError, match=message.replace("[", r"\[").replace("]", r"\]").replace("(", r"\(")
+                       .replace(")", r"\)")):
+        LostParams(**{field: value}).check()
