@@ -91,6 +91,47 @@ def test_a_bad_suite_is_one_line_naming_file_and_key(tmp_path, text, words):
     assert str(err.value).startswith(path + ": ") and words in str(err.value) and "\n" not in str(err.value)
 
 
+# Answers like sim_demo --fault: the kidnap stops in 1.2 s and aborts, the cover never stops; a good run is
+# aborted by a localization failure when its seed is odd.
+FAULT_DEMO = textwrap.dedent("""
+    import json, os, sys
+    a = sys.argv[1:]
+    out, seed = a[a.index("--out") + 1], int(a[a.index("--chair-seed") + 1])
+    fault = a[a.index("--fault") + 1] if "--fault" in a else ""
+    folder = os.path.join(out, "runs", "r%d_%s" % (seed, fault))
+    os.makedirs(folder, exist_ok=True)
+    if fault:
+        r = {"fault": fault, "standstill_s": 1.2 if fault == "kidnap" else None, "aborted": fault == "kidnap",
+             "completed": fault == "kidnap", "reason": "localization failure: x", "itinerary": ["A", "B"],
+             "places_reached": []}
+    else:
+        r = {"completed": seed == 0, "itinerary": ["A", "B"], "places_reached": ["A", "B"][:2 - seed],
+             "cross_track_p95_m": 0.1, "reason": "reached B" if seed == 0 else "localization failure: y"}
+    with open(os.path.join(folder, "result.json"), "w") as f:
+        json.dump(r, f)
+    print("run: output in " + folder)
+""")
+
+
+def test_fault_runs_are_rows_of_their_own_with_standstill_and_abort(tmp_path):
+    s = su.load_suite(write(tmp_path, "scenarios: [short]\nseeds: [0, 1]\nfaults: [none, kidnap, cover]"), SHIPPED)
+    expected = [("", 0), ("", 1), ("kidnap", 0), ("kidnap", 1), ("cover", 0), ("cover", 1)]
+    assert [(r.fault, r.seed) for r in s.runs] == expected
+    assert s.runs[2].argv("OUT")[-2:] == ["--fault", "kidnap"] and "--fault" not in s.runs[0].argv("OUT")
+    plain = su.load_suite(write(tmp_path, "scenarios: [short]\nseeds: [0, 1]", "p.yaml"), SHIPPED)
+    assert [r.id for r in plain.runs] == [r.id for r in s.runs[:2]]     # ids of good runs as before faults
+    path = tmp_path / "fault_demo.py"
+    path.write_text(FAULT_DEMO)
+    rows = su.run_suite(s, str(tmp_path / "out"), command=(sys.executable, str(path)), progress=lambda line: None)
+    assert [(r["fault"], r["completed"], r["aborted"], r["standstill_s"]) for r in rows] == [
+        ("none", True, False, None), ("none", False, True, None), ("kidnap", True, True, 1.2),
+        ("kidnap", True, True, 1.2), ("cover", False, False, None), ("cover", False, False, None)]
+    assert su.summary_line(rows) == ("1/2 runs completed; worst cross-track p95 0.1 m; false aborts 1/2; "
+                                     "failures stopped within 2 s and aborted 2/4 (slowest standstill 1.2 s)")
+    with pytest.raises(su.SuiteError, match="faults: unknown fault 'fog'"):
+        su.load_suite(write(tmp_path, "scenarios: [short]\nfaults: [fog]"), SHIPPED)
+
+
 def test_a_bad_scenario_in_a_suite_is_refused_before_anything_runs(tmp_path):
     (tmp_path / "bad.yaml").write_text("name: bad\nroute: {legs: [{straight: .nan}]}\n")
     with pytest.raises(su.SuiteError, match=r"s\.yaml: scenarios: .*bad\.yaml"):
@@ -114,7 +155,7 @@ def test_a_suite_runs_each_run_once_and_resumes_where_it_stopped(tmp_path):
     assert {**again[3], "wall_s": 0} == {**rows[3], "wall_s": 0}        # run again: only its time differs
     csv_path, md_path = su.write_table(rows, out, "s")
     assert open(csv_path).readline().strip() == ",".join(su.COLUMNS)
-    assert open(md_path).read().strip().endswith("2/4 runs completed; worst cross-track p95 0.02 m")
+    assert open(md_path).read().strip().endswith("2/4 runs completed; worst cross-track p95 0.02 m; false aborts 0/4")
     png = su.write_figure(rows, out, "s")
     assert os.path.getsize(png) > 10000
 

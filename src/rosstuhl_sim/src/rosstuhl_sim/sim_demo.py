@@ -86,7 +86,20 @@ def build_parser():
     p.add_argument("--gui", action="store_true", help="also show the Kivy touchscreen GUI (needs a display)")
     p.add_argument("--rviz", action="store_true", help="also open rviz with the route views (needs a display)")
     p.add_argument("--quiet", action="store_true", help="no progress lines, only the summary")
+    add_fault_options(p)
     return p
+
+
+def add_fault_options(p):
+    """--fault, --fault-at, --kidnap-m: a repeat with an injected failure (rosstuhl_sim.fault_trials)."""
+    from .fault_trials import KINDS
+    p.add_argument("--fault", choices=KINDS, default=None,
+                   help="inject a failure into the repeat: kidnap (the chair put down off the route), cover, "
+                        "uniform or freeze (the camera); the run passes when the chair stands still within "
+                        "2 s and the goal aborts")
+    p.add_argument("--fault-at", type=float, default=None,
+                   help="[m] driven before the failure is injected (default: 70 %% of the route)")
+    p.add_argument("--kidnap-m", type=float, default=5.0, help="[m] how far off the route a kidnap puts the chair")
 
 
 def parse_args(argv):
@@ -97,6 +110,10 @@ def parse_args(argv):
             raise DemoError(f"--{name} must be a finite number, got {value}")
     if args.timeout is not None and args.timeout <= 0:
         raise DemoError(f"--timeout must be > 0 s, got {args.timeout}")
+    for name in ("fault_at", "kidnap_m"):
+        value = getattr(args, name)
+        if value is not None and not (math.isfinite(value) and value > 0):
+            raise DemoError(f"--{name.replace('_', '-')} must be a positive number of metres, got {value}")
     if (args.gui or args.rviz) and not os.environ.get("DISPLAY"):
         raise DemoError(f"--{'gui' if args.gui else 'rviz'} needs a display: DISPLAY is not set "
                         "(e.g. run under xvfb-run, or without the option)")

@@ -8,10 +8,13 @@ A suite file::
     laws: [converging]                # steering laws (--law)
     appearances: [{}, {sky: night}]   # repeat appearances ({}: the scenario's own)
     pipelines: [pipeline_lbp.yaml]    # optional (rosstuhl_nav/config names or paths)
+    faults: [none, kidnap, cover]     # optional: injected failures (sim_demo --fault; none: a good repeat)
     timeout: 600                      # [s] wall time of one run before it is given up
 
-expands into the product scenarios x appearances x laws x pipelines x
-seeds.  Each run is one ``sim_demo`` process (its own ROS master on a free
+expands into the product scenarios x appearances x faults x laws x
+pipelines x seeds.  A fault run passes (``completed``) when the chair
+stood still within 2 s of the injection and the goal aborted; a good run
+whose goal ended with a localization failure is a false abort.
 port), and all runs of one scenario share one output root, so the route is
 taught once and repeated by every run; runs of one scenario go one after
 the other (a task), tasks of different scenarios in parallel (``jobs``
@@ -39,9 +42,10 @@ from dataclasses import asdict, dataclass
 from .errors import SimError
 
 MAX_RUNS = 10000
-KEYS = {"name", "scenarios", "seeds", "laws", "appearances", "pipelines", "timeout"}
-COLUMNS = ("run", "scenario", "law", "appearance", "pipeline", "seed", "exit", "completed", "places",
-           "cross_track_mean_m", "cross_track_p95_m", "cross_track_max_m", "final_distance_m", "reason", "wall_s")
+KEYS = {"name", "scenarios", "seeds", "laws", "appearances", "pipelines", "faults", "timeout"}
+COLUMNS = ("run", "scenario", "law", "appearance", "pipeline", "seed", "fault", "exit", "completed", "places",
+           "cross_track_mean_m", "cross_track_p95_m", "cross_track_max_m", "final_distance_m", "aborted",
+           "standstill_s", "reason", "wall_s")
 
 
 class SuiteError(SimError):
@@ -56,12 +60,16 @@ class SuiteRun:
     law: str
     appearance: str       # YAML mapping text for --appearance, "" = the scenario's own
     pipeline: str         # "" = the demo's default
+    fault: str = ""       # sim_demo --fault; "" = none (a good repeat)
 
     @property
     def id(self):
-        """A file-name-safe id, unique within a suite (the options' digest)."""
+        """A file-name-safe id, unique within a suite (the options' digest; without a fault, as before faults)."""
         stem = os.path.splitext(os.path.basename(self.scenario))[0]
-        digest = hashlib.sha256(json.dumps(asdict(self), sort_keys=True).encode()).hexdigest()[:8]
+        options = asdict(self)
+        if not self.fault:
+            del options["fault"]
+        digest = hashlib.sha256(json.dumps(options, sort_keys=True).encode()).hexdigest()[:8]
         return f"{stem}_{self.law}_s{self.seed}_{digest}"
 
     def argv(self, out):
@@ -71,6 +79,8 @@ class SuiteRun:
             args += ["--appearance", self.appearance]
         if self.pipeline:
             args += ["--pipeline", self.pipeline]
+        if self.fault:
+            args += ["--fault", self.fault]
         return args
 
 
@@ -142,19 +152,30 @@ def load_suite(path, shipped_scenarios, laws=None):
             raise SuiteError(f"{path}: laws: unknown law {law[:80]!r} ({', '.join(laws)})")
     appearances = [_appearance(a, path) for a in _list(data, "appearances", [{}], dict, path)]
     pipelines = _list(data, "pipelines", [""], str, path)
+    faults = _faults(data, path)
     timeout = data.get("timeout", 900)
     if not isinstance(timeout, (int, float)) or isinstance(timeout, bool) or not 0 < timeout < math.inf:
         raise SuiteError(f"{path}: timeout must be a positive number of seconds, got {str(timeout)[:80]!r}")
     name = data.get("name", os.path.splitext(os.path.basename(path))[0])
     if not isinstance(name, str) or not re.fullmatch(r"[A-Za-z0-9_.-]{1,64}", name):
         raise SuiteError(f"{path}: name must be 1-64 letters, digits, '_', '.', '-'")
-    count = len(scenarios) * len(seeds) * len(chosen_laws) * len(appearances) * len(pipelines)
+    count = len(scenarios) * len(seeds) * len(chosen_laws) * len(appearances) * len(pipelines) * len(faults)
     if count > MAX_RUNS:
         raise SuiteError(f"{path}: {count} runs, more than {MAX_RUNS}")
-    runs = tuple(SuiteRun(s, int(seed), law, look, pipe)
-                 for s, look, law, pipe, seed in itertools.product(scenarios, appearances, chosen_laws, pipelines,
-                                                                   seeds))
+    runs = tuple(SuiteRun(s, int(seed), law, look, pipe, fault)
+                 for s, look, fault, law, pipe, seed in itertools.product(scenarios, appearances, faults, chosen_laws,
+                                                                          pipelines, seeds))
     return Suite(name, runs, float(timeout), os.path.abspath(path))
+
+
+def _faults(data, path):
+    """The suite's faults ("" for none) of its ``faults`` list (default: none only)."""
+    from .fault_trials import KINDS
+    faults = _list(data, "faults", ["none"], str, path)
+    for fault in faults:
+        if fault != "none" and fault not in KINDS:
+            raise SuiteError(f"{path}: faults: unknown fault {fault[:80]!r} (none, {', '.join(KINDS)})")
+    return ["" if f == "none" else f for f in faults]
 
 
 def _appearance(look, path):
@@ -183,11 +204,22 @@ def row_of(run, status, result, wall_s):
         return round(float(value), 3) if isinstance(value, (int, float)) and math.isfinite(value) else None
     return {"run": run.id, "scenario": os.path.splitext(os.path.basename(run.scenario))[0], "law": run.law,
             "appearance": run.appearance or "{}", "pipeline": os.path.basename(run.pipeline) or "default",
-            "seed": run.seed, "exit": status, "completed": bool(r.get("completed", False)),
+            "seed": run.seed, "fault": run.fault or "none", "exit": status,
+            "completed": bool(r.get("completed", False)),
             "places": f"{len(r.get('places_reached', []))}/{len(r.get('itinerary', []))}" if r else "",
             "cross_track_mean_m": number("cross_track_mean_m"), "cross_track_p95_m": number("cross_track_p95_m"),
             "cross_track_max_m": number("cross_track_max_m"), "final_distance_m": number("final_distance_m"),
+            "aborted": _aborted(run, r), "standstill_s": number("standstill_s"),
             "reason": str(r.get("reason", "no result"))[:200], "wall_s": round(wall_s, 1)}
+
+
+def _aborted(run, r):
+    """Whether the goal ended by a localization failure (a fault run: without success); None: no result."""
+    if not r:
+        return None
+    if run.fault:
+        return bool(r.get("aborted", False))
+    return "localization failure" in str(r.get("reason", ""))
 
 
 OUTPUT_LINE = re.compile(r"^run: output in (\S+)")
@@ -312,9 +344,18 @@ def write_table(rows, out, name):
 
 
 def summary_line(rows):
-    completed = sum(r["completed"] for r in rows)
-    worst = max((r["cross_track_p95_m"] for r in rows if r["cross_track_p95_m"] is not None), default=None)
-    return f"{completed}/{len(rows)} runs completed; worst cross-track p95 {worst} m"
+    good = [r for r in rows if r.get("fault", "none") == "none"]
+    faults = [r for r in rows if r.get("fault", "none") != "none"]
+    completed = sum(r["completed"] for r in good)
+    worst = max((r["cross_track_p95_m"] for r in good if r["cross_track_p95_m"] is not None), default=None)
+    line = f"{completed}/{len(good)} runs completed; worst cross-track p95 {worst} m"
+    if any(r.get("aborted") is not None for r in good):
+        line += f"; false aborts {sum(bool(r.get('aborted')) for r in good)}/{len(good)}"
+    if faults:
+        stops = [r["standstill_s"] for r in faults if r.get("standstill_s") is not None]
+        line += (f"; failures stopped within 2 s and aborted {sum(r['completed'] for r in faults)}/{len(faults)}"
+                 f" (slowest standstill {max(stops) if stops else None} s)")
+    return line
 
 
 def write_figure(rows, out, name):
