@@ -262,3 +262,19 @@ def test_bad_travel_distances_are_refused(travel, message):
 def test_bad_gate_parameters_are_refused(field, value):
     with pytest.raises(ValueError, match=field):
         LocalizerParams(**{field: value}).check()
+
+
+@pytest.mark.parametrize("travel, view_best, state", [
+    (0.0, 10, "localized"),     # the window's minimum where odometry says: a clear one
+    (0.0, 14, "slowing"),       # 2 m ahead of odometry with a flat curve: doubtful
+    (2.0, 14, "localized"),     # 2 m driven since: that is where the chair is
+])
+def test_a_flat_window_whose_minimum_is_off_odometry_is_doubtful(travel, view_best, state):
+    loc = gated()
+    idx = np.arange(5, 16)
+    loc.on_result(0.0, idx, 10.0 + np.abs(idx - 10), np.zeros(len(idx)), np.zeros(len(idx), bool))
+    loc.on_odometry(0.0, 0.0)
+    loc.on_odometry(travel, 0.0)
+    flat = 10.0 + 0.1 * np.abs(idx - view_best)    # contrast 0.96-0.97: the night sky's, no more
+    u = loc.on_result(0.5, idx, flat, np.zeros(len(idx)), np.zeros(len(idx), bool))
+    assert u.verdict.state == state

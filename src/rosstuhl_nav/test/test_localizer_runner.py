@@ -102,7 +102,7 @@ def test_a_flat_window_slows_then_stops_then_fails_and_each_verdict_is_published
     assert [v.speed_scale for v in out["verdict"]] == [1.0, 0.4, 0.4, 0.4, 0.0, 0.0, 0.0]
     assert [h.localized for _, h in out["hyp"]] == [True] * 4 + [False] * 3
     assert len(out["fail"]) == 1
-    assert "no snapshot stands out: contrast 1.00 > 0.95 for 1.2 s" in out["fail"][0][1].failure
+    assert "no snapshot stands out: contrast 1.00 > 0.98 for 1.2 s" in out["fail"][0][1].failure
 
 
 def test_a_bad_result_is_logged_and_ignored():

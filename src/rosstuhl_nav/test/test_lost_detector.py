@@ -6,7 +6,7 @@ import pytest
 from rosstuhl_nav.lost_detector import Evidence, LostDetector, LostParams, StaleView, contrast
 
 GOOD = Evidence(contrast=0.6)
-BAD = Evidence(contrast=0.97)
+BAD = Evidence(contrast=0.99)
 STALE = Evidence(contrast=0.6, stale=True)
 TAU = Evidence(contrast=0.6, above_tau=True)
 
@@ -54,11 +54,29 @@ def test_detector_table(name):
     assert [v.speed_scale for v in verdicts] == pytest.approx(scales)
 
 
+# (evidence, doubtful): which single results count as doubtful under the default parameters
+EVIDENCE_CASES = [
+    (Evidence(contrast=0.6), False),
+    (Evidence(contrast=0.97), False),                        # night: flat curve, right place
+    (Evidence(contrast=0.99), True),                         # flat: nothing stands out
+    (Evidence(contrast=0.97, off_odometry=True), True),      # flat and the minimum elsewhere
+    (Evidence(contrast=0.85, off_odometry=True), False),     # a clear minimum elsewhere (a turn's lag)
+    (Evidence(contrast=math.nan, off_odometry=True), False),  # too few snapshots: no contrast evidence
+    (Evidence(contrast=0.6, stale=True), True),
+    (Evidence(contrast=0.6, above_tau=True), False),         # only slows
+]
+
+
+@pytest.mark.parametrize("evidence, doubtful", EVIDENCE_CASES)
+def test_which_results_are_doubtful(evidence, doubtful):
+    assert (LostDetector().on_evidence(0.0, evidence).state == "slowing") == doubtful
+
+
 def test_failure_is_said_once_with_its_reason():
     d = LostDetector(P)
     failures = [d.on_evidence(t, BAD).failure for t in (0, 1, 2, 3.5, 4)]
     assert [bool(f) for f in failures] == [False, False, False, True, False]
-    assert failures[3].startswith("localization failure: no snapshot stands out: contrast 0.97 > 0.95 for 3.5 s")
+    assert failures[3].startswith("localization failure: no snapshot stands out: contrast 0.99 > 0.98 for 3.5 s")
 
 
 def test_tau_stops_makes_above_tau_doubtful():
@@ -76,7 +94,7 @@ def test_status_lines():
     d = LostDetector(P)
     assert d.on_evidence(0, GOOD).line() == "localized"
     assert d.on_evidence(0.1, TAU).line() == "localized, slowing: best IDF above tau"
-    assert d.on_evidence(0.2, BAD).line() == "lost: slowing (no snapshot stands out: contrast 0.97 > 0.95, 0.0 s)"
+    assert d.on_evidence(0.2, BAD).line() == "lost: slowing (no snapshot stands out: contrast 0.99 > 0.98, 0.0 s)"
     d.on_evidence(0.5, BAD)
     assert d.on_evidence(0.9, BAD).line().startswith("lost: stopped (no snapshot stands out")
 
@@ -105,6 +123,8 @@ def test_stale_view_table(name):
 
 @pytest.mark.parametrize("field, value, message", [
     ("contrast_lost", 0, "lost_contrast must be > 0"),
+    ("contrast_off", -1, "lost_contrast_off must be > 0"),
+    ("off_m", 0, "lost_off_m must be > 0"),
     ("min_window", 1, "lost_min_window must be >= 2"),
     ("stale_travel", 0, "lost_stale_travel must be > 0"),
     ("slow_scale", 1.5, "lost_slow_scale must be in [0, 1]"),

@@ -117,6 +117,8 @@ class LocalizerNodeParams:
     gate_per_m: float = LocalizerParams.gate_per_m
     # Lost detection (rosstuhl_nav.lost_detector.LostParams; docs/navigation.md, "When the chair is lost").
     lost_contrast: float = LostParams.contrast_lost
+    lost_contrast_off: float = LostParams.contrast_off
+    lost_off_m: float = LostParams.off_m
     lost_min_window: int = LostParams.min_window
     lost_stale_travel: float = LostParams.stale_travel
     lost_slow_scale: float = LostParams.slow_scale
@@ -127,7 +129,8 @@ class LocalizerNodeParams:
 
     def core(self, tau=math.inf):
         """The :class:`LocalizerParams` of these parameters with failure threshold ``tau`` (checked)."""
-        lost = LostParams(contrast_lost=self.lost_contrast, min_window=self.lost_min_window,
+        lost = LostParams(contrast_lost=self.lost_contrast, contrast_off=self.lost_contrast_off,
+                          off_m=self.lost_off_m, min_window=self.lost_min_window,
                           stale_travel=self.lost_stale_travel, slow_scale=self.lost_slow_scale,
                           stop_after=self.lost_stop_after, stop_frames=self.lost_stop_frames,
                           recover_frames=self.lost_recover_frames, tau_stops=self.lost_tau_stops)
@@ -374,7 +377,8 @@ class Localizer:
     def _detect_failure(self, stamp, view, best, above, update):
         """The lost detector's verdict on this result (:mod:`rosstuhl_nav.lost_detector`); a failure is said once."""
         evidence = Evidence(contrast=contrast(view.idfs, self.params.lost.min_window),
-                            stale=self.stale.on_result(view.indexes, view.idfs, self._odometry_m), above_tau=above)
+                            stale=self.stale.on_result(view.indexes, view.idfs, self._odometry_m), above_tau=above,
+                            off_odometry=self._off_odometry(view))
         verdict = update.verdict = self.detector.on_evidence(stamp, evidence)
         if verdict.failure:
             self.failed = True
@@ -382,6 +386,17 @@ class Localizer:
             update.failure = f"{verdict.failure} (best IDF {best_idf:.4g}, tau {tau:.4g})"
             update.failure_idf, update.failure_duration = best_idf, verdict.doubt_s
         return verdict
+
+    def _off_odometry(self, view):
+        """The window's best snapshot (all of it) lies over ``lost.off_m`` of travel from odometry's position.
+
+        Odometry's position: the current hypothesis' travel plus the travel since it last changed (as the
+        gate's); False without travel distances or a hypothesis, or while searching the whole memory.
+        """
+        if not len(self.travel) or self.hypothesis is None or self.global_search:
+            return False
+        k = int(view.indexes[int(np.argmin(view.idfs))])
+        return abs(self.travel[k] - (self.travel[self.hypothesis.index] + self._travel)) > self.params.lost.off_m
 
     def _advance(self, view, best, above, previous):
         """The new hypothesis: the match once min_travel is driven, else the old index with this view's numbers."""

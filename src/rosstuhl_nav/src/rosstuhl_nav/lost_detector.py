@@ -9,12 +9,19 @@ appearance leaves alone:
 
 - **contrast**: the best IDF of the window over the window's median IDF.
   On the route one snapshot of the window (the one beside the chair)
-  matches clearly better than those metres away, whatever the light
-  (every IDF of the window grows together); a view from somewhere else,
-  from a covered lens or from another world is about as far from all of
-  them (contrast near 1).  Measured on rendered views (docs/navigation.md,
-  "When the chair is lost"): good repeats under five appearances reach at
-  most 0.8, failures stay above 0.9 but for a few views.
+  matches better than those metres away, whatever the light (every IDF of
+  the window grows together); a view from somewhere else, from a covered
+  lens or from another world is about as far from all of them (contrast
+  near 1).  Under a night or sunset sky the whole curve flattens (contrast
+  up to 0.97 on rendered views and in closed loop), so contrast alone
+  is doubtful only above ``contrast_lost`` (0.98).
+- **off odometry**: the window's best snapshot (over all of it, not only
+  the odometry gate's candidates) lies more than ``off_m`` metres of
+  memory travel from where odometry puts the chair.  Under another light
+  the flattened curve still has its minimum in the right place (rendered
+  views: never more than 1 snapshot off); for a view from elsewhere the
+  minimum falls anywhere in the window.  Off odometry with a contrast
+  above ``contrast_off`` (0.9) is doubtful.
 - **stale**: the aligner's result is identical to the previous one while
   odometry says the chair moved (a frozen camera repeats its last image;
   a live one, even standing still, never gives the same IDFs twice once
@@ -24,7 +31,8 @@ appearance leaves alone:
   slows the chair down (``tau_stops`` False, the default), because a tau
   calibrated under one light is no evidence under another.
 
-A result with contrast above ``contrast_lost`` or stale is *doubtful*.
+A result that is stale, has a contrast above ``contrast_lost``, or is off
+odometry with a contrast above ``contrast_off`` is *doubtful*.
 The first doubtful result scales the speed down to ``slow_scale``; after
 ``stop_after`` seconds (view stamps) and ``stop_frames`` doubtful results
 in a row the scale is 0 and the hypothesis is not localized (the
@@ -48,7 +56,9 @@ STATES = ("localized", "slowing", "stopped", "failed")
 class LostParams:
     """Parameters of :class:`LostDetector` (section ``localizer`` of config/navigation.yaml, ``lost_*``)."""
 
-    contrast_lost: float = 0.95    # best / median IDF of the window above this: doubtful (inf: off)
+    contrast_lost: float = 0.98    # best / median IDF of the window above this: doubtful (inf: off)
+    contrast_off: float = 0.9      # ... above this while the best snapshot is off odometry: doubtful (inf: off)
+    off_m: float = 1.0             # [m] memory travel between the best snapshot and odometry's: off odometry
     min_window: int = 4            # fewer snapshots compared: no contrast evidence
     stale_travel: float = 0.05     # [m] odometry between two identical results that marks a frozen view (inf: off)
     slow_scale: float = 0.4        # speed scale 0..1 while doubtful (or above tau)
@@ -61,13 +71,16 @@ class LostParams:
     @classmethod
     def equation_4_2(cls, **kw):
         """The dissertation's rule alone: above tau stops the chair at once and fails after abort_after."""
-        return cls(contrast_lost=math.inf, stale_travel=math.inf, tau_stops=True, stop_after=0.0, stop_frames=1,
-                   recover_frames=1,
-                   **kw)
+        return cls(contrast_lost=math.inf, contrast_off=math.inf, stale_travel=math.inf, tau_stops=True,
+                   stop_after=0.0, stop_frames=1, recover_frames=1, **kw)
 
     def check(self):
         if not self.contrast_lost > 0:
             raise ValueError(f"lost_contrast must be > 0 (inf: off), got {self.contrast_lost}")
+        if not self.contrast_off > 0:
+            raise ValueError(f"lost_contrast_off must be > 0 (inf: off), got {self.contrast_off}")
+        if not self.off_m > 0:
+            raise ValueError(f"lost_off_m must be > 0 m, got {self.off_m}")
         if int(self.min_window) < 2:
             raise ValueError(f"lost_min_window must be >= 2 snapshots, got {self.min_window}")
         if not self.stale_travel > 0:
@@ -91,6 +104,7 @@ class Evidence:
     contrast: float = math.nan     # best / median IDF of the window (NaN: too few snapshots)
     stale: bool = False            # identical to the previous result while the chair moved
     above_tau: bool = False        # the best IDF is above the memory's tau
+    off_odometry: bool = False     # the window's best snapshot is more than off_m from odometry's
 
 
 @dataclass(frozen=True)
@@ -165,6 +179,9 @@ class LostDetector:
             return "the camera's view does not change while the chair moves"
         if math.isfinite(e.contrast) and e.contrast > p.contrast_lost:
             return f"no snapshot stands out: contrast {e.contrast:.2f} > {p.contrast_lost:g}"
+        if e.off_odometry and math.isfinite(e.contrast) and e.contrast > p.contrast_off:
+            return (f"the best snapshot is off odometry by over {p.off_m:g} m, contrast {e.contrast:.2f} > "
+                    f"{p.contrast_off:g}")
         if e.above_tau and p.tau_stops:
             return "best IDF above tau"
         return ""
