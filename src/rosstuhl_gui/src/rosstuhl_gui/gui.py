@@ -339,8 +339,9 @@ class FollowingScreen(Screen):
     def show_progress(self, p):
         self.count.text = f"{len(p.places_reached)} of {p.total} places reached"
         self.target.text = f"driving to {p.current_place}" if p.current_place else "arriving"
-        self.detail.text = (f"snapshot {p.snapshot_index}, heading {math.degrees(p.heading):+.0f} deg, "
-                            f"IDF {p.idf:.1f}")
+        where = f"snapshot {p.snapshot_index}, heading {math.degrees(p.heading):+.0f} deg, IDF {p.idf:.1f}"
+        self.detail.text = p.lost_line or where
+        self.detail.color = YELLOW if p.lost_line else WHITE   # the localizer doubts: slowing or stopped
 
 
 class TeachScreen(Screen):

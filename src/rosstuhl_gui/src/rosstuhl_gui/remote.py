@@ -83,10 +83,16 @@ class Progress:
     snapshot_index: int               # -1: not localized yet
     heading: float                    # [rad], + = left (CCW)
     idf: float                        # image difference of the matched snapshot (lower = more similar)
+    lost: str = ""                    # the localizer's status line ("localized", "lost: slowing (...)", ...)
 
     @property
     def total(self):
         return len(self.places)
+
+    @property
+    def lost_line(self):
+        """What the Following screen shows while the localizer doubts (slowing or lost), else ""."""
+        return "" if self.lost in ("", "localized") else self.lost
 
     @property
     def current_place(self):

@@ -21,6 +21,7 @@ import rospy
 from actionlib_msgs.msg import GoalStatus, GoalStatusArray
 from diagnostic_msgs.msg import DiagnosticArray
 from nav_msgs.msg import Odometry
+from std_msgs.msg import String
 
 from rosstuhl_base.msg import PanelEvent, XenoStatus
 from rosstuhl_nav.msg import (FollowRouteAction, FollowRouteActionFeedback, FollowRouteActionGoal, FollowRouteGoal,
@@ -46,6 +47,7 @@ IMAGE = "sensors/omnicamera/image_raw"
 INFO = "sensors/omnicamera/omni_info"
 #: preflight_node's report (rosstuhl_bringup, docs/bringup.md): absolute, as diagnostics are by convention
 DIAGNOSTICS = "/diagnostics"
+LOST = "visual_navigation/localizer/status"   # std_msgs/String, latched (docs/navigation.md, "When the chair is lost")
 
 
 class RosRemote(Remote):
@@ -88,7 +90,9 @@ class RosRemote(Remote):
             rospy.Subscriber(ACTION + "/goal", FollowRouteActionGoal, self._on_goal, queue_size=5),
             rospy.Subscriber(ACTION + "/feedback", FollowRouteActionFeedback, self._on_feedback, queue_size=5),
             rospy.Subscriber(ACTION + "/status", GoalStatusArray, self._on_goal_status, queue_size=5),
-            rospy.Subscriber(LAYOUT, MemoryLayout, self._on_layout, queue_size=1)]
+            rospy.Subscriber(LAYOUT, MemoryLayout, self._on_layout, queue_size=1),
+            rospy.Subscriber(LOST, String, self._on_lost, queue_size=1)]
+        self._lost = ""                  # the localizer's status line (latched)
 
     # --- plumbing ---------------------------------------------------------------
     def _service(self, name, srv, what, timeout):
@@ -182,6 +186,9 @@ class RosRemote(Remote):
         if self._views is not None:
             self._views.layout(msg.header.stamp)
 
+    def _on_lost(self, msg):
+        self._lost = str(msg.data)
+
     def _on_feedback(self, msg):
         with self._lock:
             self._feedback = (msg.status.goal_id.id, msg.feedback)
@@ -209,7 +216,8 @@ class RosRemote(Remote):
             fb = self._feedback[1] if self._feedback and self._feedback[0] == gid else None
         if fb is None:
             return Progress(places, (), -1, 0.0, 0.0)
-        return Progress(places, tuple(fb.places_reached), int(fb.snapshot_index), float(fb.heading), float(fb.idf))
+        return Progress(places, tuple(fb.places_reached), int(fb.snapshot_index), float(fb.heading), float(fb.idf),
+                        self._lost)
 
     # --- memories and plans -------------------------------------------------
     def _index(self, rescan, timeout):
@@ -244,7 +252,7 @@ class RosRemote(Remote):
 
         def feedback(fb):
             p = Progress(places, tuple(fb.places_reached), int(fb.snapshot_index), float(fb.heading),
-                         float(fb.idf))
+                         float(fb.idf), self._lost)
             with self._lock:
                 if self._box is box:
                     self._progress = p

@@ -128,7 +128,8 @@ class UdpClient:
 
 
 def _progress(d):
-    return Progress(tuple(d["places"]), tuple(d["places_reached"]), d["snapshot_index"], d["heading"], d["idf"])
+    return Progress(tuple(d["places"]), tuple(d["places_reached"]), d["snapshot_index"], d["heading"], d["idf"],
+                    str(d.get("lost", "")))
 
 
 def _result(d):
