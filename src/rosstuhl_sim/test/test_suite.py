@@ -51,6 +51,9 @@ def test_the_shipped_suites_load_and_name_at_least_eight_scenario_families():
     scenarios = {os.path.basename(r.scenario) for r in families.runs}
     assert len(scenarios) >= 8 and len(families.runs) == len(scenarios) * 3 * 2
     assert su.load_suite(os.path.join(SUITES, "smoke.yaml"), SHIPPED).runs[0].law == "converging"
+    lost = su.load_suite(os.path.join(SUITES, "lost.yaml"), SHIPPED)
+    assert len(lost.runs) == 32 and {r.fault for r in lost.runs} == {"", "kidnap", "cover", "freeze"}
+    assert len(su.load_suite(os.path.join(SUITES, "lost_smoke.yaml"), SHIPPED).runs) == 8
 
 
 def test_runs_are_the_product_grouped_by_scenario_with_unique_ids(tmp_path):
