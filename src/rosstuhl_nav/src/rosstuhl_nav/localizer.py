@@ -3,9 +3,12 @@
 Per aligner result (the VCA of one current view against the snapshots of
 the window) the hypothesis is the snapshot of minimum IDF (equation 4.1),
 changed only after ``min_travel`` metres of odometry since the last
-change.  The window is recentred on it.  Failure detection is the
-threshold classifier of equation 4.2: the localization is a failure when
-the best IDF stays above ``tau`` for longer than ``failure_time``.  With
+change.  The window is recentred on it.  Failure detection is the lost
+detector's (:mod:`rosstuhl_nav.lost_detector`): per result the window's
+contrast, whether its minimum agrees with odometry, whether the view is
+stale, and whether the best IDF is above ``tau`` (equation 4.2's evidence,
+which alone only slows the chair down); doubtful results slow the chair,
+then stop it, and a doubt longer than ``failure_time`` is a failure.  With
 ``relocalize`` on, the window first widens to the whole memory (global
 localization) while the IDF is above tau, and the hypothesis jumps to the
 global minimum as soon as it is below tau again.
