@@ -17,9 +17,6 @@ from dataclasses import dataclass
 import numpy as np
 
 from .sim_faults import kidnap_pose
-
-KINDS = ("kidnap", "cover", "uniform", "freeze")
-FAULT_STOP_S = 2.0    # [s] a failure must bring the chair to a standstill within this (issue 19)
 STILL_SPEED = 1e-3    # [m/s]
 STILL_MOVE = 1e-3     # [m] or [rad] between two rows
 

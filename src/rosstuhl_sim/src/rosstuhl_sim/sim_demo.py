@@ -92,7 +92,7 @@ def build_parser():
 
 def add_fault_options(p):
     """--fault, --fault-at, --kidnap-m: a repeat with an injected failure (rosstuhl_sim.fault_trials)."""
-    from .fault_trials import KINDS
+    from .sim_faults import KINDS
     p.add_argument("--fault", choices=KINDS, default=None,
                    help="inject a failure into the repeat: kidnap (the chair put down off the route), cover, "
                         "uniform or freeze (the camera); the run passes when the chair stands still within "

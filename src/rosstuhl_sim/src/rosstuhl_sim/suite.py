@@ -170,7 +170,7 @@ def load_suite(path, shipped_scenarios, laws=None):
 
 def _faults(data, path):
     """The suite's faults ("" for none) of its ``faults`` list (default: none only)."""
-    from .fault_trials import KINDS
+    from .sim_faults import KINDS
     faults = _list(data, "faults", ["none"], str, path)
     for fault in faults:
         if fault != "none" and fault not in KINDS:
