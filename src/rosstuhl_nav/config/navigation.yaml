@@ -65,7 +65,7 @@ localizer:
   lost_min_window: 4                 # fewer snapshots compared: no contrast evidence
   lost_stale_travel: 0.05            # [m] identical results over this much odometry: frozen view; .inf: off
   lost_slow_scale: 0.4               # speed scale while doubtful (or above tau)
-  lost_stop_after: 0.6               # [s] doubtful this long (and lost_stop_frames results in a row): stop
+  lost_stop_after: 0.3               # [s] doubtful this long (and lost_stop_frames results in a row): stop
   lost_stop_frames: 2
   lost_recover_frames: 2             # good results in a row that end a doubt
   lost_tau_stops: false              # true: above tau is doubtful too (the dissertation's eq. 4.2 stops)

@@ -98,9 +98,9 @@ def test_a_flat_window_slows_then_stops_then_fails_and_each_verdict_is_published
     view(runner, "h", 0.0, 2, (0, 5))                                 # a clear minimum: full speed
     for k in range(1, 7):                                             # flat: no snapshot stands out
         runner.on_result("h", 0.25 * k, np.arange(5), np.full(5, 7.0) + 0.01 * k, np.zeros(5), np.zeros(5, bool))
-    assert [v.state for v in out["verdict"]] == ["localized"] + ["slowing"] * 3 + ["stopped"] * 2 + ["failed"]
-    assert [v.speed_scale for v in out["verdict"]] == [1.0, 0.4, 0.4, 0.4, 0.0, 0.0, 0.0]
-    assert [h.localized for _, h in out["hyp"]] == [True] * 4 + [False] * 3
+    assert [v.state for v in out["verdict"]] == ["localized"] + ["slowing"] * 2 + ["stopped"] * 3 + ["failed"]
+    assert [v.speed_scale for v in out["verdict"]] == [1.0, 0.4, 0.4, 0.0, 0.0, 0.0, 0.0]
+    assert [h.localized for _, h in out["hyp"]] == [True] * 3 + [False] * 4
     assert len(out["fail"]) == 1
     assert "no snapshot stands out: contrast 1.00 > 0.98 for 1.2 s" in out["fail"][0][1].failure
 

@@ -81,7 +81,7 @@ def test_failure_is_said_once_with_its_reason():
 
 def test_tau_stops_makes_above_tau_doubtful():
     d = LostDetector(LostParams(tau_stops=True))
-    assert [d.on_evidence(t, TAU).state for t in (0, 0.3, 0.7)] == ["slowing", "slowing", "stopped"]
+    assert [d.on_evidence(t, TAU).state for t in (0, 0.2, 0.4)] == ["slowing", "slowing", "stopped"]
 
 
 def test_contrast_off_and_nan_contrast_are_no_evidence():

@@ -62,7 +62,7 @@ class LostParams:
     min_window: int = 4            # fewer snapshots compared: no contrast evidence
     stale_travel: float = 0.05     # [m] odometry between two identical results that marks a frozen view (inf: off)
     slow_scale: float = 0.4        # speed scale 0..1 while doubtful (or above tau)
-    stop_after: float = 0.6        # [s] doubtful this long (view stamps): stop
+    stop_after: float = 0.3        # [s] doubtful this long (view stamps): stop
     stop_frames: int = 2           # ... and at least this many doubtful results in a row
     abort_after: float = 3.0       # [s] doubtful this long: failure, the goal is aborted
     recover_frames: int = 2        # good results in a row that end a doubt
