@@ -14,12 +14,14 @@ import threading
 
 import numpy as np
 
+from .errors import SimError
+
 FAULTS = ("none", "cover", "uniform", "freeze")
 KINDS = ("kidnap", "cover", "uniform", "freeze")   # the failures a repeat can be given (sim_demo --fault)
 FAULT_STOP_S = 2.0    # [s] a failure must bring the chair to a standstill within this (issue 19)
 
 
-class FaultError(ValueError):
+class FaultError(SimError, ValueError):
     """A camera fault that is not one of :data:`FAULTS`."""
 
 
