@@ -324,3 +324,21 @@ def test_steering_presets_are_navigation_overrides_only():
     assert sim_demo.memory_settings("converging")["snapshot_turn_deg"] == str(RecorderNodeParams.snapshot_turn_deg)
     assert sim_demo.memory_settings("dissertation")["snapshot_turn_deg"] == "inf"
     assert all(v in ("inf", "false", "heading", "1") for v in sim_demo.STEERING_PRESETS["dissertation"].values())
+
+
+@pytest.mark.parametrize("argv, message", [
+    (["--fault-at", "0"], "--fault-at must be a positive number of metres, got 0.0"),
+    (["--fault-at", "nan"], "--fault-at must be a positive number"),
+    (["--kidnap-m", "-3"], "--kidnap-m must be a positive number of metres, got -3.0"),
+])
+def test_bad_fault_options_are_one_line(argv, message):
+    with pytest.raises(sim_demo.DemoError, match=message):
+        sim_demo.parse_args(["--fault", "kidnap"] + argv)
+
+
+def test_fault_options():
+    args = sim_demo.parse_args(["--fault", "freeze", "--fault-at", "4.5"])
+    assert (args.fault, args.fault_at, args.kidnap_m) == ("freeze", 4.5, 5.0)
+    assert sim_demo.parse_args([]).fault is None
+    with pytest.raises(SystemExit):
+        sim_demo.parse_args(["--fault", "fog"])
