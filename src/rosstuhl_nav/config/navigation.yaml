@@ -63,7 +63,7 @@ localizer:
   lost_contrast_off: 0.9             # ... above this with the best snapshot off odometry: doubtful; .inf: off
   lost_off_m: 1.0                    # [m] memory travel from odometry's position that is "off odometry"
   lost_min_window: 4                 # fewer snapshots compared: no contrast evidence
-  lost_stale_travel: 0.05            # [m] identical results over this much odometry: frozen view; .inf: off
+  lost_stale_travel: 0.25            # [m] identical results over this much odometry: frozen view; .inf: off
   lost_slow_scale: 0.4               # speed scale while doubtful (or above tau)
   lost_stop_after: 0.3               # [s] doubtful this long (and lost_stop_frames results in a row): stop
   lost_stop_frames: 2

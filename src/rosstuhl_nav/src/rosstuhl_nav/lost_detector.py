@@ -24,9 +24,9 @@ appearance leaves alone:
   above ``contrast_off`` (0.9) is doubtful.
 - **stale**: the aligner's result is identical to the previous one while
   odometry says the chair moved (a frozen camera repeats its last image;
-  a live one, even standing still, never gives the same IDFs twice once
-  it moved).  It stays set while the results stay identical, so that a
-  chair stopped by it does not drive on.
+  a live one never gives the same IDFs twice once it moved
+  ``stale_travel``).  It stays set while the results stay identical, so
+  that a chair stopped by it does not drive on.
 - **above tau** (the memory's own tau, equation 4.2's evidence): only
   slows the chair down (``tau_stops`` False, the default), because a tau
   calibrated under one light is no evidence under another.
@@ -60,7 +60,9 @@ class LostParams:
     contrast_off: float = 0.9      # ... above this while the best snapshot is off odometry: doubtful (inf: off)
     off_m: float = 1.0             # [m] memory travel between the best snapshot and odometry's: off odometry
     min_window: int = 4            # fewer snapshots compared: no contrast evidence
-    stale_travel: float = 0.05     # [m] odometry between two identical results that marks a frozen view (inf: off)
+    # [m] odometry over which identical results mark a frozen view (inf: off).  Not 5 cm: at the start of a
+    # noise-free simulated repeat the 2.5 deg/px LBP image did not change over 5 cm (one stale result).
+    stale_travel: float = 0.25
     slow_scale: float = 0.4        # speed scale 0..1 while doubtful (or above tau)
     stop_after: float = 0.3        # [s] doubtful this long (view stamps): stop
     stop_frames: int = 2           # ... and at least this many doubtful results in a row
