@@ -100,17 +100,23 @@ def test_status_lines():
 
 
 # (results as (indexes, idfs, odometry [m]), expected stale flags)
+W = (1, 2, 3)
 STALE_CASES = {
-    "new IDFs each time": ([((1, 2), (5, 6), 0.0), ((1, 2), (5, 7), 0.2)], [False, False]),
-    "same IDFs standing still": ([((1, 2), (5, 6), 0.0), ((1, 2), (5, 6), 0.0), ((1, 2), (5, 6), 0.01)],
+    "new IDFs each time": ([(W, (5, 6, 7), 0.0), (W, (5, 7, 7), 0.2)], [False, False]),
+    "same IDFs standing still": ([(W, (5, 6, 7), 0.0), (W, (5, 6, 7), 0.0), (W, (5, 6, 7), 0.01)],
                                  [False, False, False]),
-    "same IDFs while driving": ([((1, 2), (5, 6), 0.0), ((1, 2), (5, 6), 0.1)], [False, True]),
+    "same IDFs while driving": ([(W, (5, 6, 7), 0.0), (W, (5, 6, 7), 0.1)], [False, True]),
     "stays stale while identical, chair stopped": (
-        [((1, 2), (5, 6), 0.0), ((1, 2), (5, 6), 0.1), ((1, 2), (5, 6), 0.1), ((1, 2), (5, 6), 0.1)],
+        [(W, (5, 6, 7), 0.0), (W, (5, 6, 7), 0.1), (W, (5, 6, 7), 0.1), (W, (5, 6, 7), 0.1)],
         [False, True, True, True]),
-    "ends with a new view": ([((1, 2), (5, 6), 0.0), ((1, 2), (5, 6), 0.1), ((1, 2), (5, 9), 0.1)],
+    "ends with a new view": ([(W, (5, 6, 7), 0.0), (W, (5, 6, 7), 0.1), (W, (5, 9, 7), 0.1)],
                              [False, True, False]),
-    "a new window is a new view": ([((1, 2), (5, 6), 0.0), ((2, 3), (5, 6), 0.3)], [False, False]),
+    "a new window is a new view": ([((1, 2, 3), (5, 6, 7), 0.0), ((4, 5, 6), (5, 6, 7), 0.3)], [False, False]),
+    "a window moved by one holding the same IDFs is the same view": (
+        [((1, 2, 3, 4), (5, 6, 7, 8), 0.0), ((2, 3, 4, 5), (6, 7, 8, 9), 0.1), ((3, 4, 5, 6), (7, 8, 9, 3), 0.1)],
+        [False, True, True]),
+    "fewer than 3 snapshots in common: no evidence": ([((1, 2), (5, 6), 0.0), ((1, 2), (5, 6), 0.1)],
+                                                      [False, False]),
 }
 
 

@@ -141,22 +141,29 @@ def contrast(idfs, min_window=LostParams.min_window):
 
 
 class StaleView:
-    """Says whether aligner results repeat while the chair moves (a frozen camera); no clock."""
+    """Says whether aligner results repeat while the chair moves (a frozen camera); no clock.
 
-    def __init__(self, travel_m=LostParams.stale_travel):
-        self.travel_m = travel_m
-        self._last = None
+    Two results are the same view when every snapshot both compared has
+    the same IDF in both (at least ``min_common`` of them): a window
+    recentred by one snapshot does not hide a frozen image.
+    """
+
+    def __init__(self, travel_m=LostParams.stale_travel, min_common=3):
+        self.travel_m, self.min_common = travel_m, int(min_common)
+        self._last = {}
         self._odometry_at_last = 0.0
         self.stale = False
 
     def on_result(self, indexes, idfs, odometry_m):
         """``odometry_m``: the chair's total odometry travel [m] now.  Returns the stale flag."""
-        key = (tuple(int(i) for i in indexes), tuple(float(d) for d in idfs))
-        same = key == self._last
+        now = {int(i): float(d) for i, d in zip(indexes, idfs)}
+        common = set(now) & set(self._last)
+        same = len(common) >= self.min_common and all(now[i] == self._last[i] for i in common)
         moved = odometry_m - self._odometry_at_last > self.travel_m
         self.stale = same and (self.stale or moved)
-        if not same or not self.stale:
-            self._last, self._odometry_at_last = key, odometry_m
+        if not same:
+            self._odometry_at_last = odometry_m
+        self._last = now
         return self.stale
 
 
