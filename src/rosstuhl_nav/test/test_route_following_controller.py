@@ -260,3 +260,19 @@ def test_path_left_and_the_controller_count_the_last_segment_only():
     assert c.command(0.1)[0] == pytest.approx(FF.end_speed)
     c.on_hypothesis(0.2, 0.0, False, True, 8)                         # end of segment 1: no slowing down
     assert c.command(0.3)[0] == FF.max_linear
+
+
+@pytest.mark.parametrize("scale, expected", [
+    (1.0, 1.0), (0.4, 0.4), (0.0, 0.0),
+    (1.5, 0.0), (-0.1, 0.0), (math.nan, 0.0),   # nonsense stops the chair
+])
+def test_the_localizers_speed_scale_scales_linear_and_angular_alike(scale, expected):
+    c = RouteFollowingController()
+    c.on_hypothesis(0.0, 0.1, False)
+    full = c.command(0.1)
+    c.on_speed_scale(scale)
+    assert c.command(0.1) == pytest.approx((full[0] * expected, full[1] * expected))
+    c.reset()
+    assert c.command(0.1) == (0.0, 0.0)
+    c.on_hypothesis(0.0, 0.1, False)
+    assert c.command(0.1) == pytest.approx(full)   # reset: full speed again

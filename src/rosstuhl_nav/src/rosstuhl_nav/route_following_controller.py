@@ -29,6 +29,11 @@ curve.  The synthetic memory holds a reversed segment's snapshots in
 travel order, so the same sum of yaw steps is the chair's turn there too.
 Without poses (no layout, NaN rows, a snapshot at a segment's end) the
 feedforward law is the converging law.
+
+The localizer's lost detector scales the speed down while it doubts
+(:meth:`RouteFollowingController.on_speed_scale`, topic
+``visual_navigation/localizer/speed_scale``): linear and angular velocity
+are both multiplied by the scale, so the chair keeps its curvature.
 """
 import math
 from dataclasses import dataclass
@@ -226,6 +231,7 @@ class RouteFollowingController:
     def __init__(self, params=None):
         self.params = (params or RouteFollowingControllerParams()).check()
         self._last = None   # (time, heading, reverse, localized, offset, index)
+        self._scale = 1.0   # the localizer's speed scale 0..1
         self._gate = CommandGate()
         self._path = np.zeros((0, 3))   # (N, 3) x y yaw of the loaded memory's snapshots
         self._starts = []
@@ -248,6 +254,10 @@ class RouteFollowingController:
         last = max([0] + self._starts)
         return path_left(self._path[last:], index - last) if index >= last else math.nan
 
+    def on_speed_scale(self, scale):
+        """The localizer's speed scale (0..1; anything else, NaN included, counts as 0: stop)."""
+        self._scale = float(scale) if 0.0 <= scale <= 1.0 else 0.0
+
     def on_hypothesis(self, now, heading, reverse, localized=True, index=0, offset=math.nan):
         if index < 0 or not math.isfinite(heading):
             self._last = None
@@ -256,6 +266,7 @@ class RouteFollowingController:
 
     def reset(self):
         self._last = None
+        self._scale = 1.0
 
     def output(self, now):
         """What to publish on ``cmd_vel`` now, or None (:class:`rosstuhl_base.cmd_vel_gate.CommandGate`:
@@ -269,7 +280,8 @@ class RouteFollowingController:
         t, heading, reverse, localized, offset, index = self._last
         if not localized or now - t > self.params.timeout:
             return 0.0, 0.0
-        return velocity(heading, reverse, self.params, offset, self.curvature(index), self.left(index))
+        linear, angular = velocity(heading, reverse, self.params, offset, self.curvature(index), self.left(index))
+        return linear * self._scale, angular * self._scale
 
 
 class RouteFollowingControllerRunner:
@@ -318,6 +330,11 @@ class RouteFollowingControllerRunner:
         """A loaded memory's layout (:meth:`RouteFollowingController.on_layout`)."""
         with self._lock:
             self.core.on_layout(size, segment_starts, poses)
+
+    def on_speed_scale(self, scale):
+        """The localizer's speed scale (:meth:`RouteFollowingController.on_speed_scale`)."""
+        with self._lock:
+            self.core.on_speed_scale(scale)
 
     def on_timer(self, now):
         """The ``rate`` Hz tick: keep-alive or the stale zero when nothing went out for a period; returns it."""

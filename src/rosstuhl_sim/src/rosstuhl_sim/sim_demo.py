@@ -95,7 +95,20 @@ def build_parser():
                         "as the camera renders and the nodes answer; docs/simulation.md)")
     p.add_argument("--rate-cap", type=float, default=None, metavar="FACTOR",
                    help="lockstep: at most FACTOR simulated seconds per wall second (default: no cap)")
+    add_fault_options(p)
     return p
+
+
+def add_fault_options(p):
+    """--fault, --fault-at, --kidnap-m: a repeat with an injected failure (rosstuhl_sim.fault_trials)."""
+    from .sim_faults import KINDS
+    p.add_argument("--fault", choices=KINDS, default=None,
+                   help="inject a failure into the repeat: kidnap (the chair put down off the route), cover, "
+                        "uniform or freeze (the camera); the run passes when the chair stands still within "
+                        "2 s and the goal aborts")
+    p.add_argument("--fault-at", type=float, default=None,
+                   help="[m] driven before the failure is injected (default: 70 %% of the route)")
+    p.add_argument("--kidnap-m", type=float, default=5.0, help="[m] how far off the route a kidnap puts the chair")
 
 
 def parse_args(argv):
@@ -110,6 +123,10 @@ def parse_args(argv):
         raise DemoError(f"--rate-cap must be a number > 0 (simulated s per wall s), got {args.rate_cap}")
     if args.rate_cap is not None and args.real_time:
         raise DemoError("--rate-cap is for lockstep simulated time; --real-time runs at 1x")
+    for name in ("fault_at", "kidnap_m"):
+        value = getattr(args, name)
+        if value is not None and not (math.isfinite(value) and value > 0):
+            raise DemoError(f"--{name.replace('_', '-')} must be a positive number of metres, got {value}")
     if (args.gui or args.rviz) and not os.environ.get("DISPLAY"):
         raise DemoError(f"--{'gui' if args.gui else 'rviz'} needs a display: DISPLAY is not set "
                         "(e.g. run under xvfb-run, or without the option)")
