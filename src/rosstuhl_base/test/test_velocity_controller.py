@@ -104,7 +104,7 @@ def test_stale_command_gives_zero_and_resets():
     _, t = run(controller, plant, (0.5, 0.0), 2.0)
     controller.set_measurement(plant.velocity[1], 0.0, t + 0.25)
     assert controller.step(t + 0.15) != (0.0, 0.0)   # 0.15 s old: still obeyed
-    assert controller.step(t + 0.25) == (0.0, 0.0)   # 0.25 s old: stale (the default is 0.2 s)
+    assert controller.step(t + 0.25) == (0.0, 0.0)   # 0.25 s old: stale (the default is 0.15 s)
     assert controller.linear_pid.integral == 0.0
 
 

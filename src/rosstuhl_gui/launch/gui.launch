@@ -8,7 +8,7 @@
   <arg name="address" default="127.0.0.1" doc="UDP proxy address; anything but loopback needs key_file"/>
   <arg name="port" default="11530" doc="UDP proxy port (0: a free one, written to udp_proxy/bound_port)"/>
   <arg name="key_file" default="" doc="shared key, chmod 600; empty on loopback: $ROS_HOME/rosstuhl/udp_proxy.key (created)"/>
-  <arg name="keepalive_timeout" default="0.2" doc="hold-to-run: silence [s] that stops the chair (clients send every 0.05 s)"/>
+  <arg name="keepalive_timeout" default="0.15" doc="hold-to-run: silence [s] that stops the chair (clients send every 0.05 s)"/>
   <arg name="rviz" default="false" doc="also open rviz with the route views"/>
 
   <node if="$(arg proxy)" pkg="rosstuhl_gui" type="udp_proxy_node" name="udp_proxy" respawn="true">

@@ -99,7 +99,7 @@ def test_every_parameter_is_checked(name, value):
 def test_keepalive_timeout_must_span_two_ticks():
     with pytest.raises(ProxyParamError, match=r"~keepalive_timeout \(0.05 s\) must span at least two ticks"):
         ProxyParams(keepalive_timeout=0.05, rate=20.0).check()
-    assert ProxyParams(port=0).check().port == 0 and ProxyParams(port=65535, rate=10).check()
+    assert ProxyParams(port=0).check().port == 0 and ProxyParams(port=65535, rate=14).check()
 
 
 # --- key files --------------------------------------------------------------------------------
@@ -162,12 +162,13 @@ def test_the_node_wakes_at_the_lapse_not_at_its_next_tick():
     req = core.receive(signed(itinerary=["door", "pond"], hold_to_run=True), "peer", T0, 10.0)
     assert core.execute(req, T0, 10.0)
     assert core.next_wake(10.02) == 10.02                               # the lapse is later
-    wake = core.next_wake(10.22)
-    assert 10.2 < wake < 10.202 and core.tick(wake) == (True, True)     # woken just after the lapse
+    lapse = 10.0 + ProxyParams().keepalive_timeout
+    wake = core.next_wake(lapse + 0.02)
+    assert lapse < wake < lapse + 0.002 and core.tick(wake) == (True, True)   # woken just after the lapse
 
 
 def test_default_hold_to_run_stops_within_the_stop_budget():
-    """Default params: the lapse is declared 0.2 s after the last keep-alive, at the first tick past it."""
+    """Default params: the lapse is declared keepalive_timeout after the last keep-alive, at the first tick past it."""
     remote = FakeRemote()
     core, tick = ProxyCore(remote, KEY), 1.0 / ProxyParams().rate
     req = core.receive(signed(itinerary=["door", "pond"], hold_to_run=True), "peer", T0, 10.0)
@@ -176,7 +177,8 @@ def test_default_hold_to_run_stops_within_the_stop_budget():
     t = 10.1
     while not core.tick(t)[0]:
         t += tick
-    assert 0.2 < t - 10.1 <= 0.2 + tick + 1e-9
+    lapse = ProxyParams().keepalive_timeout
+    assert lapse < t - 10.1 <= lapse + tick + 1e-9
     assert ProxyParams().keepalive_timeout + 1.0 / ProxyParams().rate <= 0.25
 
 
@@ -184,7 +186,7 @@ def test_hold_to_run_lapse_through_the_sockets_is_declared_within_budget():
     """The proxy's share of the stop, measured through real sockets and threads: a client follows with
     hold-to-run and sends keep-alives every 0.05 s, then falls silent; a thread ticks the core at ~rate
     like the node (and wakes at the lapse).  From the last keep-alive sent to stop/udp_proxy true:
-    keepalive_timeout (0.2 s) plus the thread's wake-up; then the stop path of a stop source saying
+    keepalive_timeout (0.15 s) plus the thread's wake-up; then the stop path of a stop source saying
     true to standstill follows (docs/base.md, safety table: 0.22-0.25 s), within the 0.5 s of every
     stop path."""
     server, core, address, logs = start_server()

@@ -20,7 +20,7 @@ from std_msgs.msg import String
 
 from rosstuhl_base.msg import SerialStats
 from rosstuhl_sim.msg import SimStats
-from rosstuhl_sim.safety_trials import TARGET_S, Trials, noise_row, table
+from rosstuhl_sim.safety_trials import TARGET_S, Trials, noise_row, standstill_times, table
 from rosstuhl_base.topic_probe import Latest
 
 
@@ -68,8 +68,8 @@ class SafetyTest(unittest.TestCase):
     def test_2_stop_paths(self):
         results = self.trials.run(2, log=rospy.loginfo)
         rospy.loginfo("safety:\n" + table(results))
-        for path, times in results.items():
-            self.assertLessEqual(max(times), TARGET_S, f"{path}: {times}")
+        for path, trials in results.items():
+            self.assertLessEqual(max(standstill_times(trials)), TARGET_S, f"{path}: {trials}")
 
     def test_3_a_stranger_cannot_drive_the_sim(self):
         trials = self.trials

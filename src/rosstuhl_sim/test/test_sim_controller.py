@@ -87,6 +87,31 @@ def test_command_timeout_brakes_the_chair():
         assert rig.wait(lambda: rig.sim.model.linear == 0.0, 1.0)       # no command: zero frames
 
 
+def test_a_cut_can_link_brakes_the_chair_and_silences_the_bus():
+    """``link_up`` false: the power module hears nothing (brakes after drive_timeout), the
+    interface hears nothing (can_connected goes false after bus_silence_timeout); back up, it drives."""
+    with Rig(gear=2) as rig:
+        sim, chair = rig.sim, rig.chair
+        chair.set_stop(False)
+        sim.press_horn(xenocan.XenoInterface.now())
+        assert rig.wait(lambda: chair.status().autonomous_mode_enabled and sim.gear == 2, 3.0)
+        rig.drive(0.0, 0.5, 1.0)
+        assert sim.model.linear > 0.4
+        sim.link_up = False
+        time.sleep(0.03)                                          # a receive already under way ends
+        received = sim.counters.frames_received
+        end = time.monotonic() + 1.5
+        while time.monotonic() < end and (sim.model.linear != 0.0 or chair.status().can_connected):
+            chair.set_command(angular=0.0, linear=0.5)        # the interface still commands
+            time.sleep(0.02)
+        assert sim.model.linear == 0.0 and not chair.status().can_connected
+        assert sim.counters.frames_received == received          # nothing arrived
+        sim.link_up = True
+        assert rig.wait(lambda: chair.status().can_connected, 2.0)
+        rig.drive(0.0, 0.5, 1.0)
+        assert sim.model.linear > 0.2
+
+
 def test_bad_frames_are_counted_not_obeyed():
     sim = SimController(xenocan.open_transport("memory://sim_test_bad"))
     sim.tick(0.0)

@@ -34,7 +34,7 @@ keep_alive_period: 1.0
 autonomous_gear: 2              # held while autonomous: the velocity controller is tuned for it
 allow_reverse: false            # the real chair was never reversed under autonomous control
 start_stopped: true             # zero motion until set_stop(false)
-command_timeout: 0.2            # an older command counts as none: zero motion
+command_timeout: 0.1            # an older command counts as none: zero motion (5 periods of the 50 Hz xeno/joy)
 horn_release: 0.51              # a horn press ends after this long without pressed frames
 gear_settle: 0.085              # no motion this long after each gear report change
 gear_press_retry: 0.5           # press again when no gear report followed a press

@@ -13,7 +13,7 @@ def test_defaults_are_the_spec():
     p = xenocan.Profile.default()
     assert (p.joystick_active_id, p.joystick_redirected_id, p.sdo_id) == (0x081, 0x084, 0x702)
     assert (p.gear_button_id, p.gear_report_id, p.horn_id, p.battery_id, p.nmt_id) == (0x091, 0x092, 0x662, 0x7A0, 0)
-    assert p.autonomous_gear == 2 and p.command_timeout == 0.2 and p.horn_release == 0.51
+    assert p.autonomous_gear == 2 and p.command_timeout == 0.1 and p.horn_release == 0.51   # the original: 0.2
     assert p.gear_settle == 0.085 and not p.allow_reverse
     assert [str(f) for f in p.keep_alive_frames] == [
         "672#0701000000000000", "671#0001000000000000", "672#0700000000000000", "671#0000000000000000"]

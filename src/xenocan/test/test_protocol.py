@@ -146,9 +146,9 @@ def test_command_timeout_gives_zero_motion():
     chair.p.set_stop(False)
     chair.horn()
     chair.command(0.0, 0.5)
-    chair.advance(0.19)
+    chair.advance(0.09)
     assert chair.joystick() == "081#0032006400030000"
-    chair.advance(0.02)                               # 0.21 s old: stale
+    chair.advance(0.02)                               # 0.11 s old: stale (command_timeout 0.1)
     assert chair.joystick() == ZERO
     assert chair.status().stopped and not chair.status().command_fresh
     chair.command(0.0, 0.5)
@@ -159,7 +159,7 @@ def test_a_command_from_before_autonomous_mode_does_not_survive_its_timeout():
     chair = Chair()
     chair.p.set_stop(False)
     chair.command(0.0, 1.0)
-    chair.horn()                                     # takes > 0.2 s
+    chair.horn()                                     # takes > 0.1 s
     assert chair.joystick() == ZERO
 
 

@@ -43,6 +43,8 @@ parameter.
 """
 
 import numbers
+from dataclasses import dataclass
+from typing import Any
 
 import cv2
 import numpy as np
@@ -52,6 +54,7 @@ from omnicam.models import CameraModel, PanoramaModel
 from omnicam.unwrap import MAX_PANORAMA_PIXELS, MAX_PANORAMA_SIDE, unwrap
 from omnicam.errors import OmnicamError
 from omnicam.text_files import load_yaml, one_line, short
+from rosstuhl_base.node_params import ParamError, check_text
 
 __all__ = ["PipelineError", "Pipeline", "ELEMENTS", "SOURCES", "to_gray", "assumed_panorama_model"]
 
@@ -522,3 +525,19 @@ class Pipeline:
 
     def __repr__(self):
         return f"Pipeline({self.elements})"
+
+
+@dataclass(frozen=True)
+class PipelineNodeParams:
+    """The pipeline_node's parameters (``~<field>``): ``pipeline`` (a list of one-key mappings,
+    built and checked with :meth:`Pipeline.from_list` by the node; None: the system's
+    ``visual_navigation/pipeline``) and the image topic."""
+    pipeline: Any = None
+    image: str = "sensors/omnicamera/image_raw"
+
+    def check(self):
+        """Raise ParamError (one line naming the parameter) on a bad value; returns self."""
+        check_text("image", self.image)
+        if self.pipeline is not None and not isinstance(self.pipeline, list):
+            raise ParamError(f"~pipeline must be a list of one-key mappings, got {short(self.pipeline)}")
+        return self

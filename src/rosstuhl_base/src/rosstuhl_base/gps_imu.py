@@ -49,6 +49,8 @@ import pynmea2
 import yaml
 
 from rosstuhl_base.errors import RosstuhlBaseError
+from rosstuhl_base.fix_gate import FixGateParams
+from rosstuhl_base.node_params import check_range, check_text
 
 #: NMEA 0183 allows 82 characters; the IMU lines are shorter.  Room for receivers that bend the rule.
 MAX_LINE = 256
@@ -507,3 +509,41 @@ def nmea_degrees(value: float, positive: str, negative: str, degree_digits: int)
     if round(minutes, 5) >= 60.0:
         degrees, minutes = degrees + 1, 0.0
     return f"{degrees:0{degree_digits}d}{minutes:08.5f}", hemi
+
+
+_GATE = FixGateParams()
+
+
+@dataclass(frozen=True)
+class GpsImuNodeParams:
+    """The gps_imu node's parameters (``~<field>``; docs/base.md, gps_imu).
+
+    ``profile`` "" is the package's config/gps_imu.yaml; the fix gate's four are
+    :class:`rosstuhl_base.fix_gate.FixGateParams` (same names, same defaults).
+    """
+    port: str = "/dev/ttyUSB1"           # serial port or pyserial URL of the Arduino
+    baud: int = 115200
+    reconnect_s: float = 1.0             # [s] between tries to reopen a missing or failed port
+    profile: str = ""                    # the IMU profile YAML ("": config/gps_imu.yaml)
+    max_line: int = MAX_LINE             # [bytes] longer lines are dropped
+    gps_frame_id: str = "gps"
+    imu_frame_id: str = "imu"
+    max_speed: float = _GATE.max_speed
+    error_sigmas: float = _GATE.error_sigmas
+    unknown_sigma: float = _GATE.unknown_sigma
+    reanchor_fixes: int = _GATE.reanchor_fixes
+
+    def check(self):
+        """Raise a ValueError naming the parameter (one line) on a bad value; returns self."""
+        for name in ("port", "gps_frame_id", "imu_frame_id"):
+            check_text(name, getattr(self, name))
+        check_text("profile", self.profile, empty=True)
+        check_range("baud", self.baud, 50, 4_000_000)
+        check_range("reconnect_s", self.reconnect_s, 0.01, 3600.0, unit="s")
+        check_range("max_line", self.max_line, 82, 1 << 20)      # an NMEA sentence is up to 82 characters
+        self.gate_params()
+        return self
+
+    def gate_params(self):
+        """The FixGateParams of these, checked (FixGateError names the parameter)."""
+        return FixGateParams(self.max_speed, self.error_sigmas, self.unknown_sigma, self.reanchor_fixes).check()

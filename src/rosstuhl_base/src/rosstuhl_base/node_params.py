@@ -21,7 +21,11 @@ import typing
 
 from .errors import RosstuhlBaseError
 
-__all__ = ["ParamError", "read_params", "read_params_or_exit", "param_names", "defaults"]
+__all__ = ["ParamError", "read_params", "read_params_or_exit", "param_names", "defaults", "check_range",
+           "check_text", "check_texts", "short"]
+
+MAX_ECHO = 200          # characters of a bad value quoted in an error
+MAX_TEXT = 4096         # characters of a string parameter (a port, a topic, a frame id, a path)
 
 
 class ParamError(RosstuhlBaseError, ValueError):
@@ -53,30 +57,76 @@ def defaults(cls):
     return {f.name: _default(f) for f, _ in _fields(cls)}
 
 
+def short(value, limit=MAX_ECHO):
+    """``repr(value)``, cut to ``limit`` characters (a 1 MB bad value is not echoed whole)."""
+    text = repr(value)
+    return text if len(text) <= limit else f"{text[:limit]}... ({len(text)} characters)"
+
+
+def check_range(name, value, low=-math.inf, high=math.inf, low_open=False, high_open=False, unit=""):
+    """Raise ParamError (``~name must be ...``) unless ``low <= value <= high`` (``<`` where open).
+
+    ``value`` is a float or int already (read_params coerced it); an infinite bound is no bound,
+    an infinite value passes only an infinite bound (``.inf`` meaning "off").
+    """
+    below = value <= low if low_open else value < low
+    above = value >= high if high_open else value > high
+    if below or above:
+        parts = []
+        if low > -math.inf:
+            parts.append(f"{'>' if low_open else '>='} {low:g}")
+        if high < math.inf:
+            parts.append(f"{'<' if high_open else '<='} {high:g}")
+        span = " and ".join(parts) + (f" [{unit}]" if unit else "")
+        raise ParamError(f"~{name} must be {span}, got {short(value)}")
+    return value
+
+
+def check_text(name, value, empty=False, limit=MAX_TEXT):
+    """Raise ParamError unless ``value`` is a string of at most ``limit`` characters without NUL
+    (and not empty unless ``empty``)."""
+    if not isinstance(value, str):
+        raise ParamError(f"~{name}: expected a string, got {short(value)}")
+    if not value and not empty:
+        raise ParamError(f"~{name} must not be empty")
+    if len(value) > limit or "\0" in value:
+        raise ParamError(f"~{name} must be at most {limit} characters without NUL, got {short(value)}")
+    return value
+
+
+def check_texts(name, values, limit=64):
+    """Raise ParamError unless ``values`` is a list of at most ``limit`` non-empty strings (check_text each)."""
+    if not isinstance(values, (list, tuple)) or len(values) > limit:
+        raise ParamError(f"~{name} must be a list of at most {limit} strings, got {short(values)}")
+    for value in values:
+        check_text(name, value, limit=200)
+    return values
+
+
 def _coerce(name, kind, value):
     origin = typing.get_origin(kind)
     if kind is bool:
         if isinstance(value, bool):
             return value
-        raise ParamError(f"~{name}: expected true or false, got {value!r}")
+        raise ParamError(f"~{name}: expected true or false, got {short(value)}")
     if kind is int:
         if isinstance(value, int) and not isinstance(value, bool):
             return value
-        raise ParamError(f"~{name}: expected an integer, got {value!r}")
+        raise ParamError(f"~{name}: expected an integer, got {short(value)}")
     if kind is float:
         if isinstance(value, (int, float)) and not isinstance(value, bool):
             if math.isnan(value):
                 raise ParamError(f"~{name}: NaN is not a value (use .inf for 'off' where a bound can be off)")
             return float(value)
-        raise ParamError(f"~{name}: expected a number, got {value!r}")
+        raise ParamError(f"~{name}: expected a number, got {short(value)}")
     if kind is str:
         if isinstance(value, str):
             return value
-        raise ParamError(f"~{name}: expected a string, got {value!r}")
+        raise ParamError(f"~{name}: expected a string, got {short(value)}")
     if kind in (list, tuple) or origin in (list, tuple):
         if isinstance(value, (list, tuple)):
             return list(value)
-        raise ParamError(f"~{name}: expected a list, got {value!r}")
+        raise ParamError(f"~{name}: expected a list, got {short(value)}")
     if origin is typing.Union or kind is typing.Any:
         return value    # structured values (lists of topics, ...): the dataclass's check() judges them
     raise TypeError(f"field {name}: unsupported parameter type {kind!r}")

@@ -17,8 +17,12 @@ Times are plain floats in seconds from any monotonic clock; the class does no
 I/O and reads no clock itself.
 """
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Dict, Iterable, List, Optional
+
+from .node_params import check_range, check_texts
+
+DEFAULT_SOURCES = ("emergency_button", "system_stop", "obstacle_stop", "user_stop", "remote_stop")
 
 
 @dataclass
@@ -44,7 +48,7 @@ class StopMultiplexer:
         Sources that stop the chair until they have reported ``False`` once.
     """
 
-    def __init__(self, timeout: float = 0.2, hold: float = 1.0, required: Iterable[str] = ()):
+    def __init__(self, timeout: float = 0.15, hold: float = 1.0, required: Iterable[str] = ()):
         if not (math.isfinite(timeout) and timeout > 0.0 and math.isfinite(hold) and hold >= 0.0):
             raise ValueError(f"timeout must be > 0 and hold >= 0, got {timeout}, {hold}")
         self.timeout = float(timeout)
@@ -81,3 +85,31 @@ class StopMultiplexer:
     def stopped(self, now: float) -> bool:
         """The combined decision: True while any source is stopping."""
         return any(self.stopping(name, now) for name in self.sources)
+
+
+@dataclass(frozen=True)
+class StopMultiplexerNodeParams:
+    """The stop_multiplexer node's parameters (``~<field>``; docs/base.md, stop_multiplexer).
+
+    ``timeout`` 0.15 s is three periods of the 20 Hz stop sources (route following,
+    the emergency button; udp_proxy speaks at 50 Hz) and 1.5 of a 10 Hz one: a 10 Hz
+    source stops the chair at its first missed message.
+    """
+    timeout: float = 0.15               # [s] a live source silent this long is a stop
+    hold: float = 1.0                   # [s] a stop lasts this long after its source released it
+    required: List[str] = field(default_factory=list)     # stop until they said false once
+    sources: List[str] = field(default_factory=lambda: list(DEFAULT_SOURCES))   # subscribed from the start
+    discovery_rate: float = 20.0        # [Hz] asking the master for new stop/* topics
+    rate: float = 20.0                  # [Hz] global_stop publication (and at once when a stop begins)
+    check_rate: float = 50.0            # [Hz] silence checks
+
+    def check(self):
+        """Raise ParamError (one line naming the parameter) on a bad value; returns self."""
+        check_range("timeout", self.timeout, 0.01, 10.0, unit="s")
+        check_range("hold", self.hold, 0.0, 60.0, unit="s")
+        check_texts("required", self.required)
+        check_texts("sources", self.sources)
+        check_range("discovery_rate", self.discovery_rate, 0.1, 100.0, unit="Hz")
+        check_range("rate", self.rate, 1.0, 1000.0, unit="Hz")
+        check_range("check_rate", self.check_rate, 1.0, 1000.0, unit="Hz")
+        return self

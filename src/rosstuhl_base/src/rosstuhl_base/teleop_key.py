@@ -1,6 +1,8 @@
 """Keyboard teleoperation: which key changes the commanded velocity how (no terminal, no ROS)."""
 from dataclasses import dataclass
 
+from .node_params import check_range, check_text
+
 LINEAR_STEP = 0.1    # [m/s] per key press
 ANGULAR_STEP = 0.1   # [rad/s] per key press
 LIMIT = 1.0          # the velocity controller applies the chair's own, tighter limits
@@ -36,3 +38,16 @@ class TeleopState:
             self.linear = self.angular = 0.0
             return "quit"
         return None
+
+
+@dataclass(frozen=True)
+class TeleopKeyNodeParams:
+    """The teleop_key node's parameters (``~<field>``)."""
+    horn_service: str = "sim_chair/press_horn"   # std_srvs/Trigger the h key calls
+    rate: float = 20.0                 # [Hz] cmd_vel while driving (the velocity controller's timeout is 0.15 s)
+
+    def check(self):
+        """Raise ParamError (one line naming the parameter) on a bad value; returns self."""
+        check_text("horn_service", self.horn_service)
+        check_range("rate", self.rate, 10.0, 100.0, unit="Hz")
+        return self

@@ -35,6 +35,7 @@ No ROS in here: times are floats in seconds.
 import math
 from dataclasses import dataclass, fields
 
+from rosstuhl_base.node_params import check_range
 from rosstuhl_base.pid import Pid
 
 
@@ -47,7 +48,7 @@ class ControllerParams:
     allow_reverse: bool = False      # the real chair was never reversed under autonomous control
     max_linear_accel: float = 1.0    # [m/s^2] ramp of the desired linear velocity
     max_angular_accel: float = 1.5   # [rad/s^2]
-    command_timeout: float = 0.2     # [s] a Twist older than this counts as zero (2 periods at 10 Hz)
+    command_timeout: float = 0.15    # [s] a Twist older than this counts as zero (3 periods at 20 Hz, 1.5 at 10 Hz)
     odom_timeout: float = 0.5        # [s] without odometry this young the output is zero
     # Feedforward: joystick deflection per unit of desired velocity.  The
     # defaults fit gear 2 of sim_chair (full deflection = 1.11 m/s, 1.2 rad/s).
@@ -250,3 +251,18 @@ class VelocityController:
                       f"measured ({self.measured[0]:.2f} m/s, {self.measured[1]:.2f} rad/s); "
                       f"stopped until the command is zero")
         return True
+
+
+@dataclass(frozen=True)
+class VelocityControllerNodeParams:
+    """The velocity_controller node's own parameters (``~<field>``); the limits and gains are
+    :class:`ControllerParams` (dynamic_reconfigure, cfg/VelocityController.cfg)."""
+    status_timeout: float = 1.0         # [s] without xeno/status this young the output is zero
+    gate_on_status: bool = True         # false: run without xeno/status (bench tests)
+    rate: float = 50.0                  # [Hz] xeno/joy publication and staleness checks
+
+    def check(self):
+        """Raise ParamError (one line naming the parameter) on a bad value; returns self."""
+        check_range("status_timeout", self.status_timeout, 0.0, 60.0, low_open=True, unit="s")
+        check_range("rate", self.rate, 10.0, 1000.0, unit="Hz")
+        return self

@@ -14,6 +14,8 @@ import math
 from dataclasses import dataclass
 from typing import Optional, Sequence, Tuple
 
+from .node_params import check_range, check_text
+
 AXIS_TOLERANCE = 1e-3
 
 
@@ -84,3 +86,27 @@ def panel_input(kind: str, value: int, angular: int, linear: int, stamp: float) 
     if code == 0:
         return PanelInput(code, name, 0, angular / 100.0, linear / 100.0, stamp)
     return PanelInput(code, name, int(value), stamp=stamp)
+
+
+@dataclass(frozen=True)
+class XenoInterfaceNodeParams:
+    """The xeno_interface node's parameters (``~<field>``; docs/base.md, xeno_interface).
+
+    ``transport_param`` names another parameter holding the transport URL (the
+    simulator's ``sim_chair/peer_url``), waited for; "" uses ``transport``.
+    ``profile`` "" is xenocan's config/xeno.yaml.
+    """
+    transport: str = "socketcan://can0"
+    transport_param: str = ""
+    profile: str = ""
+    stop_timeout: float = 0.5           # [s] global_stop not heard this long is a stop (0: never)
+    status_rate: float = 10.0           # [Hz] xeno/status
+
+    def check(self):
+        """Raise ParamError (one line naming the parameter) on a bad value; returns self."""
+        check_text("transport", self.transport)
+        check_text("transport_param", self.transport_param, empty=True)
+        check_text("profile", self.profile, empty=True)
+        check_range("stop_timeout", self.stop_timeout, 0.0, 60.0, unit="s")
+        check_range("status_rate", self.status_rate, 1.0, 1000.0, unit="Hz")
+        return self

@@ -8,8 +8,11 @@ array.  Nothing is planned again and no bag is read.  Poses are in the
 odometry frame of the demonstration each snapshot was recorded in.
 """
 import math
+from dataclasses import dataclass
 
 import numpy as np
+
+from rosstuhl_base.node_params import check_text
 
 __all__ = ["layout_poses", "DrivenPath", "place_positions"]
 
@@ -56,3 +59,14 @@ class DrivenPath:
 
     def clear(self):
         self.poses = []
+
+
+@dataclass(frozen=True)
+class RouteViewsNodeParams:
+    """The route_views node's parameters (``~<field>``)."""
+    frame_id: str = "odom"             # the frame of the paths and markers (the localizer's map frame)
+
+    def check(self):
+        """Raise ParamError (one line naming the parameter) on a bad value; returns self."""
+        check_text("frame_id", self.frame_id)
+        return self

@@ -106,8 +106,8 @@ class UdpClient:
     def hold(self, period=0.05):
         """Send keep-alives every ``period`` seconds while the block runs ("hold to run").
 
-        The proxy stops the chair after ``keepalive_timeout`` (0.2 s by default) of silence: 0.05 s
-        leaves three lost keep-alives in a row before that.
+        The proxy stops the chair after ``keepalive_timeout`` (0.15 s by default) of silence: 0.05 s
+        leaves two lost keep-alives in a row before that.
         """
         stop = threading.Event()
 
@@ -146,7 +146,7 @@ class UdpRemote(Remote):
     Progress arrives by polling ``progress`` every ``poll`` seconds; with
     ``hold_to_run`` the poll doubles as the keep-alive, so the chair stops
     when this process stops polling.  ``poll`` must stay well below the
-    proxy's ``keepalive_timeout`` (0.2 s by default); a poll whose reply is
+    proxy's ``keepalive_timeout`` (0.15 s by default); a poll whose reply is
     lost is re-sent after ``2 * poll`` (at least 0.1 s), so a lost reply
     does not silence the keep-alive for longer than that.
     """

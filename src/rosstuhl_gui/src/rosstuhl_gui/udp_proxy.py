@@ -70,14 +70,15 @@ class ProxyParams:
     The hold-to-run chain from the client's last keep-alive to a chair at
     rest is ``keepalive_timeout`` (the node wakes at the lapse, not at its
     next tick: :meth:`ProxyCore.next_wake`) + the stop path of a stop source
-    saying true (docs/base.md: 0.22-0.25 s from 0.5 m/s): 0.2 s + 0.25 s
-    stays within the 0.5 s target of every stop path.
+    saying true (docs/base.md's safety table, about 0.25 s from 0.5 m/s): 0.15 s + 0.25 s
+    stays within issue 21.1's 0.5 s for hold-to-run (the 0.25 s of every stop path is out of
+    reach with the simulated chair's 0.2 s of braking, see that table).
     """
     address: str = "127.0.0.1"
     port: int = 11530
     key_file: str = ""
     max_age: float = 2.0               # [s] freshness limit of datagrams, either way (the allowed clock skew)
-    keepalive_timeout: float = 0.2     # [s] a hold-to-run client silent this long stops the chair
+    keepalive_timeout: float = 0.15    # [s] a hold-to-run client silent this long stops the chair (3 of its 20 Hz keep-alives)
     stop_hold: float = 1.0             # [s] the stop stays this long after the cancelled goal ended
     rate: float = 50.0                 # [Hz] hold-to-run check and stop/udp_proxy publication
     timeout: float = 10.0              # [s] the Remote's call timeout

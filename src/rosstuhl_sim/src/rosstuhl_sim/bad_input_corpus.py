@@ -300,7 +300,32 @@ def _param_classes():
     return [("recorder", RecorderNodeParams), ("indexer", IndexerNodeParams), ("planner", PlannerNodeParams),
             ("image_aligner", ImageAlignerNodeParams), ("localizer", LocalizerNodeParams),
             ("route_following_controller", RouteFollowingControllerParams),
-            ("route_following_server", RouteFollowingServerNodeParams), ("udp_proxy", ProxyParams)]
+            ("route_following_server", RouteFollowingServerNodeParams), ("udp_proxy", ProxyParams)] \
+        + _base_param_classes()
+
+
+def _base_param_classes():
+    """(node, dataclass) of the base, camera, simulator and GUI nodes (issue 21.7)."""
+    from omnicam.omnicam_info_publisher import OmnicamInfoPublisherNodeParams
+    from omnicam.pipeline import PipelineNodeParams
+    from rosstuhl_base.emergency_button import EmergencyButtonNodeParams
+    from rosstuhl_base.gps_imu import GpsImuNodeParams
+    from rosstuhl_base.stop_multiplexer import StopMultiplexerNodeParams
+    from rosstuhl_base.teleop_key import TeleopKeyNodeParams
+    from rosstuhl_base.velocity_controller import ControllerParams, VelocityControllerNodeParams
+    from rosstuhl_base.wheel_odometry import WheelOdometryNodeParams
+    from rosstuhl_base.xeno_interface import XenoInterfaceNodeParams
+    from rosstuhl_gui.gui_params import GuiNodeParams
+    from rosstuhl_gui.route_views import RouteViewsNodeParams
+    from rosstuhl_sim.sim_camera import SimCameraNodeParams
+    from rosstuhl_sim.sim_chair import SimChairNodeParams
+    return [("wheel_odometry", WheelOdometryNodeParams), ("gps_imu", GpsImuNodeParams),
+            ("stop_multiplexer", StopMultiplexerNodeParams), ("emergency_button", EmergencyButtonNodeParams),
+            ("velocity_controller", VelocityControllerNodeParams), ("velocity_controller", ControllerParams),
+            ("xeno_interface", XenoInterfaceNodeParams), ("teleop_key", TeleopKeyNodeParams),
+            ("omnicam_info_publisher", OmnicamInfoPublisherNodeParams), ("pipeline", PipelineNodeParams),
+            ("sim_chair", SimChairNodeParams), ("sim_camera", SimCameraNodeParams), ("gui", GuiNodeParams),
+            ("route_views", RouteViewsNodeParams)]
 
 
 def _param_values(default):

@@ -9,8 +9,11 @@ them with SIGKILL and start them again.
 Each trial drives at 0.5 m/s (a 20 Hz ``cmd_vel`` and ``stop/user_stop``
 false from a thread), waits for steady speed, makes its stop event at a
 recorded time and measures the time until the ground truth reports
-standstill (both velocities exactly zero: the sim's wheels stopped).
+standstill (both velocities exactly zero: the sim's wheels stopped), and
+until it first reports braking (the speed below the cruise by more than the
+sim's speed noise): the software's share and the physics' share of the stop.
 """
+import collections
 import math
 import os
 import signal
@@ -27,8 +30,14 @@ from std_msgs.msg import Bool, UInt32
 from std_srvs.srv import Trigger
 
 from rosstuhl_base.msg import XenoStatus
+from rosstuhl_gui.remote import FollowResult, Leg, plan_preview
+from rosstuhl_gui.udp_client import UdpClient
+from rosstuhl_gui.udp_proxy import ProxyCore, ProxyParams
+from rosstuhl_gui.udp_server import UdpServer, open_socket
 
-TARGET_S = 0.5   # every stop path: standstill within this after its event
+TARGET_S = 0.5          # CI bound (safety.test): every stop path to standstill within this
+TABLE_TARGET_S = 0.25   # issue 21.5's target, printed in the table (see docs/base.md for what bounds it)
+BRAKING_DROP = 0.03     # [m/s] below the cruise speed: braking (the sim's speed noise is 1 %, 0.005 m/s)
 
 
 def start_node(*args):
@@ -51,6 +60,7 @@ class Truth:
         self.count = 0
         self.lock = threading.Lock()
         self.peak = (0.0, 0.0)   # max |linear|, |angular| since reset_peak()
+        self.history = collections.deque(maxlen=400)   # (arrival [s, monotonic], linear [m/s]), 8 s at 50 Hz
         rospy.Subscriber("sim/ground_truth", Odometry, self.on_msg, queue_size=10)
 
     def on_msg(self, msg):
@@ -59,6 +69,7 @@ class Truth:
             self.msg = msg
             self.count += 1
             self.arrival = time.monotonic()
+            self.history.append((self.arrival, t.linear.x))
             self.peak = (max(self.peak[0], abs(t.linear.x)), max(self.peak[1], abs(t.angular.z)))
 
     def reset_peak(self):
@@ -71,6 +82,16 @@ class Truth:
     def halted(self):
         t = self.msg.twist.twist
         return t.linear.x == 0.0 and t.angular.z == 0.0
+
+    def braking_began(self, t0):
+        """[s, monotonic] of the first message after ``t0`` more than BRAKING_DROP below the speed before it."""
+        with self.lock:
+            history = list(self.history)
+        before = [v for t, v in history if t <= t0][-10:]
+        if not before:
+            return None
+        cruise = statistics.median(before)
+        return next((t for t, v in history if t > t0 and v < cruise - BRAKING_DROP), None)
 
 
 class Track:
@@ -140,6 +161,79 @@ class Driver(threading.Thread):
             time.sleep(1.0 / self.rate)
 
 
+class HeldRoute:
+    """What the UDP proxy's Remote needs for a hold-to-run follow, and no more: the route is a token
+    (the trials drive the chair by ``cmd_vel``); the stop under test is the proxy's ``stop/udp_proxy``."""
+
+    def __init__(self):
+        self.following, self.on_done = False, None
+
+    def start_follow(self, itinerary, on_done=None):
+        self.following, self.on_done = True, on_done
+        legs = [Leg(a, b, "trial", False, 2) for a, b in zip(itinerary, itinerary[1:])]
+        return plan_preview(itinerary, itinerary, legs)
+
+    def is_following(self):
+        return self.following
+
+    def cancel(self):
+        if self.following:
+            self.following = False
+            self.on_done(FollowResult(False, "cancelled", ()))
+
+    def progress(self):
+        return None
+
+
+class RemoteHold:
+    """The udp_proxy's core behind its real socket server, a real UdpClient, and a thread doing what
+    udp_proxy_node's loop does (tick at ``~rate`` or just after a lapse, publish ``stop/udp_proxy``,
+    cancel a lapsed follow), with the default ProxyParams."""
+
+    def __init__(self):
+        key = os.urandom(32)
+        self.params = ProxyParams()
+        self.core = ProxyCore(HeldRoute(), key, self.params)
+        sock = open_socket("127.0.0.1", 0)
+        self.server = UdpServer(sock, self.core, log=lambda text: rospy.logwarn("safety trials: " + text)).start()
+        self.client = UdpClient(sock.getsockname(), key, timeout=0.5)
+        self.pub = rospy.Publisher("stop/udp_proxy", Bool, queue_size=1)
+        self.done = threading.Event()
+        threading.Thread(target=self.node_loop, daemon=True).start()
+
+    def node_loop(self):
+        next_tick = time.monotonic()
+        while not self.done.is_set() and not rospy.is_shutdown():
+            now = time.monotonic()
+            stopping, cancel = self.core.tick(now)
+            if cancel:
+                self.core.remote.cancel()
+            self.pub.publish(Bool(stopping))
+            if now >= next_tick:
+                next_tick = max(next_tick + 1.0 / self.params.rate, now)
+            time.sleep(max(0.0, self.core.next_wake(next_tick) - time.monotonic()))
+
+    def lapse(self, keepalives=10, period=0.05):
+        """Follow with hold-to-run, keep it alive, fall silent; [s, monotonic] just before the last keep-alive."""
+        self.client.call("follow", itinerary=["a", "b"], hold_to_run=True)
+        for _ in range(keepalives):
+            last = time.monotonic()
+            self.client.call("keepalive")
+            time.sleep(period)
+        return last
+
+    def release(self, timeout=5.0):
+        """Wait until the proxy's stop ended (``stop_hold`` after the cancel)."""
+        end = time.monotonic() + timeout
+        while self.core.stopping and time.monotonic() < end:
+            time.sleep(0.05)
+
+    def close(self):
+        self.done.set()
+        self.client.close()
+        self.server.close()
+
+
 class Trials:
     """The stop paths of docs/base.md's safety table, each one a method returning seconds."""
 
@@ -154,6 +248,9 @@ class Trials:
         self.odom_track, self.truth_track = Track("odom"), Track("sim/ground_truth")
         self.controller = self.interface = None
         self.new_sources = 0
+        self.last_event = None
+        self.link_pub = rospy.Publisher("sim/can_link", Bool, queue_size=1, latch=True)
+        self.remote_hold = RemoteHold()
         self.start_interface()
         self.start_controller()
 
@@ -181,6 +278,10 @@ class Trials:
     def start_interface(self):
         kill(self.interface)
         self.interface = start_node("xeno_interface_node", "_transport_param:=sim_chair/peer_url")
+        self.ensure_autonomous()
+
+    def ensure_autonomous(self):
+        """Wait for CAN up; press the horn if the chair is in user mode; wait for autonomous in gear 2."""
         self.wait(lambda: self.status is not None and self.status.can_connected, 20.0, "CAN up")
         if not self.status.autonomous_mode_enabled:
             rospy.wait_for_service("sim_chair/press_horn", 10.0)
@@ -191,6 +292,7 @@ class Trials:
     def close(self):
         kill(self.controller)
         kill(self.interface)
+        self.remote_hold.close()
 
     def cruise(self, linear=0.5):
         """Release every stop, drive at ``linear`` until the ground truth is steady near it."""
@@ -204,6 +306,7 @@ class Trials:
         time.sleep(0.3)
 
     def until_halted(self, t0, limit=3.0):
+        self.last_event = t0       # run() reads when braking began after it
         self.wait(lambda: self.truth.msg is not None and self.truth.halted(), limit, "standstill")
         return time.monotonic() - t0
 
@@ -270,18 +373,43 @@ class Trials:
         self.start_interface()
         return took
 
+    def can_link_lost(self):
+        """The CAN link is cut (`sim/can_link` false: a pulled cable): the power module hears no joystick frames."""
+        self.cruise()
+        t0 = time.monotonic()
+        self.link_pub.publish(Bool(False))
+        took = self.until_halted(t0)
+        time.sleep(0.2)
+        self.link_pub.publish(Bool(True))
+        self.ensure_autonomous()
+        return took
+
+    def hold_to_run_lapsed(self):
+        """The UDP remote's hold-to-run client falls silent (time from its last keep-alive)."""
+        self.cruise()
+        t0 = self.remote_hold.lapse()
+        took = self.until_halted(t0)
+        self.remote_hold.release()
+        return took
+
     PATHS = ("known_source_true", "new_source_true", "source_silent", "cmd_vel_silent",
-             "velocity_controller_killed", "xeno_interface_killed")
+             "velocity_controller_killed", "xeno_interface_killed", "can_link_lost", "hold_to_run_lapsed")
 
     def run(self, trials, paths=PATHS, log=print):
-        """{path: [seconds per trial]}; ``log`` sees each figure as it comes."""
+        """{path: [(seconds to standstill, seconds to the first braking or None) per trial]}.
+
+        ``log`` sees each figure as it comes.
+        """
         results = {}
         for path in paths:
             results[path] = []
             for i in range(trials):
                 took = getattr(self, path)()
-                results[path].append(took)
-                log(f"{path} trial {i + 1}: {took:.3f} s")
+                began = self.truth.braking_began(self.last_event)
+                braking = None if began is None else began - self.last_event
+                results[path].append((took, braking))
+                log(f"{path} trial {i + 1}: {took:.3f} s (braking after "
+                    + ("?" if braking is None else f"{braking:.3f} s") + ")")
         return results
 
     # --- issue 21.4: odometry under encoder noise, and the speed limit ---------------------
@@ -345,13 +473,27 @@ def noise_row(what, r):
             f"| {100 * ratio:+.1f} % | {r['truth_turn']:.3f} | {r['odom_turn']:.3f} | {r['peak'][0]:.3f} |")
 
 
-def table(results, target=TARGET_S):
-    """The markdown rows of the safety table: path, trials, min / median / max, target, verdict."""
+def standstill_times(trials):
+    """The seconds to standstill of :meth:`Trials.run`'s (standstill, braking began) pairs."""
+    return [took for took, _ in trials]
+
+
+def table(results, target=TABLE_TARGET_S):
+    """The markdown rows of the safety table.
+
+    Per path: trials, min / median / max seconds from the event to standstill, the max seconds
+    to the first braking (the software's share; the rest is the sim's braking), the target and
+    whether the max meets it.
+    """
     doc = {path: " ".join(getattr(Trials, path).__doc__.split()).replace("``", "`") for path in results}
-    rows = ["| stop path | trials | min [s] | median [s] | max [s] | target | met |",
-            "|---|---|---|---|---|---|---|"]
-    for path, times in results.items():
+    rows = ["| stop path | trials | min [s] | median [s] | max [s] | braking began, max [s] | target | met |",
+            "|---|---|---|---|---|---|---|---|"]
+    for path, trials in results.items():
+        times = standstill_times(trials)
+        began = [b for _, b in trials if b is not None]
+        began_text = f"{max(began):.3f}" if len(began) == len(trials) else (
+            f"{max(began):.3f} ({len(trials) - len(began)} not seen)" if began else "not seen")
         ok = "yes" if max(times) <= target else "**no**"
         rows.append(f"| {doc[path]} | {len(times)} | {min(times):.3f} | {statistics.median(times):.3f} "
-                    f"| {max(times):.3f} | <= {target} s | {ok} |")
+                    f"| {max(times):.3f} | {began_text} | <= {target} s | {ok} |")
     return "\n".join(rows)

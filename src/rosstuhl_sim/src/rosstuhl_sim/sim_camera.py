@@ -17,9 +17,11 @@ and are passed through untouched.
 """
 import dataclasses
 import math
-from typing import Callable, Optional, Tuple
+from typing import Any, Callable, List, Optional, Tuple
 
 import numpy as np
+
+from rosstuhl_base.node_params import ParamError, check_range, check_text, short
 
 from .errors import SimError
 
@@ -118,3 +120,49 @@ def parse_appearance(text, appearance_class, base=None, source="appearance"):
         return dataclasses.replace(base, **data) if base is not None else appearance_class(**data)
     except (TypeError, ValueError) as exc:
         raise SimCameraError(f"{source}: {exc}") from None
+
+
+@dataclasses.dataclass(frozen=True)
+class SimCameraNodeParams:
+    """The sim_camera node's parameters (``~<field>``); ``calibration`` is required.
+
+    ``paths`` are lists of [x, y] [m] the generated world keeps free (the route), ``appearance``
+    a mapping of :class:`rosstuhl_sim.sim_render.Appearance` fields (checked by parse_appearance).
+    """
+    calibration: str = ""
+    paths: List[Any] = dataclasses.field(default_factory=list)
+    world_seed: int = 0
+    appearance: Any = dataclasses.field(default_factory=dict)
+    camera_height: float = 1.3          # [m] above the ground
+    cube_size: int = 256                # [px] side of the rendered cube map's faces
+    rate: float = 8.0                   # [Hz] frames
+    max_pose_age: float = 0.5           # [s] no ground truth this young: no frame
+    frame_id: str = "omnicamera"
+
+    def check(self):
+        """Raise ParamError (one line naming the parameter) on a bad value; returns self."""
+        check_text("calibration", self.calibration)
+        check_text("frame_id", self.frame_id)
+        _check_paths(self.paths)
+        check_range("world_seed", self.world_seed, 0, 2 ** 32 - 1)
+        if not isinstance(self.appearance, (dict, str)):
+            raise ParamError(f"~appearance must be a mapping (or its YAML text), got {short(self.appearance)}")
+        check_range("camera_height", self.camera_height, 0.1, 10.0, unit="m")
+        check_range("cube_size", self.cube_size, 16, 4096, unit="px")
+        check_range("rate", self.rate, 0.0, 100.0, low_open=True, unit="Hz")
+        check_range("max_pose_age", self.max_pose_age, 0.0, 60.0, low_open=True, unit="s")
+        return self
+
+
+def _check_paths(paths, max_points=100_000):
+    """Raise ParamError unless ``paths`` is a list of lists of finite [x, y] pairs (at most ``max_points`` in all)."""
+    def pair(p):
+        return (isinstance(p, (list, tuple)) and len(p) == 2
+                and all(isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v) for v in p))
+    count = 0
+    for path in paths:
+        if not isinstance(path, (list, tuple)) or not all(pair(p) for p in path):
+            raise ParamError(f"~paths must be lists of [x, y] pairs of finite numbers, got {short(path)}")
+        count += len(path)
+    if count > max_points:
+        raise ParamError(f"~paths: at most {max_points} points in all, got {count}")

@@ -8,6 +8,12 @@ pose, ``sim.model``) and the statistics (:meth:`SimChair.stats`) are due.
 ``sim_chair_node`` builds it from its params and turns those into messages.
 """
 import math
+from dataclasses import dataclass, field
+from typing import List
+
+from rosstuhl_base.node_params import ParamError, check_range, check_text
+
+from .sim_gps_imu import Datum
 
 # How long after a xeno interface took the joystick the start-up horn press comes [s].
 HORN_DELAY = 0.5
@@ -79,3 +85,48 @@ class SimChair:
                     frames_rejected=c.frames_rejected, frames_dropped=c.frames_dropped,
                     send_errors=c.send_errors, encoder_noise_bytes=self.sim.garbage_bytes_sent,
                     encoder_bytes_dropped=encoder_bytes_dropped)
+
+
+@dataclass(frozen=True)
+class SimChairNodeParams:
+    """The sim_chair node's parameters (``~<field>``; the node's docstring says what each does).
+
+    ``profile`` "" is xenocan's config/xeno.yaml; ``datum`` [] the default datum;
+    ``motor_gain``, ``motor_time_constant`` and ``asymmetry`` are ChairDynamics' (it checks their ranges).
+    """
+    profile: str = ""
+    can_url: str = "udp://127.0.0.1:0"
+    candump_log: str = ""
+    encoder_link: str = ""
+    gps_imu_link: str = ""
+    seed: int = 0
+    gear: int = 1
+    encoder_garbage_period: float = 0.0     # [s] 0: no line noise
+    world_frame: str = "sim_world"
+    datum: List[float] = field(default_factory=list)   # [lat, lon, alt_msl, geoid_separation] or []
+    gps_sigma: float = 1.8                  # [m] per axis
+    autonomous_at_start: bool = False
+    ground_truth_rate: float = 50.0         # [Hz]
+    motor_gain: float = 1.0
+    motor_time_constant: float = 0.0        # [s]
+    asymmetry: float = 0.0
+
+    def check(self):
+        """Raise ParamError (one line naming the parameter) on a bad value; returns self."""
+        for name in ("profile", "candump_log", "encoder_link", "gps_imu_link"):
+            check_text(name, getattr(self, name), empty=True)
+        check_text("can_url", self.can_url)
+        check_text("world_frame", self.world_frame)
+        check_range("seed", self.seed, 0, 2 ** 32 - 1)
+        check_range("gear", self.gear, 1, 5)
+        check_range("encoder_garbage_period", self.encoder_garbage_period, 0.0, 3600.0, unit="s")
+        try:
+            Datum.from_list(self.datum)
+        except ValueError as exc:
+            raise ParamError(f"~datum: {str(exc)[:300]}") from None
+        check_range("gps_sigma", self.gps_sigma, 0.0, 1000.0, unit="m")
+        check_range("ground_truth_rate", self.ground_truth_rate, 1.0, 1000.0, unit="Hz")
+        check_range("motor_gain", self.motor_gain, 0.05, 5.0)
+        check_range("motor_time_constant", self.motor_time_constant, 0.0, 10.0, unit="s")
+        check_range("asymmetry", self.asymmetry, -0.5, 0.5)
+        return self

@@ -12,6 +12,10 @@ It plays three parts of the real chair on one frame transport:
   joystick's while not redirected, the injected ones otherwise) and brakes
   to a stop when none came for ``drive_timeout``.
 
+:attr:`link_up` false cuts the CAN link (a cable pulled between the
+navigation computer and the chair's bus): nothing the sim sends leaves,
+everything that arrives is read and thrown away unseen, as if never sent.
+
 The frames are built and parsed with xenocan's codec from the same chair
 profile as the xeno interface uses.  Motion is :class:`ChairModel`'s; the
 encoder ticks leave through a callback (the node writes them to a pty) in
@@ -116,6 +120,7 @@ class SimController:
         self.noise_pending = 0               # bytes of inject_encoder_noise() still to send
         self.noise_per_packet = 256
         self.frame_log = frame_log
+        self.link_up = True                  # False: the CAN link is cut (see the module docstring)
 
     # --- inputs from the simulation's users -------------------------------------------------
     def press_horn(self, now, duration=0.2):
@@ -144,6 +149,8 @@ class SimController:
         self.last_time = now
 
     def _send(self, frame):
+        if not self.link_up:
+            return
         if not self.transport.send(frame):
             self.counters.send_errors += 1
         elif self.frame_log is not None:
@@ -185,6 +192,7 @@ class SimController:
     # simulation: a real xeno interface sends ~100 frames/s, the loop runs every few ms.
     max_frames_per_receive = 64     # datagrams handled per call
     max_drops_per_receive = 256     # then datagrams read and dropped (counted) per call
+    _ARRIVALS = (xenocan.ReceiveStatus.frame, xenocan.ReceiveStatus.malformed, xenocan.ReceiveStatus.rejected)
 
     def receive(self, timeout):
         """Handle what arrives within ``timeout`` s (at least one wait); return when idle.
@@ -194,13 +202,18 @@ class SimController:
         dropped unhandled (``frames_dropped``), the rest waits in the socket.
         """
         received = self.transport.receive(timeout)
+        if not self.link_up:          # a cut link: what was sent never arrives
+            for _ in range(self.max_frames_per_receive + self.max_drops_per_receive):
+                if received.status not in self._ARRIVALS:
+                    return
+                received = self.transport.receive(0.0)
+            return
         for _ in range(self.max_frames_per_receive):
             if not self._count_or_handle(received):
                 return
             received = self.transport.receive(0.0)
         for _ in range(self.max_drops_per_receive):
-            if received.status not in (xenocan.ReceiveStatus.frame, xenocan.ReceiveStatus.malformed,
-                                       xenocan.ReceiveStatus.rejected):
+            if received.status not in self._ARRIVALS:
                 return
             self.counters.frames_dropped += 1
             received = self.transport.receive(0.0)

@@ -48,7 +48,7 @@ struct Profile {
   int autonomous_gear = 2;        // gear held while autonomous
   bool allow_reverse = false;     // the real chair was never reversed autonomously
   bool start_stopped = true;      // the Xeno starts stopped until set_stop(false)
-  double command_timeout = 0.2;   // older commands count as none: zero motion
+  double command_timeout = 0.1;   // older commands count as none: zero motion (5 periods of a 50 Hz Joy)
   double horn_release = 0.51;     // a horn press ends after this long without pressed frames
   double gear_settle = 0.085;     // no motion this long after each gear report change
   double gear_press_retry = 0.5;  // press again when no gear report followed a press
