@@ -81,6 +81,7 @@ MISTAKES = {
     ],
     "rosstuhl_sim/scripts/safety_table": [
         (["--trials", "0"], r"^safety_table: error: argument --trials: must be in 1..1000, got 0$"),
+        (["--stress", "65"], r"^safety_table: error: argument --stress: must be in 0..64, got 65$"),
     ],
 }
 

@@ -25,6 +25,7 @@ it, else uint16.
 import numpy as np
 
 from omnicam import _native
+from omnicam.text_files import short
 
 KINDS = ("default", "ri", "u2", "riu2")
 SKIMAGE_METHOD = {"default": "default", "ri": "ror", "riu2": "uniform", "u2": "nri_uniform"}
@@ -39,7 +40,7 @@ def check_params(points, radius, kind, shape=None):
     radius must be below H and below W / 2.
     """
     if kind not in KINDS:
-        raise ValueError(f"type: unknown LBP kind {kind!r}; expected one of {', '.join(KINDS)}")
+        raise ValueError(f"type: unknown LBP kind {short(kind)}; expected one of {', '.join(KINDS)}")
     if isinstance(points, bool) or not isinstance(points, (int, np.integer)) or not 2 <= points <= 16:
         raise ValueError(f"points: must be an integer in [2, 16], got {points!r}")
     if kind == "u2" and points > 15:

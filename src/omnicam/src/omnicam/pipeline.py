@@ -434,7 +434,7 @@ class Pipeline:
         PipelineError
         """
         if source not in SOURCES:
-            raise PipelineError(f"pipeline source must be one of {', '.join(SOURCES)}, got {source!r}")
+            raise PipelineError(f"pipeline source must be one of {', '.join(SOURCES)}, got {short(source)}")
         if source == "any":
             try:
                 self.elements, self.source = self._build(definition, "camera"), "camera"

@@ -199,6 +199,7 @@ class RemoteHold:
         self.client = UdpClient(sock.getsockname(), key, timeout=0.5)
         self.pub = rospy.Publisher("stop/udp_proxy", Bool, queue_size=1)
         self.done = threading.Event()
+        self.early_lapses = 0       # lapses while the client was still sending (see lapse())
         threading.Thread(target=self.node_loop, daemon=True).start()
 
     def node_loop(self):
@@ -213,14 +214,23 @@ class RemoteHold:
                 next_tick = max(next_tick + 1.0 / self.params.rate, now)
             time.sleep(max(0.0, self.core.next_wake(next_tick) - time.monotonic()))
 
-    def lapse(self, keepalives=10, period=0.05):
-        """Follow with hold-to-run, keep it alive, fall silent; [s, monotonic] just before the last keep-alive."""
-        self.client.call("follow", itinerary=["a", "b"], hold_to_run=True)
-        for _ in range(keepalives):
-            last = time.monotonic()
-            self.client.call("keepalive")
-            time.sleep(period)
-        return last
+    def lapse(self, keepalives=10, period=0.05, tries=5):
+        """Follow with hold-to-run, keep it alive, fall silent; [s, monotonic] just before the last keep-alive.
+
+        A keep-alive late on a loaded machine lets the hold lapse while the client still sends (a stop
+        on the safe side, counted in ``early_lapses``); that try is released and made again.
+        """
+        for _ in range(tries):
+            self.client.call("follow", itinerary=["a", "b"], hold_to_run=True)
+            for _ in range(keepalives):
+                last = time.monotonic()
+                self.client.call("keepalive")
+                time.sleep(period)
+            if not self.core.stopping:
+                return last
+            self.early_lapses += 1
+            self.release()
+        raise AssertionError(f"hold-to-run lapsed during its keep-alives in {tries} tries")
 
     def release(self, timeout=5.0):
         """Wait until the proxy's stop ended (``stop_hold`` after the cancel)."""
@@ -248,7 +258,7 @@ class Trials:
         self.odom_track, self.truth_track = Track("odom"), Track("sim/ground_truth")
         self.controller = self.interface = None
         self.new_sources = 0
-        self.last_event = None
+        self.last_braking = None    # seconds from the last trial's event to its first braking (None: not seen)
         self.link_pub = rospy.Publisher("sim/can_link", Bool, queue_size=1, latch=True)
         self.remote_hold = RemoteHold()
         self.start_interface()
@@ -306,9 +316,13 @@ class Trials:
         time.sleep(0.3)
 
     def until_halted(self, t0, limit=3.0):
-        self.last_event = t0       # run() reads when braking began after it
+        """Seconds from ``t0`` to standstill; keeps when braking began for run() (before a restart
+        of a killed node outlasts the ground truth's history)."""
         self.wait(lambda: self.truth.msg is not None and self.truth.halted(), limit, "standstill")
-        return time.monotonic() - t0
+        took = time.monotonic() - t0
+        began = self.truth.braking_began(t0)
+        self.last_braking = None if began is None else began - t0
+        return took
 
     # --- the stop paths ------------------------------------------------------------------
     def known_source_true(self):
@@ -326,13 +340,18 @@ class Trials:
         self.new_sources += 1
         name = f"trial_{os.getpid()}_{self.new_sources}"
         pub = rospy.Publisher(f"stop/{name}", Bool, queue_size=1)
+        done = threading.Event()
+
+        def speak():                       # 10 Hz from its first message, until the chair stands
+            while not done.is_set():
+                pub.publish(Bool(True))
+                done.wait(0.1)
         t0 = time.monotonic()
-        while not self.truth.halted() or time.monotonic() - t0 < 0.05:
-            pub.publish(Bool(True))
-            time.sleep(0.1)
-            if time.monotonic() - t0 > 3.0:
-                raise AssertionError("standstill: not within 3 s of a new stop source")
-        took = self.until_halted(t0)
+        threading.Thread(target=speak, daemon=True).start()
+        try:
+            took = self.until_halted(t0)
+        finally:
+            done.set()
         # It stays a live source from now on (silence would be a stop), released.
         with self.driver.lock:
             self.driver.sources[name] = [pub, False, True]
@@ -405,8 +424,7 @@ class Trials:
             results[path] = []
             for i in range(trials):
                 took = getattr(self, path)()
-                began = self.truth.braking_began(self.last_event)
-                braking = None if began is None else began - self.last_event
+                braking = self.last_braking
                 results[path].append((took, braking))
                 log(f"{path} trial {i + 1}: {took:.3f} s (braking after "
                     + ("?" if braking is None else f"{braking:.3f} s") + ")")
