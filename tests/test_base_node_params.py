@@ -116,9 +116,9 @@ def test_every_wrong_type_is_one_line_naming_the_parameter(node):
     (XenoInterfaceNodeParams, "stop_timeout", -1.0, "~stop_timeout must be >= 0"),
     (TeleopKeyNodeParams, "rate", 5.0, "~rate must be >= 10"),
     (OmnicamInfoPublisherNodeParams, "max_fov_deg", 120.0, "~max_fov_deg must be a number in -90..90"),
-    (OmnicamInfoPublisherNodeParams, "calibration", "", "~calibration must name a calibration file"),
+    (OmnicamInfoPublisherNodeParams, "image", "image\nraw", "~image must be at most 4096 characters without control"),
     (PipelineNodeParams, "pipeline", "lbp", "~pipeline must be a list of one-key mappings"),
-    (RouteViewsNodeParams, "frame_id", "a\0b", "~frame_id must be at most 4096 characters without NUL"),
+    (RouteViewsNodeParams, "frame_id", "a\0b", "~frame_id must be at most 4096 characters without control"),
 ])
 def test_bad_values_are_refused_in_one_line(cls, name, value, match):
     base = dict(REQUIRED.get(cls, {}))
@@ -129,16 +129,17 @@ def test_bad_values_are_refused_in_one_line(cls, name, value, match):
 def test_sim_ranges():
     classes = sim_classes()
     chair, camera = classes["rosstuhl_sim/nodes/sim_chair_node"], classes["rosstuhl_sim/nodes/sim_camera_node"]
-    for values, match in (({"gear": 6}, "~gear must be >= 1 and <= 5"), ({"datum": [1, 2]}, "~datum: datum must be"),
+    for values, match in (({"gear": 6}, "~gear must be >= 1 and <= 5"),
+                          ({"datum": [1, 2]}, "~datum must be [] or [latitude"),
                           ({"motor_gain": 0.0}, "~motor_gain must be >= 0.05"),
                           ({"ground_truth_rate": 0.0}, "~ground_truth_rate must be >= 1")):
         with pytest.raises(ParamError, match=re.escape(match)):
             read_params(chair, server(values))
     for values, match in (({"paths": [[[0, 0], [1]]]}, "~paths must be lists of [x, y] pairs"),
                           ({"cube_size": 10 ** 6}, "~cube_size must be >= 16 and <= 4096 [px]"),
-                          ({"rate": 0.0}, "~rate must be > 0"), ({}, "~calibration must not be empty")):
+                          ({"rate": 0.0}, "~rate must be > 0")):
         with pytest.raises(ParamError, match=re.escape(match)):
-            read_params(camera, server({"calibration": "c.yaml", **values} if values else values))
+            read_params(camera, server(values))
 
 
 def test_a_bad_parameter_exits_2_with_one_fatal_line():

@@ -42,7 +42,8 @@ class InfoPublisher:
 
 @dataclass(frozen=True)
 class OmnicamInfoPublisherNodeParams:
-    """The omnicam_info_publisher node's parameters (``~<field>``); ``calibration`` is required."""
+    """The omnicam_info_publisher node's parameters (``~<field>``); ``calibration`` is required (the node
+    refuses "")."""
     calibration: str = ""                  # OCamCalib calib_results.txt or a YAML calibration
     image: str = "image_raw"               # the image topic (omni_info is published beside it)
     min_fov_deg: Optional[float] = None    # [deg] both or neither: the VFOV cut
@@ -57,6 +58,4 @@ class OmnicamInfoPublisherNodeParams:
             if value is not None and (isinstance(value, bool) or not isinstance(value, (int, float))
                                       or not math.isfinite(value) or not -90.0 <= value <= 90.0):
                 raise ParamError(f"~{name} must be a number in -90..90 [deg] (or unset), got {short(value)}")
-        if not self.calibration:
-            raise ParamError("~calibration must name a calibration file")
         return self

@@ -59,7 +59,10 @@ def defaults(cls):
 
 def short(value, limit=MAX_ECHO):
     """``repr(value)``, cut to ``limit`` characters (a 1 MB bad value is not echoed whole)."""
-    text = repr(value)
+    try:
+        text = repr(value)
+    except RecursionError:            # lists nested deeper than repr goes
+        return f"a {type(value).__name__} nested too deep to show"
     return text if len(text) <= limit else f"{text[:limit]}... ({len(text)} characters)"
 
 
@@ -83,14 +86,15 @@ def check_range(name, value, low=-math.inf, high=math.inf, low_open=False, high_
 
 
 def check_text(name, value, empty=False, limit=MAX_TEXT):
-    """Raise ParamError unless ``value`` is a string of at most ``limit`` characters without NUL
-    (and not empty unless ``empty``)."""
+    """Raise ParamError unless ``value`` is a string of at most ``limit`` characters without control
+    characters (NUL, newline, ...; no port, path, topic or frame has them) and not empty unless ``empty``."""
     if not isinstance(value, str):
         raise ParamError(f"~{name}: expected a string, got {short(value)}")
     if not value and not empty:
         raise ParamError(f"~{name} must not be empty")
-    if len(value) > limit or "\0" in value:
-        raise ParamError(f"~{name} must be at most {limit} characters without NUL, got {short(value)}")
+    if len(value) > limit or any(ord(c) < 32 or c == "\x7f" for c in value):
+        raise ParamError(f"~{name} must be at most {limit} characters without control characters, "
+                         f"got {short(value)}")
     return value
 
 

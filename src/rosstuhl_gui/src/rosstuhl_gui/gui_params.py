@@ -2,6 +2,8 @@
 import math
 from dataclasses import dataclass
 
+from rosstuhl_base.node_params import short
+
 from .errors import RosstuhlGuiError
 
 __all__ = ["GuiNodeParams", "GuiParamError", "SCANNING_MODES"]
@@ -32,7 +34,7 @@ class GuiNodeParams:
     def check(self):
         """Raise GuiParamError (one line naming the parameter) on a bad value; returns self."""
         if self.scanning not in SCANNING_MODES:
-            raise GuiParamError(f"~scanning must be one of {', '.join(SCANNING_MODES)}, got {self.scanning!r}")
+            raise GuiParamError(f"~scanning must be one of {', '.join(SCANNING_MODES)}, got {short(self.scanning)}")
         for name in ("width", "height"):
             if not 100 <= getattr(self, name) <= 10000:
                 raise GuiParamError(f"~{name} must be 100..10000 [px], got {getattr(self, name)}")

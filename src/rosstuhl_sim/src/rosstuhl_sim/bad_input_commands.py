@@ -22,7 +22,9 @@ from .bad_input_judge import Case, judge_process, process_case
 
 PYTHON = "/usr/bin/python3"
 MASTER_PORT = int(os.environ.get("ROSSTUHL_BAD_INPUTS_PORT", "11414"))
-NODE_ALIVE_S = 8.0
+# A node still up this long after its start took the bad value.  8 s was too short on the 2 loaded
+# cores (load 20): the navigation nodes' imports alone took longer, and a clean refusal counted as taken.
+NODE_ALIVE_S = float(os.environ.get("ROSSTUHL_BAD_INPUTS_NODE_S", "30"))
 CLI_ENV = dict(os.environ, ROS_MASTER_URI="http://127.0.0.1:9")   # a CLI mistake must not need a master
 BIG = "x" * 100000           # the longest single argument Linux passes is 128 KiB
 
@@ -225,6 +227,8 @@ def _nodes(folder):
             if name is None:
                 continue
             argv = [PYTHON, path, f"__name:=bad_input_{k}_{j}", f"_{name}:={value}"]
+            if node == "gui_node":       # it needs a display before anything else (docs/gui.md)
+                argv = ["xvfb-run", "-a"] + argv
             cases.append(_node_case(f"{node} ~{name} = {label}", argv, name))
     return cases
 

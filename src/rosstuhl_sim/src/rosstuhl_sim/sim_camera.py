@@ -124,7 +124,7 @@ def parse_appearance(text, appearance_class, base=None, source="appearance"):
 
 @dataclasses.dataclass(frozen=True)
 class SimCameraNodeParams:
-    """The sim_camera node's parameters (``~<field>``); ``calibration`` is required.
+    """The sim_camera node's parameters (``~<field>``); ``calibration`` is required (the node refuses "").
 
     ``paths`` are lists of [x, y] [m] the generated world keeps free (the route), ``appearance``
     a mapping of :class:`rosstuhl_sim.sim_render.Appearance` fields (checked by parse_appearance).
@@ -141,7 +141,6 @@ class SimCameraNodeParams:
 
     def check(self):
         """Raise ParamError (one line naming the parameter) on a bad value; returns self."""
-        check_text("calibration", self.calibration)
         check_text("frame_id", self.frame_id)
         _check_paths(self.paths)
         check_range("world_seed", self.world_seed, 0, 2 ** 32 - 1)
@@ -151,6 +150,7 @@ class SimCameraNodeParams:
         check_range("cube_size", self.cube_size, 16, 4096, unit="px")
         check_range("rate", self.rate, 0.0, 100.0, low_open=True, unit="Hz")
         check_range("max_pose_age", self.max_pose_age, 0.0, 60.0, low_open=True, unit="s")
+        check_text("calibration", self.calibration, empty=True)   # required: the node refuses ""
         return self
 
 

@@ -11,7 +11,7 @@ import math
 from dataclasses import dataclass, field
 from typing import List
 
-from rosstuhl_base.node_params import ParamError, check_range, check_text
+from rosstuhl_base.node_params import ParamError, check_range, check_text, short
 
 from .sim_gps_imu import Datum
 
@@ -120,6 +120,10 @@ class SimChairNodeParams:
         check_range("seed", self.seed, 0, 2 ** 32 - 1)
         check_range("gear", self.gear, 1, 5)
         check_range("encoder_garbage_period", self.encoder_garbage_period, 0.0, 3600.0, unit="s")
+        if len(self.datum) not in (0, 4) or not all(
+                isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v) for v in self.datum):
+            raise ParamError(f"~datum must be [] or [latitude, longitude, altitude_msl, geoid_separation], "
+                             f"got {short(self.datum)}")
         try:
             Datum.from_list(self.datum)
         except ValueError as exc:
