@@ -220,10 +220,12 @@ def _nodes(folder):
     cases = []
     for k, (path, param, default) in enumerate(node_params()):
         node = os.path.basename(path)
-        values = [("its parameters read through the dataclass: a wrong type", "abc")] if param is None \
-            else _node_values(default)
+        if param is None:
+            name, value = _first_dataclass_param(path)
+            values = [("its parameters read through the dataclass: a wrong type", value)]
+        else:
+            name, values = param, _node_values(default)
         for j, (label, value) in enumerate(values):
-            name = param or _first_dataclass_param(path)
             if name is None:
                 continue
             argv = [PYTHON, path, f"__name:=bad_input_{k}_{j}", f"_{name}:={value}"]
@@ -234,15 +236,20 @@ def _nodes(folder):
 
 
 def _first_dataclass_param(path):
-    """The first float or int parameter of the node's NodeParams dataclass (for the one end-to-end case)."""
+    """(parameter, a wrong value) for the one end-to-end case of a node reading its NodeParams dataclass:
+    its first float or int parameter and a word, else its first string parameter and a list; (None, None)."""
     node = os.path.basename(path)[:-len("_node")]
     from rosstuhl_base.node_params import defaults
     for name, cls in bad_input_corpus._param_classes():
         if name == node:
-            for param, default in defaults(cls).items():
+            params = defaults(cls).items()
+            for param, default in params:
                 if isinstance(default, (int, float)) and not isinstance(default, bool):
-                    return param
-    return None
+                    return param, "abc"
+            for param, default in params:
+                if isinstance(default, str):
+                    return param, "[1, 2]"
+    return None, None
 
 
 def _node_case(label, argv, name):

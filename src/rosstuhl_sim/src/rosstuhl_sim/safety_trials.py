@@ -134,6 +134,7 @@ class Driver(threading.Thread):
         self.sources = {}    # name -> [publisher, value, publishing]
         self.lock = threading.Lock()
         self.last_cmd = None
+        self.last_sent = None      # [s, monotonic] after the last round of stop sources
         self.add_source("user_stop", False)
         self.start()
 
@@ -158,6 +159,7 @@ class Driver(threading.Thread):
                 for pub, value, publishing in self.sources.values():
                     if publishing:
                         pub.publish(Bool(value))
+                self.last_sent = time.monotonic()
             time.sleep(1.0 / self.rate)
 
 
@@ -362,7 +364,7 @@ class Trials:
         self.cruise()
         with self.driver.lock:
             self.driver.sources["user_stop"][2] = False
-            t0 = time.monotonic()
+            t0 = self.driver.last_sent     # its last message: the silence began there
         return self.until_halted(t0)
 
     def cmd_vel_silent(self):
