@@ -78,7 +78,7 @@ class ProxyParams:
     port: int = 11530
     key_file: str = ""
     max_age: float = 2.0               # [s] freshness limit of datagrams, either way (the allowed clock skew)
-    keepalive_timeout: float = 0.15    # [s] a hold-to-run client silent this long stops the chair (3 of its 20 Hz keep-alives)
+    keepalive_timeout: float = 0.15    # [s] a hold-to-run client silent this long: a stop (3 keep-alive periods)
     stop_hold: float = 1.0             # [s] the stop stays this long after the cancelled goal ended
     rate: float = 50.0                 # [Hz] hold-to-run check and stop/udp_proxy publication
     timeout: float = 10.0              # [s] the Remote's call timeout
