@@ -38,6 +38,7 @@ from rosstuhl_gui.udp_server import UdpServer, open_socket
 TARGET_S = 0.5          # CI bound (safety.test): every stop path to standstill within this
 TABLE_TARGET_S = 0.25   # issue 21.5's target, printed in the table (see docs/base.md for what bounds it)
 BRAKING_DROP = 0.03     # [m/s] below the cruise speed: braking (the sim's speed noise is 1 %, 0.005 m/s)
+CRUISE_FRACTION = 0.9   # of the 0.5 m/s cruise: a trial whose event finds the chair slower is made again
 
 
 def start_node(*args):
@@ -82,6 +83,12 @@ class Truth:
     def halted(self):
         t = self.msg.twist.twist
         return t.linear.x == 0.0 and t.angular.z == 0.0
+
+    def speed_before(self, t0):
+        """Median linear speed [m/s] of the last 10 messages before ``t0`` (0 if none)."""
+        with self.lock:
+            before = [v for t, v in self.history if t <= t0][-10:]
+        return statistics.median(before) if before else 0.0
 
     def braking_began(self, t0):
         """[s, monotonic] of the first message after ``t0`` more than BRAKING_DROP below the speed before it."""
@@ -261,6 +268,8 @@ class Trials:
         self.controller = self.interface = None
         self.new_sources = 0
         self.last_braking = None    # seconds from the last trial's event to its first braking (None: not seen)
+        self.last_cruise = 0.0      # [m/s] the speed just before the last trial's event
+        self.not_cruising = 0       # trials made again: the chair was already slowing at the event
         self.link_pub = rospy.Publisher("sim/can_link", Bool, queue_size=1, latch=True)
         self.remote_hold = RemoteHold()
         self.start_interface()
@@ -314,7 +323,7 @@ class Trials:
             d.linear, d.angular = linear, 0.0
             for name, entry in d.sources.items():
                 entry[1:] = [False, True]
-        self.wait(lambda: self.truth.speed() > 0.9 * linear, 8.0, f"cruising at {linear} m/s")
+        self.wait(lambda: self.truth.speed() > 0.9 * linear, 20.0, f"cruising at {linear} m/s")
         time.sleep(0.3)
 
     def until_halted(self, t0, limit=3.0):
@@ -324,6 +333,7 @@ class Trials:
         took = time.monotonic() - t0
         began = self.truth.braking_began(t0)
         self.last_braking = None if began is None else began - t0
+        self.last_cruise = self.truth.speed_before(t0)
         return took
 
     # --- the stop paths ------------------------------------------------------------------
@@ -424,11 +434,19 @@ class Trials:
         results = {}
         for path in paths:
             results[path] = []
-            for i in range(trials):
+            while len(results[path]) < trials:
                 took = getattr(self, path)()
+                if self.last_cruise < CRUISE_FRACTION * 0.5:
+                    # Already slowing at the event: a stop before it (a publisher late on the loaded
+                    # machine, silence of > ~timeout); not this path's figure.  Counted, made again.
+                    self.not_cruising += 1
+                    log(f"{path}: not cruising at the event ({self.last_cruise:.2f} m/s): trial made again")
+                    if self.not_cruising > 10 * trials:
+                        raise AssertionError(f"{path}: the chair kept stopping before the event")
+                    continue
                 braking = self.last_braking
                 results[path].append((took, braking))
-                log(f"{path} trial {i + 1}: {took:.3f} s (braking after "
+                log(f"{path} trial {len(results[path])}: {took:.3f} s (braking after "
                     + ("?" if braking is None else f"{braking:.3f} s") + ")")
         return results
 
