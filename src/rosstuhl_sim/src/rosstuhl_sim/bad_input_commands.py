@@ -22,7 +22,9 @@ from .bad_input_judge import Case, judge_process, process_case
 
 PYTHON = "/usr/bin/python3"
 MASTER_PORT = int(os.environ.get("ROSSTUHL_BAD_INPUTS_PORT", "11414"))
-NODE_ALIVE_S = 8.0
+# A node still up this long after its start took the bad value.  8 s was too short on the 2 loaded
+# cores (load 20): the navigation nodes' imports alone took longer, and a clean refusal counted as taken.
+NODE_ALIVE_S = float(os.environ.get("ROSSTUHL_BAD_INPUTS_NODE_S", "30"))
 CLI_ENV = dict(os.environ, ROS_MASTER_URI="http://127.0.0.1:9")   # a CLI mistake must not need a master
 BIG = "x" * 100000           # the longest single argument Linux passes is 128 KiB
 
@@ -218,27 +220,36 @@ def _nodes(folder):
     cases = []
     for k, (path, param, default) in enumerate(node_params()):
         node = os.path.basename(path)
-        values = [("its parameters read through the dataclass: a wrong type", "abc")] if param is None \
-            else _node_values(default)
+        if param is None:
+            name, value = _first_dataclass_param(path)
+            values = [("its parameters read through the dataclass: a wrong type", value)]
+        else:
+            name, values = param, _node_values(default)
         for j, (label, value) in enumerate(values):
-            name = param or _first_dataclass_param(path)
             if name is None:
                 continue
             argv = [PYTHON, path, f"__name:=bad_input_{k}_{j}", f"_{name}:={value}"]
+            if node == "gui_node":       # it needs a display before anything else (docs/gui.md)
+                argv = ["xvfb-run", "-a"] + argv
             cases.append(_node_case(f"{node} ~{name} = {label}", argv, name))
     return cases
 
 
 def _first_dataclass_param(path):
-    """The first float or int parameter of the node's NodeParams dataclass (for the one end-to-end case)."""
+    """(parameter, a wrong value) for the one end-to-end case of a node reading its NodeParams dataclass:
+    its first float or int parameter and a word, else its first string parameter and a list; (None, None)."""
     node = os.path.basename(path)[:-len("_node")]
     from rosstuhl_base.node_params import defaults
     for name, cls in bad_input_corpus._param_classes():
         if name == node:
-            for param, default in defaults(cls).items():
+            params = defaults(cls).items()
+            for param, default in params:
                 if isinstance(default, (int, float)) and not isinstance(default, bool):
-                    return param
-    return None
+                    return param, "abc"
+            for param, default in params:
+                if isinstance(default, str):
+                    return param, "[1, 2]"
+    return None, None
 
 
 def _node_case(label, argv, name):

@@ -9,8 +9,11 @@ them with SIGKILL and start them again.
 Each trial drives at 0.5 m/s (a 20 Hz ``cmd_vel`` and ``stop/user_stop``
 false from a thread), waits for steady speed, makes its stop event at a
 recorded time and measures the time until the ground truth reports
-standstill (both velocities exactly zero: the sim's wheels stopped).
+standstill (both velocities exactly zero: the sim's wheels stopped), and
+until it first reports braking (the speed below the cruise by more than the
+sim's speed noise): the software's share and the physics' share of the stop.
 """
+import collections
 import math
 import os
 import signal
@@ -27,8 +30,15 @@ from std_msgs.msg import Bool, UInt32
 from std_srvs.srv import Trigger
 
 from rosstuhl_base.msg import XenoStatus
+from rosstuhl_gui.remote import FollowResult, Leg, plan_preview
+from rosstuhl_gui.udp_client import UdpClient
+from rosstuhl_gui.udp_proxy import ProxyCore, ProxyParams
+from rosstuhl_gui.udp_server import UdpServer, open_socket
 
-TARGET_S = 0.5   # every stop path: standstill within this after its event
+TARGET_S = 0.5          # CI bound (safety.test): every stop path to standstill within this
+TABLE_TARGET_S = 0.25   # issue 21.5's target, printed in the table (see docs/base.md for what bounds it)
+BRAKING_DROP = 0.03     # [m/s] below the cruise speed: braking (the sim's speed noise is 1 %, 0.005 m/s)
+CRUISE_FRACTION = 0.9   # of the 0.5 m/s cruise: a trial whose event finds the chair slower is made again
 
 
 def start_node(*args):
@@ -51,6 +61,7 @@ class Truth:
         self.count = 0
         self.lock = threading.Lock()
         self.peak = (0.0, 0.0)   # max |linear|, |angular| since reset_peak()
+        self.history = collections.deque(maxlen=400)   # (arrival [s, monotonic], linear [m/s]), 8 s at 50 Hz
         rospy.Subscriber("sim/ground_truth", Odometry, self.on_msg, queue_size=10)
 
     def on_msg(self, msg):
@@ -59,6 +70,7 @@ class Truth:
             self.msg = msg
             self.count += 1
             self.arrival = time.monotonic()
+            self.history.append((self.arrival, t.linear.x))
             self.peak = (max(self.peak[0], abs(t.linear.x)), max(self.peak[1], abs(t.angular.z)))
 
     def reset_peak(self):
@@ -71,6 +83,22 @@ class Truth:
     def halted(self):
         t = self.msg.twist.twist
         return t.linear.x == 0.0 and t.angular.z == 0.0
+
+    def speed_before(self, t0):
+        """Median linear speed [m/s] of the last 10 messages before ``t0`` (0 if none)."""
+        with self.lock:
+            before = [v for t, v in self.history if t <= t0][-10:]
+        return statistics.median(before) if before else 0.0
+
+    def braking_began(self, t0):
+        """[s, monotonic] of the first message after ``t0`` more than BRAKING_DROP below the speed before it."""
+        with self.lock:
+            history = list(self.history)
+        before = [v for t, v in history if t <= t0][-10:]
+        if not before:
+            return None
+        cruise = statistics.median(before)
+        return next((t for t, v in history if t > t0 and v < cruise - BRAKING_DROP), None)
 
 
 class Track:
@@ -113,6 +141,7 @@ class Driver(threading.Thread):
         self.sources = {}    # name -> [publisher, value, publishing]
         self.lock = threading.Lock()
         self.last_cmd = None
+        self.last_sent = None      # [s, monotonic] after the last round of stop sources
         self.add_source("user_stop", False)
         self.start()
 
@@ -137,7 +166,91 @@ class Driver(threading.Thread):
                 for pub, value, publishing in self.sources.values():
                     if publishing:
                         pub.publish(Bool(value))
+                self.last_sent = time.monotonic()
             time.sleep(1.0 / self.rate)
+
+
+class HeldRoute:
+    """What the UDP proxy's Remote needs for a hold-to-run follow, and no more: the route is a token
+    (the trials drive the chair by ``cmd_vel``); the stop under test is the proxy's ``stop/udp_proxy``."""
+
+    def __init__(self):
+        self.following, self.on_done = False, None
+
+    def start_follow(self, itinerary, on_done=None):
+        self.following, self.on_done = True, on_done
+        legs = [Leg(a, b, "trial", False, 2) for a, b in zip(itinerary, itinerary[1:])]
+        return plan_preview(itinerary, itinerary, legs)
+
+    def is_following(self):
+        return self.following
+
+    def cancel(self):
+        if self.following:
+            self.following = False
+            self.on_done(FollowResult(False, "cancelled", ()))
+
+    def progress(self):
+        return None
+
+
+class RemoteHold:
+    """The udp_proxy's core behind its real socket server, a real UdpClient, and a thread doing what
+    udp_proxy_node's loop does (tick at ``~rate`` or just after a lapse, publish ``stop/udp_proxy``,
+    cancel a lapsed follow), with the default ProxyParams."""
+
+    def __init__(self):
+        key = os.urandom(32)
+        self.params = ProxyParams()
+        self.core = ProxyCore(HeldRoute(), key, self.params)
+        sock = open_socket("127.0.0.1", 0)
+        self.server = UdpServer(sock, self.core, log=lambda text: rospy.logwarn("safety trials: " + text)).start()
+        self.client = UdpClient(sock.getsockname(), key, timeout=0.5)
+        self.pub = rospy.Publisher("stop/udp_proxy", Bool, queue_size=1)
+        self.done = threading.Event()
+        self.early_lapses = 0       # lapses while the client was still sending (see lapse())
+        threading.Thread(target=self.node_loop, daemon=True).start()
+
+    def node_loop(self):
+        next_tick = time.monotonic()
+        while not self.done.is_set() and not rospy.is_shutdown():
+            now = time.monotonic()
+            stopping, cancel = self.core.tick(now)
+            if cancel:
+                self.core.remote.cancel()
+            self.pub.publish(Bool(stopping))
+            if now >= next_tick:
+                next_tick = max(next_tick + 1.0 / self.params.rate, now)
+            time.sleep(max(0.0, self.core.next_wake(next_tick) - time.monotonic()))
+
+    def lapse(self, keepalives=10, period=0.05, tries=5):
+        """Follow with hold-to-run, keep it alive, fall silent; [s, monotonic] just before the last keep-alive.
+
+        A keep-alive late on a loaded machine lets the hold lapse while the client still sends (a stop
+        on the safe side, counted in ``early_lapses``); that try is released and made again.
+        """
+        for _ in range(tries):
+            self.client.call("follow", itinerary=["a", "b"], hold_to_run=True)
+            for _ in range(keepalives):
+                last = time.monotonic()
+                self.client.call("keepalive")
+                time.sleep(period)
+            if not self.core.stopping:
+                return last
+            self.early_lapses += 1
+            self.release()
+        raise AssertionError(f"hold-to-run lapsed during its keep-alives in {tries} tries")
+
+    def release(self, timeout=5.0):
+        """Wait until the proxy's stop ended (``stop_hold`` after the cancel)."""
+        end = time.monotonic() + timeout
+        while self.core.stopping and time.monotonic() < end:
+            time.sleep(0.05)
+
+    def close(self):
+        self.done.set()
+        self.client.close()
+        self.server.close()
 
 
 class Trials:
@@ -154,6 +267,11 @@ class Trials:
         self.odom_track, self.truth_track = Track("odom"), Track("sim/ground_truth")
         self.controller = self.interface = None
         self.new_sources = 0
+        self.last_braking = None    # seconds from the last trial's event to its first braking (None: not seen)
+        self.last_cruise = 0.0      # [m/s] the speed just before the last trial's event
+        self.not_cruising = 0       # trials made again: the chair was already slowing at the event
+        self.link_pub = rospy.Publisher("sim/can_link", Bool, queue_size=1, latch=True)
+        self.remote_hold = RemoteHold()
         self.start_interface()
         self.start_controller()
 
@@ -181,6 +299,10 @@ class Trials:
     def start_interface(self):
         kill(self.interface)
         self.interface = start_node("xeno_interface_node", "_transport_param:=sim_chair/peer_url")
+        self.ensure_autonomous()
+
+    def ensure_autonomous(self):
+        """Wait for CAN up; press the horn if the chair is in user mode; wait for autonomous in gear 2."""
         self.wait(lambda: self.status is not None and self.status.can_connected, 20.0, "CAN up")
         if not self.status.autonomous_mode_enabled:
             rospy.wait_for_service("sim_chair/press_horn", 10.0)
@@ -191,6 +313,7 @@ class Trials:
     def close(self):
         kill(self.controller)
         kill(self.interface)
+        self.remote_hold.close()
 
     def cruise(self, linear=0.5):
         """Release every stop, drive at ``linear`` until the ground truth is steady near it."""
@@ -200,12 +323,18 @@ class Trials:
             d.linear, d.angular = linear, 0.0
             for name, entry in d.sources.items():
                 entry[1:] = [False, True]
-        self.wait(lambda: self.truth.speed() > 0.9 * linear, 8.0, f"cruising at {linear} m/s")
+        self.wait(lambda: self.truth.speed() > 0.9 * linear, 20.0, f"cruising at {linear} m/s")
         time.sleep(0.3)
 
     def until_halted(self, t0, limit=3.0):
+        """Seconds from ``t0`` to standstill; keeps when braking began for run() (before a restart
+        of a killed node outlasts the ground truth's history)."""
         self.wait(lambda: self.truth.msg is not None and self.truth.halted(), limit, "standstill")
-        return time.monotonic() - t0
+        took = time.monotonic() - t0
+        began = self.truth.braking_began(t0)
+        self.last_braking = None if began is None else began - t0
+        self.last_cruise = self.truth.speed_before(t0)
+        return took
 
     # --- the stop paths ------------------------------------------------------------------
     def known_source_true(self):
@@ -223,13 +352,18 @@ class Trials:
         self.new_sources += 1
         name = f"trial_{os.getpid()}_{self.new_sources}"
         pub = rospy.Publisher(f"stop/{name}", Bool, queue_size=1)
+        done = threading.Event()
+
+        def speak():                       # 10 Hz from its first message, until the chair stands
+            while not done.is_set():
+                pub.publish(Bool(True))
+                done.wait(0.1)
         t0 = time.monotonic()
-        while not self.truth.halted() or time.monotonic() - t0 < 0.05:
-            pub.publish(Bool(True))
-            time.sleep(0.1)
-            if time.monotonic() - t0 > 3.0:
-                raise AssertionError("standstill: not within 3 s of a new stop source")
-        took = self.until_halted(t0)
+        threading.Thread(target=speak, daemon=True).start()
+        try:
+            took = self.until_halted(t0)
+        finally:
+            done.set()
         # It stays a live source from now on (silence would be a stop), released.
         with self.driver.lock:
             self.driver.sources[name] = [pub, False, True]
@@ -240,7 +374,7 @@ class Trials:
         self.cruise()
         with self.driver.lock:
             self.driver.sources["user_stop"][2] = False
-            t0 = time.monotonic()
+            t0 = self.driver.last_sent     # its last message: the silence began there
         return self.until_halted(t0)
 
     def cmd_vel_silent(self):
@@ -270,18 +404,50 @@ class Trials:
         self.start_interface()
         return took
 
+    def can_link_lost(self):
+        """The CAN link is cut (`sim/can_link` false: a pulled cable): the power module hears no joystick frames."""
+        self.cruise()
+        t0 = time.monotonic()
+        self.link_pub.publish(Bool(False))
+        took = self.until_halted(t0)
+        time.sleep(0.2)
+        self.link_pub.publish(Bool(True))
+        self.ensure_autonomous()
+        return took
+
+    def hold_to_run_lapsed(self):
+        """The UDP remote's hold-to-run client falls silent (time from its last keep-alive)."""
+        self.cruise()
+        t0 = self.remote_hold.lapse()
+        took = self.until_halted(t0)
+        self.remote_hold.release()
+        return took
+
     PATHS = ("known_source_true", "new_source_true", "source_silent", "cmd_vel_silent",
-             "velocity_controller_killed", "xeno_interface_killed")
+             "velocity_controller_killed", "xeno_interface_killed", "can_link_lost", "hold_to_run_lapsed")
 
     def run(self, trials, paths=PATHS, log=print):
-        """{path: [seconds per trial]}; ``log`` sees each figure as it comes."""
+        """{path: [(seconds to standstill, seconds to the first braking or None) per trial]}.
+
+        ``log`` sees each figure as it comes.
+        """
         results = {}
         for path in paths:
             results[path] = []
-            for i in range(trials):
+            while len(results[path]) < trials:
                 took = getattr(self, path)()
-                results[path].append(took)
-                log(f"{path} trial {i + 1}: {took:.3f} s")
+                if self.last_cruise < CRUISE_FRACTION * 0.5:
+                    # Already slowing at the event: a stop before it (a publisher late on the loaded
+                    # machine, silence of > ~timeout); not this path's figure.  Counted, made again.
+                    self.not_cruising += 1
+                    log(f"{path}: not cruising at the event ({self.last_cruise:.2f} m/s): trial made again")
+                    if self.not_cruising > 10 * trials:
+                        raise AssertionError(f"{path}: the chair kept stopping before the event")
+                    continue
+                braking = self.last_braking
+                results[path].append((took, braking))
+                log(f"{path} trial {len(results[path])}: {took:.3f} s (braking after "
+                    + ("?" if braking is None else f"{braking:.3f} s") + ")")
         return results
 
     # --- issue 21.4: odometry under encoder noise, and the speed limit ---------------------
@@ -345,13 +511,27 @@ def noise_row(what, r):
             f"| {100 * ratio:+.1f} % | {r['truth_turn']:.3f} | {r['odom_turn']:.3f} | {r['peak'][0]:.3f} |")
 
 
-def table(results, target=TARGET_S):
-    """The markdown rows of the safety table: path, trials, min / median / max, target, verdict."""
+def standstill_times(trials):
+    """The seconds to standstill of :meth:`Trials.run`'s (standstill, braking began) pairs."""
+    return [took for took, _ in trials]
+
+
+def table(results, target=TABLE_TARGET_S):
+    """The markdown rows of the safety table.
+
+    Per path: trials, min / median / max seconds from the event to standstill, the max seconds
+    to the first braking (the software's share; the rest is the sim's braking), the target and
+    whether the max meets it.
+    """
     doc = {path: " ".join(getattr(Trials, path).__doc__.split()).replace("``", "`") for path in results}
-    rows = ["| stop path | trials | min [s] | median [s] | max [s] | target | met |",
-            "|---|---|---|---|---|---|---|"]
-    for path, times in results.items():
+    rows = ["| stop path | trials | min [s] | median [s] | max [s] | braking began, max [s] | target | met |",
+            "|---|---|---|---|---|---|---|---|"]
+    for path, trials in results.items():
+        times = standstill_times(trials)
+        began = [b for _, b in trials if b is not None]
+        began_text = f"{max(began):.3f}" if len(began) == len(trials) else (
+            f"{max(began):.3f} ({len(trials) - len(began)} not seen)" if began else "not seen")
         ok = "yes" if max(times) <= target else "**no**"
         rows.append(f"| {doc[path]} | {len(times)} | {min(times):.3f} | {statistics.median(times):.3f} "
-                    f"| {max(times):.3f} | <= {target} s | {ok} |")
+                    f"| {max(times):.3f} | {began_text} | <= {target} s | {ok} |")
     return "\n".join(rows)
