@@ -58,7 +58,8 @@ class Replay(LocalizerCase):
         start = rospy.Time.now()
         when, msg = self.drive_until_failure(foreign, repeat_poses()[:40])
         self.assertEqual(msg.header.stamp, reply.stamp)
-        self.assertIn("above tau", msg.reason)
+        # The lost detector's reason (a flat window: no snapshot stands out), not tau's: docs/navigation.md.
+        self.assertTrue(msg.reason.startswith("localization failure: "), msg.reason)
         # failure_time is 1 s: it must fire after it, and soon after.
         self.assertGreater((when - start).to_sec(), 1.0)
         self.assertLess((when - start).to_sec(), 5.0)   # generous: the machine is shared

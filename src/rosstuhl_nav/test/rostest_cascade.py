@@ -99,7 +99,7 @@ class CascadeReplay(LocalizerCase):
         foreign = Darker(synthetic.World(FOREIGN_SEED))
         _, msg = self.drive_until_failure(foreign, repeat_poses()[:40])
         self.assertEqual(msg.header.stamp, reply.stamp)
-        self.assertIn("above tau", msg.reason)
+        self.assertTrue(msg.reason.startswith("localization failure: "), msg.reason)
 
 
 if __name__ == "__main__":

@@ -20,7 +20,9 @@ class Relocalization(LocalizerCase):
         self.assertLessEqual(max(h.index for h in start), 3)
         after = self.drive(self.world, [poses[30]] * 4)      # 7 m further on, without odometry travel
         rospy.loginfo("after the jump: %s", [(h.index, round(h.idf, 1), h.localized) for h in after])
-        self.assertFalse(after[0].localized)                   # the old window no longer matches
+        # The old window no longer holds the place: the first view is matched there (above tau: the
+        # lost detector only slows the chair for that) and widens the window to the whole memory.
+        self.assertLess(after[0].index, 14)
         self.assertIn(after[-1].index, (14, 15, 16))
         self.assertTrue(after[-1].localized)
         with self.lock:

@@ -144,7 +144,7 @@ class RouteFollowingTest(unittest.TestCase):
 
     def test_5_localization_failure_aborts(self):
         reason = self.abort_midway(world=synthetic.World(FOREIGN_SEED))
-        self.assertTrue(reason.startswith("localization failure: best IDF"), reason)
+        self.assertTrue(reason.startswith("localization failure: "), reason)
 
     def test_6_cancel_while_loading_then_follow_again(self):
         self.client.send_goal(FollowRouteGoal(itinerary=list(PLACES)))
