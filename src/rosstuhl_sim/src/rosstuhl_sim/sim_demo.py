@@ -315,7 +315,8 @@ def event_line(event, places, t0, reach_m=0.5):
 
 
 #: A tau whose r@p1 threshold accepts fewer of the taught views' own correct matches than this (its recall)
-#: lies under many correct matches: a good repeat under another light may be aborted as lost.
+#: lies under many correct matches: a good repeat under another light is slowed down (above tau alone only
+#: slows the chair, docs/navigation.md "When the chair is lost").
 MIN_TAU_RECALL = 0.5
 
 
@@ -336,7 +337,7 @@ def tau_lines(tau, path, note):
                      "(calibrate the memory again: memory calibrate SESSION)")
     elif recall is not None and recall < MIN_TAU_RECALL:
         lines.append(f"WARNING: tau {tau:.4g} is suspicious: at the taught views' own threshold only {recall:.0%} "
-                     "of their correct matches pass, so a good repeat under other light may be aborted as lost")
+                     "of their correct matches pass, so a good repeat under other light is slowed down")
     return lines
 
 
