@@ -8,7 +8,9 @@ integration tests, and ``scripts/test src/omnicam`` selects both for one
 package.
 
 A launch file may raise its wall-clock limit with a comment
-``<!-- pytest-timeout: 300 -->``; the default is 180 s.
+``<!-- pytest-timeout: 300 -->``; the default is 180 s.  A comment
+``<!-- pytest-long -->`` marks it ``long`` (minutes of closed loop that CI
+leaves to ``scripts/test-long``; docs/testing.md).
 
 It also puts ``testdata/`` on ``sys.path`` for ``rosstuhl_testdata`` (the
 real third-party data, docs/testing.md).
@@ -29,6 +31,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent / "testdata"))
 
 DEFAULT_TIMEOUT_S = 180.0
 _TIMEOUT_RE = re.compile(r"<!--\s*pytest-timeout:\s*([0-9.]+)\s*-->")
+_LONG_RE = re.compile(r"<!--\s*pytest-long\s*-->")
 _TAIL_CHARS = 6000
 
 
@@ -59,6 +62,8 @@ class RostestItem(pytest.Item):
     def __init__(self, **kwargs):
         super().__init__(**kwargs)
         self.add_marker(pytest.mark.rostest)
+        if _LONG_RE.search(self.path.read_text()):
+            self.add_marker(pytest.mark.long)
 
     def runtest(self):
         if shutil.which("rostest") is None:
