@@ -61,7 +61,9 @@ class ClosedLoopSimTimeTest(ClosedLoopTest):
                       time.monotonic() - w0)
         self.assertGreater(rospy.get_time(), t0)
 
-    def test_5_a_paused_clock_stops_nothing_and_the_repeat_completes(self):
+    def test_2b_a_paused_clock_stops_nothing_and_the_repeat_completes(self):
+        # Before test_3/test_4: test_4's stop/user_stop falls silent when it ends, which the stop
+        # multiplexer takes as a stop for good (the safe side), so no repeat can follow it.
         watch, pause = Watch(), rospy.ServiceProxy("sim_chair/pause", SetBool)
         c, pause_s = self.chair, float(rospy.get_param("~pause_s", 6.0))
         result = {}
