@@ -107,4 +107,7 @@ def test_the_deeper_stage_chooses_among_the_localizers_candidates_only():
     assert u.stage == "half" and u.hypothesis.index == 6 and u.hypothesis.idf == 1.5 and u.hypothesis.localized
     rejected = StageResult("half", 1.0, deeper.idfs, deeper.headings)
     u = loc.on_result(0.2, idx, np.full(7, 5.0), np.zeros(7), np.zeros(7, bool), stages=[rejected])
-    assert u.stage == "" and not u.hypothesis.localized
+    # Not the deeper stage's match; a view like every snapshot (no contrast) is doubtful: slow down first ...
+    assert u.stage == "" and u.verdict.state == "slowing" and u.verdict.speed_scale < 1
+    u = loc.on_result(1.2, idx, np.full(7, 5.0), np.zeros(7), np.zeros(7, bool), stages=[rejected])
+    assert u.stage == "" and not u.hypothesis.localized     # ... and stop while it stays doubtful
