@@ -10,40 +10,25 @@ still within 2 s and the goal must abort with a localization failure.
 """
 import dataclasses
 import math
-import unittest
 
 import numpy as np
 import rospy
 import rostest
 from actionlib_msgs.msg import GoalStatus
 
+from rostest_closed_loop import TaughtScenario, alive
 from rosstuhl_sim.fault_trials import fault_repeat
 from rosstuhl_sim.route_geometry import Polyline
-from rosstuhl_sim.sim_chair_client import SimChairClient, repeat, teach
-from rosstuhl_sim.sim_demo import DemoProgress
+from rosstuhl_sim.sim_chair_client import repeat
 from rosstuhl_sim.sim_report import Targets, Track, measure
-from rosstuhl_sim.sim_scenario import load_scenario
 
 NIGHT = {"sky": "night", "gain": 0.8, "gamma": 1.2, "noise_sigma": 4.0}
 BOUNDS = Targets(reach_m=0.5, cross_track_mean_m=0.25, cross_track_p95_m=0.6, cross_track_max_m=0.6,
                  final_distance_m=0.5)
 
 
-def alive():
-    return not rospy.is_shutdown()
-
-
-class LostTest(unittest.TestCase):
-    @classmethod
-    def setUpClass(cls):
-        cls.scenario = load_scenario(rospy.get_param("~scenario"))
-        cls.chair = SimChairClient()
-        cls.progress = DemoProgress(out=lambda text: rospy.loginfo(text), period=5.0)
-        c = cls.chair
-        c.wait_for("ground truth", lambda: c.truth is not None, 60, alive)
-        c.wait_for("autonomous mode", lambda: c.status is not None and c.status.autonomous_mode_enabled, 60, alive)
-        c.wait_for("camera images", lambda: c.images > 3, 60, alive)
-        cls.teaching = teach(c, cls.scenario, cls.progress, alive)
+class LostTest(TaughtScenario):
+    """The scenario taught once (TaughtScenario), then a good repeat at night and a kidnap."""
 
     def test_1_a_night_repeat_completes_without_an_abort(self):
         night = dataclasses.replace(self.scenario, appearance=NIGHT)
