@@ -9,8 +9,7 @@ quarter turns in opposite directions repeated from C back to A, both legs
 against the taught direction) with the scripted driver through the
 recorder services, follows it through actionlib, and measures on
 ``sim/ground_truth`` (cross-track error to the leg being driven).  Its times
-are the client's clock (simulated under ``/use_sim_time``: closed_loop.test runs rostest_closed_loop_sim_time,
-these tests and a paused clock, on lockstep time).
+are the client's clock (simulated under ``/use_sim_time``: closed_loop_sim_time.test).
 """
 import math
 import unittest

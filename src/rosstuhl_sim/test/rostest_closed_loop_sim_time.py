@@ -104,4 +104,4 @@ class ClosedLoopSimTimeTest(ClosedLoopTest):
 
 if __name__ == "__main__":
     rospy.init_node("closed_loop_sim_time_test")
-    rostest.rosrun("rosstuhl_sim", "closed_loop", ClosedLoopSimTimeTest)
+    rostest.rosrun("rosstuhl_sim", "closed_loop_sim_time", ClosedLoopSimTimeTest)
