@@ -443,9 +443,9 @@ class _LiveViews:
         current = snapshot = None
         if image is not None:
             from omnicam.image_msg import from_image_msg
-            from rosstuhl_nav.aligner_pictures import picture
+            from rosstuhl_nav.aligner_pictures import picture as panorama_of
             try:   # made as the aligner makes the snapshot's picture beside it: the two views compare
-                current = picture(from_image_msg(image), info)
+                current = panorama_of(from_image_msg(image), info)
             except Exception as exc:   # a view we cannot unwrap must not take the GUI down
                 rospy.logwarn_throttle(10, "cannot show the camera image: %s", exc)
         if picture is not None and index >= 0:
