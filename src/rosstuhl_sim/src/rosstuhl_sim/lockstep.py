@@ -33,10 +33,12 @@ import collections
 import math
 from dataclasses import dataclass
 
+from .errors import SimError
+
 NS = 10**9
 
 
-class LockstepError(ValueError):
+class LockstepError(SimError, ValueError):
     """A bad lockstep setting; the message names it."""
 
 

@@ -217,7 +217,7 @@ def make_tileable(img):
 def _photo_layers(seed, size):
     """{layer: (size, size, 3) float RGB} from the sky photographs; {} when blender-data is not installed."""
     try:
-        from rosstuhl_sim.sim_render import RendererUnavailable, load_sky
+        from rosstuhl_sim.skies import RendererUnavailable, load_sky
     except ImportError:
         return {}
     out = {}
