@@ -447,7 +447,7 @@ class SimRemotesTest(unittest.TestCase):
             # Its progress lines name the places as they are reached (the last may come with the result only).
             lines = re.findall(r"(?:^|> )reached (.*) \(\d+/\d+\)$", text, re.M)
             reached = [p for line in lines for p in line.split(", ")]
-            self.assertEqual(reached, self.places["cli"][:len(reached)], text)
+            self.assertEqual(reached, itinerary[:len(reached)], text)   # the itinerary's places only (19.3)
             self.assertGreaterEqual(len(reached), 2, text)
             return m.group(1) == "done", m.group(2), None
 

@@ -58,7 +58,7 @@ class LostParams:
 
     contrast_lost: float = 0.98    # best / median IDF of the window above this: doubtful (inf: off)
     contrast_off: float = 0.9      # ... above this while the best snapshot is off odometry: doubtful (inf: off)
-    off_m: float = 1.0             # [m] memory travel between the best snapshot and odometry's: off odometry
+    off_m: float = 1.5             # [m] memory travel between the best snapshot and odometry's: off odometry
     min_window: int = 4            # fewer snapshots compared: no contrast evidence
     # [m] odometry over which identical results mark a frozen view (inf: off).  Not 5 cm: at the start of a
     # noise-free simulated repeat the 2.5 deg/px LBP image did not change over 5 cm (one stale result).
