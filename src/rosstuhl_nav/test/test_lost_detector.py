@@ -69,7 +69,14 @@ EVIDENCE_CASES = [
 
 @pytest.mark.parametrize("evidence, doubtful", EVIDENCE_CASES)
 def test_which_results_are_doubtful(evidence, doubtful):
-    assert (LostDetector().on_evidence(0.0, evidence).state == "slowing") == doubtful
+    with_off_rule = LostDetector(LostParams(contrast_off=0.9))   # the off-odometry rule is off by default
+    assert (with_off_rule.on_evidence(0.0, evidence).state == "slowing") == doubtful
+
+
+def test_by_default_off_odometry_alone_is_no_doubt():
+    # It aborted good repeats at contrast 0.92 (the default demo's reversed leg, a short GUI memory).
+    evidence = Evidence(contrast=0.93, off_odometry=True)
+    assert LostDetector().on_evidence(0.0, evidence).state == "localized"
 
 
 def test_failure_is_said_once_with_its_reason():

@@ -57,7 +57,9 @@ class LostParams:
     """Parameters of :class:`LostDetector` (section ``localizer`` of config/navigation.yaml, ``lost_*``)."""
 
     contrast_lost: float = 0.98    # best / median IDF of the window above this: doubtful (inf: off)
-    contrast_off: float = 0.9      # ... above this while the best snapshot is off odometry: doubtful (inf: off)
+    # ... above this while the best snapshot is off odometry: doubtful.  Off (inf) by default: at 0.9 it aborted
+    # good repeats (the default demo's reversed leg, a short GUI memory: contrast 0.92, 2026-12-24).
+    contrast_off: float = math.inf
     off_m: float = 1.5             # [m] memory travel between the best snapshot and odometry's: off odometry
     min_window: int = 4            # fewer snapshots compared: no contrast evidence
     # [m] odometry over which identical results mark a frozen view (inf: off).  Not 5 cm: at the start of a
