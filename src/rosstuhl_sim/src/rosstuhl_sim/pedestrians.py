@@ -24,7 +24,7 @@ import math
 
 import numpy as np
 
-from .sim_world import _Builder, simplify_polyline
+from .sim_world import _Builder, oriented_normals, simplify_polyline
 
 __all__ = ["Walker", "WalkerMeshes", "walkers_near", "MAX_WALKERS"]
 
@@ -123,12 +123,9 @@ def _template(walker):
         make()
         centres.append(np.full(sum(len(p) for p in b.pos) - before, centre))
     pos, uv, tint, layer, lit, _ = b.arrays()
-    # Flat shading wants outward normals; the builders' winding is not consistent.
-    n = np.cross(pos[:, 1] - pos[:, 0], pos[:, 2] - pos[:, 0])
-    n /= np.maximum(np.linalg.norm(n, axis=1, keepdims=True), 1e-12)
+    # Flat shading wants outward normals (away from each part's centre); the builders' winding is not consistent.
     out = pos.mean(axis=1) - np.column_stack([np.zeros((len(pos), 2)), np.concatenate(centres)])
-    n[np.einsum("ij,ij->i", n, out) < 0] *= -1
-    return pos, uv, tint, layer, lit, n.astype(np.float32)
+    return pos, uv, tint, layer, lit, oriented_normals(pos, out)
 
 
 class WalkerMeshes:

@@ -399,14 +399,19 @@ def _face_normals(pos, object_of, objects):
 
     (Triangle winding is not consistent across the builders; shading wants outward normals.)
     """
-    n = np.cross(pos[:, 1] - pos[:, 0], pos[:, 2] - pos[:, 0])
-    n /= np.maximum(np.linalg.norm(n, axis=1, keepdims=True), 1e-12)
     centre = np.zeros((len(pos), 3))
     if objects:
         table = np.array([[o.x, o.y, o.height / 2] for o in objects])
         has = object_of >= 0
         centre[has] = table[object_of[has]]
     out = np.where((object_of >= 0)[:, None], pos.mean(axis=1) - centre, np.array([0.0, 0.0, 1.0]))
+    return oriented_normals(pos, out)
+
+
+def oriented_normals(pos, out):
+    """(N, 3) float32 unit normals of the triangles ``pos`` (N, 3, 3), each turned to agree with ``out`` (N, 3)."""
+    n = np.cross(pos[:, 1] - pos[:, 0], pos[:, 2] - pos[:, 0])
+    n /= np.maximum(np.linalg.norm(n, axis=1, keepdims=True), 1e-12)
     flip = np.einsum("ij,ij->i", n, out) < 0
     n[flip] *= -1
     return n.astype(np.float32)
