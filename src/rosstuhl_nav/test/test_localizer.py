@@ -149,6 +149,28 @@ def test_at_a_reversal_junction_the_hypothesis_turns_round_at_once():
     assert result(loc, 0.2, 9, (7, 14)).hypothesis.index == 10   # never back into the forward leg
 
 
+def test_after_a_turn_round_the_leg_just_driven_is_not_off_odometry():
+    """The same memory forward then back: the forward leg's snapshots are the reversed leg's, IDF for IDF.
+
+    Before the fix the first of the two equal minima (the forward leg's) was taken as the window's best,
+    2x the distance driven since the junction from odometry's position: "off odometry" 0.75 m after the
+    turn round, and with a night-flat curve (contrast 0.97) the default demo aborted there.
+    """
+    loc = Localizer(LocalizerParams(half_window=6, lost=LostParams(contrast_off=0.9, off_m=1.5)))
+    position = 0.5 * np.r_[np.arange(10), np.arange(9, -1, -1)]        # [m] where each snapshot was taken
+    loc.set_memory(20, ["A", "D", "A2"], [0, 9, 19], [0, 10], [False, True],
+                   travel=np.r_[0.5 * np.arange(10), 4.5 + 0.5 * np.arange(10)])
+    window, states = (0, 7), []
+    for k, x in enumerate(np.r_[np.arange(0.0, 4.5, 0.25), np.arange(4.5, 1.0, -0.25)]):
+        loc.on_odometry(0.0 if k == 0 else abs(x - prev) + loc._last_xy[0], 0.0)
+        prev = x
+        idx = np.arange(*window)
+        flat = 10.0 + 0.5 * np.abs(position[idx] - x)           # equal minima on both legs: contrast 0.92-0.95
+        u = loc.on_result(0.1 * k, idx, flat, np.zeros(len(idx)), np.zeros(len(idx), bool))
+        window, states = u.window, states + [u.verdict.state]
+    assert u.hypothesis.index >= 16 and set(states) == {"localized"}
+
+
 def test_a_forward_junction_is_not_a_turn():
     loc = Localizer(LocalizerParams(half_window=3))
     loc.set_memory(19, ["A", "B", "C"], [0, 9, 18], [0, 10], [False, False])

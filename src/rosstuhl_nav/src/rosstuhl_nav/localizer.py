@@ -391,14 +391,22 @@ class Localizer:
         return verdict
 
     def _off_odometry(self, view):
-        """The window's best snapshot (all of it) lies over ``lost.off_m`` of travel from odometry's position.
+        """The window's best snapshot lies over ``lost.off_m`` of travel from odometry's position.
 
-        Odometry's position: the current hypothesis' travel plus the travel since it last changed (as the
-        gate's); False without travel distances or a hypothesis, or while searching the whole memory.
+        The best over the window from the hypothesis' segment on, not over earlier segments: after a turn
+        round, the leg just driven holds the very snapshots of the reversed leg (the same memory the other
+        way), with the same IDFs, at twice the distance driven since the junction; taking the first of two
+        equal minima there put the best 1.5 m "off odometry" 0.75 m after every turn round (the default
+        demo's false abort on its leg D -> C, 2026-12-24).  Odometry's position: the current hypothesis'
+        travel plus the travel since it last changed (as the gate's); False without travel distances or a
+        hypothesis, or while searching the whole memory.
         """
         if not len(self.travel) or self.hypothesis is None or self.global_search:
             return False
-        k = int(view.indexes[int(np.argmin(view.idfs))])
+        here = view.indexes >= self.segment_starts[self._segment_of(self.hypothesis.index)]
+        if not here.any():
+            return False
+        k = int(view.indexes[here][int(np.argmin(view.idfs[here]))])
         return abs(self.travel[k] - (self.travel[self.hypothesis.index] + self._travel)) > self.params.lost.off_m
 
     def _advance(self, view, best, above, previous):
