@@ -71,8 +71,19 @@ def test_a_route_that_passes_its_start_again_gets_a_tau(tmp_path):
 
 def test_same_place_is_odometry_within_the_radius():
     xy = np.array([[0, 0], [0.9, 0], [5, 5], [np.nan, np.nan]])
-    near = memory_tau.same_place(xy)
+    near = memory_tau.same_place(xy, per_m=0.0)
     assert near[0, 1] and near[1, 0] and not near[0, 2] and not near[3].any() and not near[:, 3].any()
+
+
+def test_same_place_allows_for_the_odometry_drift_of_a_loop():
+    # A 40 m square loop whose odometry comes back 2.4 m beside its start (6 % of the way: 1 m + 5 % of
+    # 40 m = 3 m allowed): its start and end are the same place, its neighbours 0.5 m and 2 m along not.
+    side = np.arange(0, 10, 0.5)
+    xy = np.concatenate([np.c_[side, 0 * side], np.c_[10 + 0 * side, side], np.c_[10 - side, 10 + 0 * side],
+                         np.c_[0 * side + 0.6, 10 - side], [[2.4, 0.0]]])
+    near = memory_tau.same_place(xy)
+    assert near[0, -1] and near[-1, 0] and near[0, 1] and not near[0, 4] and not near[2, 12]
+    assert not memory_tau.same_place(xy, per_m=0.0)[0, -1]    # the old rule: an aliased place
 
 
 def test_the_localizer_finds_each_memorys_tau_or_says_why_not(storage, tmp_path):

@@ -6,8 +6,8 @@ the navigation pipeline exactly as the image aligner preprocesses it, is
 localized among the memory's other snapshots (its own left out), so its
 best match is a neighbour 0.5 m or 15 deg away (correct when within
 ``epsilon`` snapshots), the same place passed again (correct: the
-snapshots' odometry positions lie within ``SAME_PLACE_M``; a loop's entry
-matches its exit) or an aliased place (incorrect).  Identical snapshots
+snapshots' odometry positions lie within ``SAME_PLACE_M`` plus the drift
+``SAME_PLACE_PER_M`` per metre driven in between; a loop's entry matches its exit) or an aliased place (incorrect).  Identical snapshots
 (IDF 0) are one snapshot, and a tau that is not positive is refused.  tau is the r@p1
 threshold of these matches (precision 1, recall maximal;
 :func:`omnicam.evaluation.calibrate.calibrate_taught`) times ``margin``.
@@ -37,6 +37,13 @@ EPSILON = 2
 #: [m] two snapshots whose odometry positions lie closer are of the same place
 #: (EPSILON neighbours at the 0.5 m snapshot distance reach as far).
 SAME_PLACE_M = 1.0
+#: [m per m] ... plus this much per metre of odometry travel between them:
+#: odometry drifts with the distance driven, so the two passes of a loop
+#: are metres apart in odometry after tens of metres (the localizer's gate
+#: grows the same way, ``gate_per_m``).  Neighbours along the route are
+#: never the same place by it: their odometry distance is about their
+#: travel, far above 1 m + 5 % of it.
+SAME_PLACE_PER_M = 0.05
 
 
 class MemoryTauError(NavError):
@@ -138,11 +145,19 @@ def calibrate_session(storage, session, pipeline, idf, margin=MARGIN, epsilon=EP
     return path, content
 
 
-def same_place(xy, radius=SAME_PLACE_M):
-    """(N, N) bool: snapshot pairs whose odometry positions ``xy`` ((N, 2) m; NaN: unknown) lie within ``radius``."""
+def same_place(xy, radius=SAME_PLACE_M, per_m=SAME_PLACE_PER_M):
+    """(N, N) bool: snapshot pairs of the same place by their odometry positions ``xy`` ((N, 2) m, in taught
+    order; NaN: unknown).
+
+    Within ``radius`` plus ``per_m`` times the odometry travel between the two (the path length along
+    ``xy``): the drift odometry may have gathered in between.  An unknown position is never the same place.
+    """
     xy = np.asarray(xy, dtype=float)
+    steps = np.hypot(*np.diff(xy, axis=0).T) if len(xy) > 1 else np.zeros(0)
+    travel = np.r_[0.0, np.cumsum(np.nan_to_num(steps))]
+    allowed = radius + per_m * np.abs(travel[:, None] - travel[None, :])
     with np.errstate(invalid="ignore"):
-        return np.hypot(*(xy[:, None, :] - xy[None, :, :]).transpose(2, 0, 1)) < radius
+        return np.hypot(*(xy[:, None, :] - xy[None, :, :]).transpose(2, 0, 1)) < allowed
 
 
 def after_demonstration(storage, pipeline, idf, margin=MARGIN, log=lambda level, text: None):
