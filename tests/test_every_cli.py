@@ -8,6 +8,7 @@ takes files, a missing one; none of these gets as far as starting ROS or
 sending traffic.  It checks every package, so it lives in the workspace's own
 tests/ folder, above them all.
 """
+import concurrent.futures
 import os
 import re
 import subprocess
@@ -114,24 +115,26 @@ def test_every_cli_is_checked_and_every_other_executable_is_a_node():
     assert sorted(clis) == sorted(MISTAKES), "a CLI without a checked mistake here (or a node not named *_node)"
 
 
+def run_mistake(cli, argv, pattern, env, timeout=60):
+    """One CLI mistake: None when it gave one matching line on stderr and status 2, else what went wrong."""
+    try:
+        proc = subprocess.run([sys.executable, os.path.join(SRC, cli), *argv], stdin=subprocess.DEVNULL,
+                              capture_output=True, text=True, env=env, timeout=timeout)
+    except subprocess.TimeoutExpired:
+        return f"{cli} {argv}: still running after {timeout} s"
+    lines = proc.stderr.splitlines()
+    if proc.returncode != 2 or len(lines) != 1 or not re.search(pattern, lines[0]):
+        return f"{cli} {argv}: status {proc.returncode}, stderr {proc.stderr!r}"
+    return None
+
+
 def test_a_user_mistake_is_one_line_on_stderr_and_status_2():
     env = dict(os.environ, ROS_MASTER_URI="http://127.0.0.1:9")   # nothing must reach a master
-    runs = [(cli, argv, pattern, subprocess.Popen([sys.executable, os.path.join(SRC, cli), *argv],
-                                                  stdin=subprocess.DEVNULL, stdout=subprocess.PIPE,
-                                                  stderr=subprocess.PIPE, text=True, env=env))
-            for cli, cases in MISTAKES.items() for argv, pattern in cases]
-    failures = []
-    for cli, argv, pattern, proc in runs:
-        try:
-            out, err = proc.communicate(timeout=60)
-        except subprocess.TimeoutExpired:
-            proc.kill()
-            proc.communicate()
-            failures.append(f"{cli} {argv}: still running after 60 s")
-            continue
-        lines = err.splitlines()
-        if proc.returncode != 2 or len(lines) != 1 or not re.search(pattern, lines[0]):
-            failures.append(f"{cli} {argv}: status {proc.returncode}, stderr {err!r}")
+    # Four at a time, each timed from its own start: all of them at once (about 60 interpreters importing
+    # numpy and rospy) took over 60 s for the last ones on a loaded 2-core machine (CI, 2026-12-24).
+    cases = [(cli, argv, pattern) for cli, cases in MISTAKES.items() for argv, pattern in cases]
+    with concurrent.futures.ThreadPoolExecutor(max_workers=4) as pool:
+        failures = [f for f in pool.map(lambda c: run_mistake(*c, env), cases) if f]
     assert not failures, "\n".join(failures)
 
 

@@ -60,7 +60,7 @@ localizer:
   gate_per_m: 0.1                    # [m/m]
   # Lost detection (docs/navigation.md, "When the chair is lost"): slow down, stop, then fail.
   lost_contrast: 0.98                # best / median IDF of the window above this: doubtful; .inf: off
-  lost_contrast_off: .inf            # above this with the best snapshot off odometry: doubtful (0.9 aborted good repeats)
+  lost_contrast_off: 0.9             # above this with the best snapshot off odometry: doubtful (.inf: off)
   lost_off_m: 1.5                    # [m] memory travel from odometry's position that is "off odometry"
   lost_min_window: 4                 # fewer snapshots compared: no contrast evidence
   lost_stale_travel: 0.25            # [m] identical results over this much odometry: frozen view; .inf: off

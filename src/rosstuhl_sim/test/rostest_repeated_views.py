@@ -8,9 +8,8 @@ D through actionlib and checks on ground truth that every place was reached in o
 (:class:`rosstuhl_sim.leg_tracking.LegTracker`: cross-track error to the leg being driven, so a chair on
 another leg of the loop would show), and that every hypothesis of the localizer named a snapshot of the
 leg the chair was on (:func:`rosstuhl_sim.leg_tracking.hypotheses_off_leg`, snapshot ranges from the
-aligner's layout): the localizer did not take the first pass for the second.  repeated_views.test sets
-failure detection aside with a fixed tau (main's per-memory tau of a loop aborts a good repeat at its
-start, issue 19.1; see there).
+aligner's layout): the localizer did not take the first pass for the second.  Failure detection is on,
+with the loop memory's own tau (its calibration counts the two passes of A's spot as the same place).
 """
 import threading
 

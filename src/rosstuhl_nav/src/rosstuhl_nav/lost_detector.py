@@ -57,9 +57,10 @@ class LostParams:
     """Parameters of :class:`LostDetector` (section ``localizer`` of config/navigation.yaml, ``lost_*``)."""
 
     contrast_lost: float = 0.98    # best / median IDF of the window above this: doubtful (inf: off)
-    # ... above this while the best snapshot is off odometry: doubtful.  Off (inf) by default: at 0.9 it aborted
-    # good repeats (the default demo's reversed leg, a short GUI memory: contrast 0.92, 2026-12-24).
-    contrast_off: float = math.inf
+    # ... above this while the best snapshot is off odometry: doubtful.  (Off for a while on 2026-12-24: it
+    # aborted the default demo on a reversed leg, where the leg just driven held the same snapshots; the
+    # localizer now takes the best from the hypothesis' segment on.)
+    contrast_off: float = 0.9
     off_m: float = 1.5             # [m] memory travel between the best snapshot and odometry's: off odometry
     min_window: int = 4            # fewer snapshots compared: no contrast evidence
     # [m] odometry over which identical results mark a frozen view (inf: off).  Not 5 cm: at the start of a
