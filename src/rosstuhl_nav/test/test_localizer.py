@@ -161,9 +161,10 @@ def test_after_a_turn_round_the_leg_just_driven_is_not_off_odometry():
     loc.set_memory(20, ["A", "D", "A2"], [0, 9, 19], [0, 10], [False, True],
                    travel=np.r_[0.5 * np.arange(10), 4.5 + 0.5 * np.arange(10)])
     window, states = (0, 7), []
-    for k, x in enumerate(np.r_[np.arange(0.0, 4.5, 0.25), np.arange(4.5, 1.0, -0.25)]):
-        loc.on_odometry(0.0 if k == 0 else abs(x - prev) + loc._last_xy[0], 0.0)
-        prev = x
+    route = np.r_[np.arange(0.0, 4.5, 0.25), np.arange(4.5, 1.0, -0.25)]    # [m] along the taught leg
+    odometry = np.r_[0.0, np.cumsum(np.abs(np.diff(route)))]               # [m] driven: forward, then back
+    for k, (x, driven) in enumerate(zip(route, odometry)):
+        loc.on_odometry(driven, 0.0)
         idx = np.arange(*window)
         flat = 10.0 + 0.5 * np.abs(position[idx] - x)           # equal minima on both legs: contrast 0.92-0.95
         u = loc.on_result(0.1 * k, idx, flat, np.zeros(len(idx)), np.zeros(len(idx), bool))

@@ -86,6 +86,11 @@ class SimCamera:
             if self._next > -math.inf:
                 self.late += 1                 # a whole period late (a slow render): do not catch up
             self._next = now + self.period
+        return self.frame_of(pose)
+
+    def frame_of(self, pose) -> Tuple[int, np.ndarray]:
+        """(stamp ns, image) of ``pose`` rendered now, counted in :attr:`frames` (the wall-clock rhythm of
+        :meth:`next_frame` and the lockstep camera, which renders each frame pose it is handed, share it)."""
         image = self.render(pose.x, pose.y, pose.yaw, pose.stamp_ns / 1e9)
         self.frames += 1
         return pose.stamp_ns, image
