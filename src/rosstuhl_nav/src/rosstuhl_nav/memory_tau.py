@@ -8,7 +8,8 @@ best match is a neighbour 0.5 m or 15 deg away (correct when within
 ``epsilon`` snapshots), the same place passed again (correct: the
 snapshots' odometry positions lie within ``SAME_PLACE_M`` plus the drift
 ``SAME_PLACE_PER_M`` per metre driven in between; a loop's entry matches
-its exit) or an aliased place (incorrect).  Identical snapshots (IDF 0) are one snapshot, and a tau that is not positive is refused.  tau is the r@p1
+its exit) or an aliased place (incorrect).  Identical snapshots (IDF 0)
+are one snapshot, and a tau that is not positive is refused.  tau is the r@p1
 threshold of these matches (precision 1, recall maximal;
 :func:`omnicam.evaluation.calibrate.calibrate_taught`) times ``margin``.
 It is written beside the snapshots bag as ``snapshots/<session>.tau.yaml``
