@@ -1,6 +1,6 @@
-"""``omnicam evaluate run | report | offroute | calibrate | cascade | transfer | grid`` (docs/evaluation.md).
+"""``omnicam evaluate run | report | offroute | calibrate | cascade | transfer | grid | experiment``.
 
-Added to ``omnicam``'s parser by :func:`add_parser`; errors are
+See docs/evaluation.md.  Added to ``omnicam``'s parser by :func:`add_parser`; errors are
 :class:`omnicam.errors.UserError` (one line on stderr, exit status 2).
 """
 
@@ -98,6 +98,67 @@ def cmd_grid(args):
     print(json.dumps({"output": args.output, "configurations": n}))
 
 
+def cmd_experiment(args):
+    from omnicam.errors import UserError
+    from omnicam.evaluation import chapter5, chapter5_inputs
+    if (args.offsets is None) == (args.memory is None):
+        raise UserError(f"evaluate experiment {args.kind}: give --offsets DIR (sim_memory offsets) or --memory M "
+                        "--current C, not both")
+    if args.offsets is not None:
+        if args.current or args.ground_truth:
+            raise UserError("--current and --ground-truth go with --memory, not --offsets")
+        pairs = chapter5_inputs.offsets_pairs(args.offsets, args.pair)
+    else:
+        if not args.current:
+            raise UserError("--memory needs --current (the repeat's memory folder)")
+        if args.pair:
+            raise UserError("--pair selects pairs of an --offsets folder")
+        pairs = chapter5_inputs.memory_pair(args.memory, args.current, args.ground_truth or "ends")
+    if args.from_result and args.kind not in ("pchl", "tvcc"):
+        raise UserError(f"--from goes with the pchl and tvcc experiments, not {args.kind}")
+    opts = chapter5.Options(
+        resolutions=tuple(args.resolution or (5.0, 2.5)), match=tuple(args.match or ()),
+        configurations=args.configurations, epsilons=tuple(args.epsilon or range(6)), threads=args.threads,
+        progress=not args.quiet, vfov=tuple(args.vfov or (-17.0, 28.0)), top=args.top,
+        pchl_n=tuple(args.pchl_n or (1,)), pchl_s=tuple(args.pchl_s or (1, 3, 5)),
+        select_epsilon=args.select_epsilon, stages=args.stages, from_result=args.from_result)
+    print(json.dumps(chapter5.run(args.kind, pairs, args.output, opts)))
+
+
+def _experiment_parser(es):
+    x = es.add_parser("experiment", help="the experiments of dissertation 5.7 on a sim_memory offsets folder or "
+                      "one memory pair: table (CSV), HDF5 result and one HTML report with figures")
+    x.add_argument("kind", choices=("representations", "vfov", "pchl", "tvcc", "cameras"),
+                   help="5.7.1 representations, 5.7.2 reduced VFOV, 5.7.3 PCHL, 5.7.4 TVCC, 5.7.5 camera models")
+    x.add_argument("--offsets", metavar="DIR", help="a folder of `rosrun rosstuhl_sim sim_memory offsets`: route/ "
+                   "against every left<m>/, right<m>/, route-<sky>/ beside it")
+    x.add_argument("--pair", action="append", metavar="NAME", help="with --offsets: only this memory (repeat)")
+    x.add_argument("--memory", help="a memory folder (e.g. an imported real teach)")
+    x.add_argument("--current", help="with --memory: the repeat's memory folder")
+    x.add_argument("--ground-truth", metavar="G", help="with --memory: odometry, gps, same-index, ends (first and "
+                   "last views correspond, interpolated between; the default) or a ground truth file")
+    x.add_argument("-o", "--output", required=True, help="output folder (resumable: run again to continue)")
+    x.add_argument("--resolution", type=finite_float, action="append", help="grid resolution deg/px, repeat "
+                   "(default 5.0 and 2.5)")
+    x.add_argument("--match", action="append", metavar="GLOB", help="only configurations whose name matches "
+                   "(fnmatch, e.g. 'LBP-*-P8-*'), repeat")
+    x.add_argument("--configurations", metavar="YAML", help="a configuration list instead of the 5.6 grid")
+    x.add_argument("--epsilon", type=int_in(0, 100000), action="append", help="tolerances (default 0 .. 5)")
+    x.add_argument("--vfov", type=finite_float, nargs=2, metavar=("MIN", "MAX"),
+                   help="vfov: the reduced elevations [deg] (default -17 28)")
+    x.add_argument("--top", type=int_in(1, 1000), default=3, help="pchl: LBP configurations per resolution (3)")
+    x.add_argument("--pchl-n", type=int_in(1, 1000), action="append", help="pchl: n (default 1), repeat")
+    x.add_argument("--pchl-s", type=int_in(1, 1000), action="append", help="pchl: s (default 1 3 5), repeat")
+    x.add_argument("--select-epsilon", type=int_in(0, 100000), default=1,
+                   help="pchl: epsilon of the LBP selection; the LBP maps' and resolution curves' epsilon (1)")
+    x.add_argument("--stages", type=int_in(1, 1000), default=5, help="tvcc: the most stages (5)")
+    x.add_argument("--from", dest="from_result", metavar="RESULT.h5", help="pchl, tvcc: reuse the cells of a "
+                   "representations result on the same memories")
+    x.add_argument("--threads", type=int_in(0, 1024), help="VCA threads (default: all cores)")
+    x.add_argument("-q", "--quiet", action="store_true", help="no progress bar")
+    x.set_defaults(func=cmd_experiment)
+
+
 def add_parser(sub):
     """Add ``evaluate`` and its subcommands to omnicam's subparsers `sub`."""
     e = sub.add_parser("evaluate", help="offline evaluation toolbox (experiments, r@p1, TVCC, off-route, tau)")
@@ -188,6 +249,7 @@ def add_parser(sub):
     g.add_argument("output")
     g.add_argument("--resolution", type=finite_float, action="append", help="deg/px (default: 5.0 and 2.5)")
     g.set_defaults(func=cmd_grid)
+    _experiment_parser(es)
     e.set_defaults(func=lambda args: _need_sub(e))
 
 

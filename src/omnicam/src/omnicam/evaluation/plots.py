@@ -11,7 +11,7 @@ import numpy as np
 from omnicam.evaluation import metrics
 
 __all__ = ["heatmap", "idf_curves", "r_at_p1_vs_epsilon", "error_curves", "pr_curves", "whiskers",
-           "draw_whiskers", "tvcc_gain", "save"]
+           "draw_whiskers", "draw_box", "tvcc_gain", "save"]
 
 
 def _plt():
@@ -106,20 +106,26 @@ def pr_curves(items, stem, title=""):
     return save(fig, stem)
 
 
+def draw_box(ax, x, s, width=0.6, color="k"):
+    """One whisker plot of :func:`omnicam.evaluation.metrics.whisker_stats` `s` centred at `x`."""
+    half = width / 2
+    ax.add_patch(_plt().Rectangle((x - half, s["q1"]), width, s["q3"] - s["q1"], fill=False, lw=1, ec=color))
+    ax.plot([x - half, x + half], [s["median"]] * 2, "-", color=color, lw=1.5)
+    ax.plot([x, x], [s["q3"], s["high"]], "-", color=color, lw=0.8)
+    ax.plot([x, x], [s["low"], s["q1"]], "-", color=color, lw=0.8)
+    ax.plot([x - half / 2, x + half / 2], [s["high"]] * 2, "-", color=color, lw=0.8)     # range bars (inliers)
+    ax.plot([x - half / 2, x + half / 2], [s["low"]] * 2, "-", color=color, lw=0.8)
+    if s["outliers"]:
+        ax.plot([x] * len(s["outliers"]), s["outliers"], "o", mfc="none", mec="r", ms=4)
+
+
 def draw_whiskers(ax, groups):
     """Whisker plots of 5.3.1 (Figure 5.1) on `ax`; `groups`: {label: observations}. Returns the stats."""
     stats = {}
     for x, (label, obs) in enumerate(groups.items()):
         s = metrics.whisker_stats(obs)
         stats[label] = s
-        ax.add_patch(_plt().Rectangle((x - 0.3, s["q1"]), 0.6, s["q3"] - s["q1"], fill=False, lw=1))
-        ax.plot([x - 0.3, x + 0.3], [s["median"]] * 2, "k-", lw=1.5)
-        ax.plot([x, x], [s["q3"], s["high"]], "k-", lw=0.8)
-        ax.plot([x, x], [s["low"], s["q1"]], "k-", lw=0.8)
-        ax.plot([x - 0.15, x + 0.15], [s["high"]] * 2, "k-", lw=0.8)     # range bars (inliers)
-        ax.plot([x - 0.15, x + 0.15], [s["low"]] * 2, "k-", lw=0.8)
-        if s["outliers"]:
-            ax.plot([x] * len(s["outliers"]), s["outliers"], "o", mfc="none", mec="r", ms=4)
+        draw_box(ax, x, s)
     ax.set_xticks(range(len(groups)))
     ax.set_xticklabels(list(groups), rotation=45, ha="right", fontsize=7)
     ax.set_xlim(-0.6, len(groups) - 0.4)
