@@ -227,8 +227,10 @@ def tvcc_rows(res, pair_names, epsilons, max_stages, configurations=None):
         g = res.g(p)
         mats = {c: res.D(c, p) for c in configs}
         for e in epsilons:
-            for n in range(1, min(max_stages, len(mats)) + 1):
-                t = tvcc.simulate(mats, g, e, n)
+            # the best max_stages once; the shorter cascades are their prefixes (what select_stages would pick)
+            order = tvcc.simulate(mats, g, e, min(max_stages, len(mats))).stages
+            for n in range(1, len(order) + 1):
+                t = tvcc.simulate({c: mats[c] for c in order[:n]}, g, e, n, stages=order[:n])
                 rows.append(dict(pair=p, epsilon=int(e), stages=n, names=list(t.stages),
                                  taus=[float(v) for v in t.taus], best_single=float(max(t.stage_recalls)),
                                  cascade=float(t.recall), gain=float(t.gain), precision=float(t.precision)))
