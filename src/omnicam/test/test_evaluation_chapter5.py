@@ -290,3 +290,20 @@ def test_bad_input_is_one_line_naming_the_file(sim, representations, tmp_path, c
         assert rc == 2 and o == "", (argv, err)
         assert err.count("\n") == 1 and message in err, (message, err)
     assert not out.exists() or not any(f.endswith(".h5") for f in os.listdir(out))
+
+
+def test_every_grid_configuration_is_grouped_by_its_pipeline():
+    from omnicam.evaluation import grid
+    from omnicam.evaluation.families import describe
+    prefix = {"raw": "raw", "N": "N_k", "Sobel": "Sobel", "LBP": "LBP", "PCHL": "PCHL"}
+    for c in grid.grid():
+        d = describe(c["pipeline"])
+        head = c["name"].split("-")[0].rstrip("0123456789@.").split("@")[0]
+        assert d.family == prefix[head], c["name"]
+        assert d.resolution == float(c["name"].split("@")[1]) and d.vfov is None
+        if d.family in ("LBP", "PCHL"):
+            kind, p, r = d.lbp
+            assert f"{kind}-P{p}-R{r:g}@" in c["name"]
+    d = describe([{"Grayscale": None}, {"ReducedVerticalFOV": {"min_fov": -17, "max_fov": 28}}, {"Unwrap": None},
+                  {"ZeroMean": None}])
+    assert (d.family, d.resolution, d.vfov) == ("N", None, (-17.0, 28.0))
