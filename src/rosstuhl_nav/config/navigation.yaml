@@ -45,6 +45,7 @@ image_aligner:
   picture_width: 360                 # [px] each snapshot's picture for the GUI (aligner/picture); 0: none
   global_index_above: 20000          # memories of more snapshots: whole-memory views coarse to fine; 0: never
   global_candidates: 256             # snapshots the exact VCA sees in such a view (omnicam.relocalize)
+  packed: true                       # loads read each memory's pack, snapshots/SESSION.KEY.pack (made on its first load)
 
 localizer:
   half_window: *half_window

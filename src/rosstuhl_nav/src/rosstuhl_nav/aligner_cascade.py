@@ -67,6 +67,11 @@ class AlignerCascade:
         """The stages beyond stage 0."""
         return self.stages[1:]
 
+    @property
+    def preprocessors(self):
+        """The deeper stages' pipelines, callables (image, info) -> (H, W) array, in :attr:`deeper`'s order."""
+        return list(self._prep)
+
     def collecting(self, preprocess):
         """(preprocess that also preprocesses each snapshot for every deeper stage, their outputs).
 

@@ -71,12 +71,16 @@ class SnapshotPictures:
         out = []
 
         def both(image, info):
-            try:
-                out.append(picture(image, info, self.width))
-            except ValueError:   # a picture must never cost the navigation its load: shown as it was taken
-                out.append(picture(image, None, self.width))
+            out.append(self.make(image, info))
             return preprocess(image, info)
         return both, out
+
+    def make(self, image, info):
+        """The picture of one snapshot (raw ``image``, its camera ``info``): :func:`picture`, or as it was taken."""
+        try:
+            return picture(image, info, self.width)
+        except ValueError:   # a picture must never cost the navigation its load: shown as it was taken
+            return picture(image, None, self.width)
 
     def install(self, pictures, reverse, stamp):
         """The pictures of a loaded plan (``reverse``: (N,) bool per snapshot) and the load's stamp."""

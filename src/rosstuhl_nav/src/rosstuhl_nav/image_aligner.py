@@ -22,6 +22,7 @@ from . import storage as st
 from .stamps import nearest_index, ns_to_time, stamp_ns
 from .localizer import LocalizerParams
 from .errors import NavError
+from .packed_memory import PackError, PackStore
 from omnicam.image_msg import from_image_msg
 
 
@@ -183,7 +184,7 @@ def read_snapshots(path, image_topic=st.IMAGE_TOPIC, info_topic=st.INFO_TOPIC, o
 
 def load_synthetic_memory(storage, segments, places, preprocess, cancelled=None,
                           max_segments=MAX_SEGMENTS, max_snapshots=MAX_SNAPSHOTS, available=available_memory,
-                          extra_bytes=None):
+                          extra_bytes=None, reader=None, decode=from_image_msg):
     """Build the synthetic visual memory of a plan.
 
     Parameters
@@ -209,6 +210,14 @@ def load_synthetic_memory(storage, segments, places, preprocess, cancelled=None,
         Asked after the first snapshot: bytes per snapshot that ``preprocess``
         keeps beside its output (a cascade's stages, pictures), counted in
         that check.
+    reader : callable (memory name, bag path) -> list, or None
+        Where a memory's snapshots come from: the list :func:`read_snapshots`
+        gives with ``odom_topic`` (None: that, from the bag); each entry's
+        image is passed through ``decode`` and then ``preprocess``.  A packed
+        memory (:mod:`rosstuhl_nav.packed_memory`) lists references to its
+        stored snapshots instead.
+    decode : callable (the entry's image) -> what ``preprocess`` takes
+        (:func:`omnicam.image_msg.from_image_msg` for image messages).
 
     Where two consecutive segments share their junction snapshot (same
     memory, same stamp) it is kept once.  A segment whose time range lies
@@ -230,16 +239,8 @@ def load_synthetic_memory(storage, segments, places, preprocess, cancelled=None,
     for number, seg in enumerate(segments):
         check_cancelled()
         if seg.memory not in cache:
-            path = storage.bag_path(st.SNAPSHOTS, seg.memory)
-            if not os.path.exists(path):
-                raise PlanLoadError(f"memory {seg.memory!r} not found in {storage.folder(st.SNAPSHOTS)}")
-            try:
-                cache[seg.memory] = read_snapshots(path, odom_topic=st.ODOM_TOPIC)
-            except bag_io.BagError as exc:
-                raise PlanLoadError(f"cannot load memory {seg.memory!r}: {exc}") from None
+            cache[seg.memory] = _memory_snapshots(storage, seg.memory, reader)
         snaps = cache[seg.memory]
-        if not snaps:
-            raise PlanLoadError(f"memory {seg.memory!r} has no snapshots")
         stamps = [s[0] for s in snaps]
         if seg.end < stamps[0] - STAMP_TOLERANCE_NS or seg.start > stamps[-1] + STAMP_TOLERANCE_NS:
             raise PlanLoadError(f"segment {number} ({seg.memory!r}): time range {seg.start * 1e-9:.3f} .. "
@@ -265,7 +266,7 @@ def load_synthetic_memory(storage, segments, places, preprocess, cancelled=None,
     stack = None
     for k, msg in enumerate(msgs):
         check_cancelled()
-        image = np.asarray(preprocess(from_image_msg(msg[0]), msg[1]))
+        image = np.asarray(preprocess(decode(msg[0]), msg[1]))
         msgs[k] = None
         if stack is None:
             stack = _allocate(len(chosen), image, available, extra_bytes() if extra_bytes is not None else 0)
@@ -280,6 +281,21 @@ def load_synthetic_memory(storage, segments, places, preprocess, cancelled=None,
                              np.asarray([c[2] for c in chosen], dtype=bool), starts, list(places), place_indexes,
                              np.asarray([c[3] for c in chosen], dtype=float).reshape(-1, 7), [c[0] for c in chosen])
     return memory
+
+
+def _memory_snapshots(storage, memory, reader=None):
+    """The snapshots list of one memory (``reader``'s, else :func:`read_snapshots` of its bag); PlanLoadError
+    for a missing or broken bag or one without snapshots."""
+    path = storage.bag_path(st.SNAPSHOTS, memory)
+    if not os.path.exists(path):
+        raise PlanLoadError(f"memory {memory!r} not found in {storage.folder(st.SNAPSHOTS)}")
+    try:
+        snaps = reader(memory, path) if reader is not None else read_snapshots(path, odom_topic=st.ODOM_TOPIC)
+    except bag_io.BagError as exc:
+        raise PlanLoadError(f"cannot load memory {memory!r}: {exc}") from None
+    if not snaps:
+        raise PlanLoadError(f"memory {memory!r} has no snapshots")
+    return snaps
 
 
 def _allocate(count, image, available, extra=0):
@@ -313,6 +329,7 @@ class ImageAlignerNodeParams:
     picture_width: int = 360             # [px] each snapshot's picture for the front ends; 0: no pictures
     global_index_above: int = 20000      # larger memories: whole-memory views coarse to fine; 0: never
     global_candidates: int = 256         # snapshots the exact VCA sees in such a view
+    packed: bool = True                  # loads read snapshots/<session>.<key>.pack (made on the first load)
 
     def check(self):
         if self.threads < 0:
@@ -577,6 +594,12 @@ class ImageAlignerRunner:
         Each memory's own tau (:func:`rosstuhl_nav.memory_tau.memory_taus`
         with this storage, pipeline and IDF), put in the layout per segment;
         the notes are logged.  None: the layout carries no taus.
+    pack_pipeline : list or None
+        The definition of ``preprocess`` (the navigation pipeline's list):
+        loads then read each memory's pack (:mod:`rosstuhl_nav.packed_memory`:
+        the preprocessed snapshots, the deeper stages' and the pictures, bit
+        for bit what the bag gives), making it from the bag on the first
+        load.  None: every load reads the bags.
 
     Each service call may come in its own thread: an unload (or a newer
     load) arriving while a load is in progress makes that load give up at
@@ -586,15 +609,28 @@ class ImageAlignerRunner:
 
     def __init__(self, core, storage, preprocess, publish_result, publish_layout, clock,
                  log=lambda level, text: None, max_snapshots=MAX_SNAPSHOTS, release=release_memory, info_cache=50,
-                 available=available_memory, cascade=None, pictures=None, memory_taus=None):
+                 available=available_memory, cascade=None, pictures=None, memory_taus=None, pack_pipeline=None):
         self.core, self.storage, self.preprocess, self.cascade = core, storage, preprocess, cascade
         self.pictures, self.memory_taus = pictures, memory_taus
+        self.packs = None if pack_pipeline is None else self._pack_store(pack_pipeline)
         self.publish_result, self.publish_layout = publish_result, publish_layout
         self.clock, self.log, self.release = clock, log, release
         self.max_snapshots, self.available = max_snapshots, available
         self.lock = threading.Lock()    # the core: one alignment or load install at a time
         self.gate = LoadGate()
         self.infos = InfoCache(info_cache)
+
+    def _pack_store(self, pipeline):
+        """The :class:`rosstuhl_nav.packed_memory.PackStore` of this configuration: navigation, stages, pictures."""
+        producers, spec = [("navigation", self.preprocess)], [{"navigation": pipeline}]
+        if self.cascade is not None:
+            for stage, prep in zip(self.cascade.deeper, self.cascade.preprocessors):
+                producers.append((f"stage {stage['name']}", prep))
+                spec.append({"stage": stage["pipeline"]})
+        if self.pictures is not None:
+            producers.append(("picture", self.pictures.make))
+            spec.append({"picture_width": self.pictures.width})
+        return PackStore(self.storage, spec, producers, lambda path: read_snapshots(path, odom_topic=st.ODOM_TOPIC))
 
     def start(self):
         self.publish_layout(AlignerLayout())
@@ -614,19 +650,8 @@ class ImageAlignerRunner:
             self.publish_layout(AlignerLayout(stamp))
             return LoadReply(True, "unloaded", 0, [], stamp)
         token = self.gate.begin()
-        # One pass over the bags: every deeper cascade stage and the pictures see each snapshot as it is decoded.
-        preprocess, deeper, pictures = self.preprocess, None, None
-        if self.cascade is not None:
-            preprocess, deeper = self.cascade.collecting(preprocess)
-        if self.pictures is not None:
-            preprocess, pictures = self.pictures.collecting(preprocess)
-
-        def beside():   # bytes per snapshot kept besides stage 0's, from the first snapshot's
-            return sum(int(out[0].nbytes) for out in (deeper or []) + [pictures or []] if out)
         try:
-            memory = load_synthetic_memory(self.storage, ranges, list(places), preprocess,
-                                           cancelled=self.gate.cancelled(token), max_snapshots=self.max_snapshots,
-                                           available=self.available, extra_bytes=beside)
+            memory, deeper, pictures, how = self._read_plan(ranges, list(places), token)
         except LoadAborted as exc:
             self.log("info", f"load {exc}")
             return LoadReply(False, str(exc), 0, [], stamp)
@@ -649,8 +674,69 @@ class ImageAlignerRunner:
                                           memory.segment_starts, [bool(r.reverse) for r in ranges],
                                           list(memory.travel()), list(ranges), self._segment_taus(ranges),
                                           memory.poses))
-        self.log("info", f"loaded {memory.size} snapshots from {len(ranges)} segments")
+        self.log("info", f"loaded {memory.size} snapshots from {len(ranges)} segments{how}")
         return LoadReply(True, "", memory.size, memory.place_indexes, stamp)
+
+    def _read_plan(self, ranges, places, token):
+        """(memory, the deeper stages' snapshots, the pictures, how) of one load: from packs where on, else the bags.
+
+        A plan whose snapshots cannot be packed (a layer of snapshots of
+        different sizes) is read from the bags, with a notice.
+        """
+        if self.packs is not None:
+            notes = []
+            try:
+                return self._read_packed(ranges, places, token, notes)
+            except PackError as exc:
+                notes.append(f"{exc}; loading from the bags")
+            finally:
+                for line in notes:
+                    self.log("notice", line)
+        return self._read_bags(ranges, places, token) + ("",)
+
+    def _read_bags(self, ranges, places, token):
+        """(memory, deeper, pictures) of a load from the bags."""
+        # One pass over the bags: every deeper cascade stage and the pictures see each snapshot as it is decoded.
+        preprocess, deeper, pictures = self.preprocess, None, None
+        if self.cascade is not None:
+            preprocess, deeper = self.cascade.collecting(preprocess)
+        if self.pictures is not None:
+            preprocess, pictures = self.pictures.collecting(preprocess)
+
+        def beside():   # bytes per snapshot kept besides stage 0's, from the first snapshot's
+            return sum(int(out[0].nbytes) for out in (deeper or []) + [pictures or []] if out)
+        memory = load_synthetic_memory(self.storage, ranges, places, preprocess, cancelled=self.gate.cancelled(token),
+                                       max_snapshots=self.max_snapshots, available=self.available,
+                                       extra_bytes=beside)
+        return memory, deeper, pictures
+
+    def _read_packed(self, ranges, places, token, notes):
+        """(memory, deeper, pictures, how) of a load from the memories' packs (each made from its bag if need be)."""
+        packs, collected, counts = {}, [], {"read": 0, "built": 0}
+        cancelled = self.gate.cancelled(token)
+
+        def check():
+            why = cancelled()
+            if why:
+                raise LoadAborted(why)
+
+        def reader(name, path):
+            packs[name], how = self.packs.get(name, check, notes)
+            counts[how] += 1
+            return packs[name].records(name)
+
+        def from_pack(ref, info):
+            layers = packs[ref[0]].snapshot(ref[1])
+            collected.append([np.array(a) for a in layers[1:]])   # copies: the memory's whole layer goes after the load
+            return layers[0]
+        memory = load_synthetic_memory(self.storage, ranges, places, from_pack, cancelled=cancelled,
+                                       max_snapshots=self.max_snapshots, available=self.available,
+                                       extra_bytes=lambda: sum(int(a.nbytes) for a in collected[0]),
+                                       reader=reader, decode=lambda ref: ref)
+        stages = len(self.cascade.deeper) if self.cascade is not None else 0
+        deeper = [[c[i] for c in collected] for i in range(stages)] if self.cascade is not None else None
+        pictures = [c[stages] for c in collected] if self.pictures is not None else None
+        return memory, deeper, pictures, f" ({counts['read']} memories read from packs, {counts['built']} packed now)"
 
     def _segment_taus(self, ranges):
         """Each segment's memory's own tau (empty without ``memory_taus``); says which tau or why none."""

@@ -1,0 +1,239 @@
+"""Packed memories: the aligner's loads from packs give the snapshots, pictures and IDFs of a load from the bags,
+bit for bit, on the real fisheye image and on rendered views; damaged, stale and old packs."""
+import json
+import os
+
+import cv2
+import numpy as np
+import pytest
+import yaml
+
+from omnicam import models, vca
+from omnicam.image_msg import to_image_msg
+from rosstuhl_testdata import real_data
+from rosstuhl_nav import image_aligner, packed_memory, synthetic
+from rosstuhl_nav import storage as st
+from rosstuhl_nav.aligner_cascade import AlignerCascade
+from rosstuhl_nav.aligner_pictures import SnapshotPictures
+from rosstuhl_nav.image_aligner import ImageAligner, ImageAlignerRunner, MemoryRange
+from rosstuhl_nav.preprocessing import make_preprocessor
+from rosstuhl_nav.stamps import ns_to_time
+from rosstuhl_nav.storage import Storage
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+with open(os.path.join(HERE, "..", "config", "pipeline_lbp.yaml")) as f:
+    DEFAULT = yaml.safe_load(f)["pipeline"]          # the navigation default: LBP P = 7, labels 0 .. 127
+FRONT = DEFAULT[:3]                                    # ReducedVerticalFOV, Unwrap, LowResolution
+PIPELINES = {
+    "lbp_default": (DEFAULT, "pld"),
+    "lbp_riu2_p8": (FRONT + [{"LBP": {"points": 8, "radius": 1.0, "type": "RIU2"}}], "pld"),
+    "pchl": (FRONT + [{"LBP": {"points": 8, "radius": 1.0, "type": "RIU2"}}, {"PCHL": {"n": 2, "s": 3}}], "sad"),
+}
+T0 = 1000 * 10 ** 9
+
+
+def real_views():
+    """The real fisheye image (1600 x 1600, OCamCalib) turned about its pole and relit: (images, info msg)."""
+    model = models.load_calibration(real_data("fisheye_matsuren", "calib_results_0.txt"))
+    grey = cv2.cvtColor(cv2.imread(real_data("fisheye_matsuren", "img0.jpg")), cv2.COLOR_BGR2GRAY)
+    pole = tuple(float(c) for c in model.to_msg().pole)
+    out = []
+    for k, (angle, gain) in enumerate([(0, 1.0), (7, 0.9), (15, 1.1), (31, 1.0), (48, 0.8), (3, 1.2)]):
+        turned = cv2.warpAffine(grey, cv2.getRotationMatrix2D(pole, angle, 1.0), grey.shape[::-1])
+        out.append(np.clip(turned * gain, 0, 255).astype(np.uint8))
+    return out, model.to_msg()
+
+
+def write_bag(storage, name, images, info):
+    """snapshots/<name>.bag of ``images`` 1 s apart from T0 with ``info`` and odometry 0.5 m apart."""
+    import rosbag
+    from nav_msgs.msg import Odometry
+    storage.ensure()
+    with rosbag.Bag(storage.bag_path(st.SNAPSHOTS, name), "w") as bag:
+        for k, image in enumerate(images):
+            t = ns_to_time(T0 + k * 10 ** 9)
+            msg = to_image_msg(image)
+            msg.header.stamp = t
+            bag.write(st.IMAGE_TOPIC, msg, t)
+            if info is not None:
+                info.header.stamp = t
+                bag.write(st.INFO_TOPIC, info, t)
+            odom = Odometry()
+            odom.header.stamp = t
+            odom.pose.pose.position.x, odom.pose.pose.orientation.w = 0.5 * k, 1.0
+            bag.write(st.ODOM_TOPIC, odom, t)
+
+
+@pytest.fixture(scope="module")
+def real(tmp_path_factory):
+    images, info = real_views()
+    s = Storage(str(tmp_path_factory.mktemp("real")))
+    write_bag(s, "real", images[:5], info)
+    return s, [MemoryRange("real", T0, T0 + 4 * 10 ** 9, False)], images[5], info
+
+
+@pytest.fixture(scope="module")
+def rendered(tmp_path_factory):
+    s = Storage(str(tmp_path_factory.mktemp("rendered")))
+    poses = synthetic.route([(0, 0), (4, 0), (6, 2)], step=0.1)
+    world = synthetic.World(3, avoid=poses[:, :2])
+    synthetic.write_session(s, "m", world, poses, {})
+    from omnicam.msg import OmniCameraInfo
+    view = world.omni_image(2.2, 0.3, 0.1)
+    ranges = [MemoryRange("m", 1000 * 10 ** 9, 1000 * 10 ** 9 + len(poses) * 10 ** 8, False),
+              MemoryRange("m", 1000 * 10 ** 9, 1000 * 10 ** 9 + 20 * 10 ** 8, True)]   # there and back
+    return s, ranges, view, OmniCameraInfo(**synthetic.omni_model())
+
+
+def runner(storage, spec, idf, packed, cascade=None):
+    pre = make_preprocessor(spec)
+    logs = []
+    r = ImageAlignerRunner(ImageAligner(pre, idf=idf, off_route=True), storage, pre, publish_result=lambda *a: None,
+                           publish_layout=lambda layout: None, clock=lambda: 1, log=lambda lv, t: logs.append((lv, t)),
+                           release=lambda: None, pictures=SnapshotPictures(120), cascade=cascade,
+                           pack_pipeline=spec if packed else None)
+    r.start()
+    return r, logs
+
+
+def loaded(storage, ranges, spec, idf, packed, cascade=None):
+    r, logs = runner(storage, spec, idf, packed, cascade)
+    reply = r.load(ranges, [])
+    assert reply.success, reply.message
+    r.window(0, -1)
+    return r, logs
+
+
+def same_bits(a, b):
+    a, b = np.asarray(a), np.asarray(b)
+    return a.dtype == b.dtype and a.shape == b.shape and a.tobytes() == b.tobytes()
+
+
+def assert_same_loads(a, b, view, info, idf):
+    """Two runners loaded the same: snapshots, pictures, and every IDF of a view (whole curves too), bit for bit."""
+    ma, mb = a.core.memory, b.core.memory
+    assert same_bits(ma.images, mb.images) and same_bits(ma.stamps, mb.stamps)
+    assert same_bits(ma.poses, mb.poses) and same_bits(ma.reverse, mb.reverse)
+    assert ma.memories == mb.memories and ma.segment_starts == mb.segment_starts
+    for k in range(ma.size):
+        assert same_bits(a.picture(k)[4], b.picture(k)[4])
+    out_a, out_b = a.core.align(view, info), b.core.align(view, info)
+    for x, y in zip(out_a, out_b):   # indexes, headings, IDFs, stamps, reverse, off-route directions
+        assert same_bits(x, y)
+    query = a.core.preprocess(view, info)
+    curves = vca.rotational_idfs(query, mb.images, idf)
+    assert curves.shape == (ma.size, query.shape[1])
+    assert np.array_equal(vca.rotational_idfs(query, ma.images, idf), curves)
+    return curves
+
+
+@pytest.mark.parametrize("name", sorted(PIPELINES))
+@pytest.mark.parametrize("data", ["real", "rendered"])
+def test_packed_loads_give_the_bags_idfs_bit_for_bit(name, data, request):
+    storage, ranges, view, info = request.getfixturevalue(data)
+    spec, idf = PIPELINES[name]
+    from_bag, _ = loaded(storage, ranges, spec, idf, packed=False)
+    first, logs = loaded(storage, ranges, spec, idf, packed=True)     # makes the pack
+    assert any("0 memories read from packs, 1 packed now" in t for _, t in logs), logs
+    again, logs = loaded(storage, ranges, spec, idf, packed=True)     # reads it
+    assert any("1 memories read from packs, 0 packed now" in t for _, t in logs), logs
+    for packed in (first, again):
+        curves = assert_same_loads(from_bag, packed, view, info, idf)
+    assert np.ptp(curves) > 0          # the views differ: equal curves are not all one number
+    pack = packed_memory.pack_path(storage, ranges[0].memory, again.packs.key)
+    header = json.loads(open(pack, "rb").read().split(b"\n")[1])
+    nav = header["layers"][0]["codec"]
+    stack = from_bag.core.memory.images
+    assert nav["dtype"] == stack.dtype.name and tuple(nav["shape"]) == stack.shape[1:]
+    if name == "lbp_default":
+        assert nav["encoding"] == "planes" and nav["bits"] <= 7
+    elif name == "lbp_riu2_p8":
+        assert nav["encoding"] == "planes" and nav["bits"] <= 4
+    else:   # PCHL's float32 counts: a quarter of their bytes at most
+        assert nav["encoding"] == "planes" and nav["bits"] <= 8
+
+
+def test_a_cascade_stage_is_packed_too(rendered):
+    storage, ranges, view, info = rendered
+    spec, idf = PIPELINES["lbp_default"]
+    stages = [dict(name="nav", pipeline=spec, idf=idf, tau=10.0),
+              dict(name="pchl", pipeline=PIPELINES["pchl"][0], idf="sad", tau=5.0)]
+    runs = [loaded(storage, ranges, spec, idf, packed, AlignerCascade(stages, make_preprocessor))[0]
+            for packed in (False, True, True)]
+    for r in runs[1:]:
+        assert_same_loads(runs[0], r, view, info, idf)
+        for x, y in zip(runs[0].cascade.compare(view, info, np.arange(5)), r.cascade.compare(view, info, np.arange(5))):
+            assert same_bits(x.idfs, y.idfs) and same_bits(x.headings, y.headings)
+
+
+def test_old_memories_load_and_damaged_or_stale_packs_are_rebuilt(tmp_path, rendered):
+    _, ranges, view, info = rendered
+    storage = Storage(str(tmp_path))
+    images, binfo = real_views()
+    write_bag(storage, "old", images[:3], binfo)     # a memory recorded before packs: a bag alone
+    rng = [MemoryRange("old", T0, T0 + 2 * 10 ** 9, False)]
+    spec, idf = PIPELINES["lbp_default"]
+    from_bag, _ = loaded(storage, rng, spec, idf, packed=False)
+    r, logs = loaded(storage, rng, spec, idf, packed=True)
+    path = packed_memory.pack_path(storage, "old", r.packs.key)
+    assert os.path.isfile(path)
+    data = bytearray(open(path, "rb").read())
+    header = json.loads(data.split(b"\n")[1])
+    data[len(data) - (header["count"] - 1) * header["record_bytes"] + 100] ^= 1   # a bit of snapshot 1's payload
+    open(path, "wb").write(bytes(data))
+    with pytest.raises(packed_memory.PackError, match=rf"{path}: snapshot 1 \(stamp 1001.000000000 s\): checksum"):
+        packed_memory.read_pack(path, r.packs.key, packed_memory.bag_stamp(storage.bag_path(st.SNAPSHOTS, "old")))
+    r, logs = loaded(storage, rng, spec, idf, packed=True)
+    assert any(lv == "notice" and "snapshot 1" in t and "rebuilding it from the bag" in t for lv, t in logs), logs
+    assert_same_loads(from_bag, r, images[5], binfo, idf)
+    # Truncated, another version, another state of the bag: read from the bag again, the same snapshots.
+    for change, notice in [(lambda d: d[:-10], "truncated"),
+                           (lambda d: d.replace(b'"version": 1', b'"version": 2', 1), None)]:
+        changed = change(open(path, "rb").read())
+        open(path, "wb").write(changed)
+        r, logs = loaded(storage, rng, spec, idf, packed=True)
+        notices = [t for lv, t in logs if lv == "notice"]
+        assert (notice in notices[0]) if notice else not notices, notices
+        assert any("1 packed now" in t for _, t in logs)
+        assert_same_loads(from_bag, r, images[5], binfo, idf)
+    os.utime(storage.bag_path(st.SNAPSHOTS, "old"), ns=(1, 1))
+    r, logs = loaded(storage, rng, spec, idf, packed=True)
+    assert any("1 packed now" in t for _, t in logs) and not [t for lv, t in logs if lv == "notice"]
+
+
+def test_a_pack_that_cannot_be_written_costs_no_load(tmp_path):
+    storage = Storage(str(tmp_path))
+    images, info = real_views()
+    write_bag(storage, "m", images[:2], info)
+    rng = [MemoryRange("m", T0, T0 + 10 ** 9, False)]
+    spec, idf = PIPELINES["lbp_riu2_p8"]
+    r, _ = runner(storage, spec, idf, packed=True)
+    os.makedirs(os.path.join(packed_memory.pack_path(storage, "m", r.packs.key), "in-the-way"))
+    reply = r.load(rng, [])
+    assert reply.success and reply.size == 2
+    from_bag, _ = loaded(storage, rng, spec, idf, packed=False)
+    r, logs = loaded(storage, rng, spec, idf, packed=True)
+    assert any(lv == "notice" and "not written" in t for lv, t in logs), logs
+    assert_same_loads(from_bag, r, images[5], info, idf)
+
+
+def test_snapshots_of_different_sizes_load_from_the_bag_with_a_notice(tmp_path):
+    storage = Storage(str(tmp_path))
+    images, _ = real_views()
+    write_bag(storage, "m", [images[0][:400, :400], images[1][:300, :500]], None)   # panoramas of two sizes
+    r, logs = runner(storage, [], "sad", packed=True)
+    reply = r.load([MemoryRange("m", T0, T0 + 10 ** 9, False)], [])
+    assert not reply.success and "different sizes" in reply.message   # what a load from the bag says
+    assert any(lv == "notice" and "loading from the bags" in t for lv, t in logs), logs
+
+
+@pytest.mark.parametrize("header,why", [(b"NOT-A-PACK\n{}\n", "not a packed memory"),
+                                         (packed_memory.MAGIC + b"{nope\n", "not JSON"),
+                                         (packed_memory.MAGIC + b'{"version": 1}\n', "bad header"),
+                                         (packed_memory.MAGIC + b"{}", "header line missing")])
+def test_a_broken_header_is_one_line_naming_the_file(tmp_path, header, why):
+    path = str(tmp_path / "x.pack")
+    open(path, "wb").write(header)
+    with pytest.raises(packed_memory.PackError, match=why) as e:
+        packed_memory.read_pack(path, "k", (0, 0))
+    assert str(e.value).startswith(path) and "\n" not in str(e.value)
