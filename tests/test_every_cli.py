@@ -28,6 +28,7 @@ MISTAKES = {
         (["--bogus"], r"^memory: error: "),
         (["--storage", "/nonexistent/storage", "list"], r"^memory: /nonexistent/storage: no such storage root"),
         (["unpack", "/nonexistent/s.bag"], r"^memory: /nonexistent/s.bag: no such snapshots bag$"),
+        (["--storage", "/", "pack", "--pipeline", "/nonexistent/p.yaml", "s"], r"^memory: /nonexistent/p.yaml: "),
     ],
     "rosstuhl_sim/nodes/sim_demo": [
         (["--law", "bogus"], r"^scripts/run: error: argument --law: invalid choice"),

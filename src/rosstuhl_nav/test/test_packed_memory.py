@@ -11,7 +11,7 @@ import yaml
 from omnicam import models, vca
 from omnicam.image_msg import to_image_msg
 from rosstuhl_testdata import real_data
-from rosstuhl_nav import image_aligner, packed_memory, synthetic
+from rosstuhl_nav import packed_memory, synthetic
 from rosstuhl_nav import storage as st
 from rosstuhl_nav.aligner_cascade import AlignerCascade
 from rosstuhl_nav.aligner_pictures import SnapshotPictures
@@ -227,13 +227,57 @@ def test_snapshots_of_different_sizes_load_from_the_bag_with_a_notice(tmp_path):
     assert any(lv == "notice" and "loading from the bags" in t for lv, t in logs), logs
 
 
-@pytest.mark.parametrize("header,why", [(b"NOT-A-PACK\n{}\n", "not a packed memory"),
-                                         (packed_memory.MAGIC + b"{nope\n", "not JSON"),
-                                         (packed_memory.MAGIC + b'{"version": 1}\n', "bad header"),
-                                         (packed_memory.MAGIC + b"{}", "header line missing")])
+@pytest.mark.parametrize("header,why", [
+    (b"NOT-A-PACK\n{}\n", "not a packed memory"),
+    (packed_memory.MAGIC + b"{nope\n", "not JSON"),
+    (packed_memory.MAGIC + b'{"version": 1}\n', "bad header"),
+    (packed_memory.MAGIC + b"{}", "header line missing")])
 def test_a_broken_header_is_one_line_naming_the_file(tmp_path, header, why):
     path = str(tmp_path / "x.pack")
     open(path, "wb").write(header)
     with pytest.raises(packed_memory.PackError, match=why) as e:
         packed_memory.read_pack(path, "k", (0, 0))
     assert str(e.value).startswith(path) and "\n" not in str(e.value)
+
+
+def test_memory_pack_makes_the_pack_the_aligner_reads(tmp_path, capsys):
+    from rosstuhl_nav import cli
+    storage = Storage(str(tmp_path))
+    images, info = real_views()
+    write_bag(storage, "m", images[:3], info)
+    pipeline_file = os.path.join(HERE, "..", "config", "pipeline_lbp.yaml")
+    assert cli.main(["--storage", storage.root, "pack", "--pipeline", pipeline_file, "m"]) == 0
+    line = capsys.readouterr().out
+    assert line.startswith("m: 3 snapshots packed in "), line
+    assert "2646 bytes per snapshot (3024 as loaded, uint8 (21, 144), planes 7 bits)" in line, line
+    assert cli.main(["--storage", storage.root, "pack", "--pipeline", pipeline_file, "m"]) == 0
+    assert "already packed" in capsys.readouterr().out
+    spec, idf = PIPELINES["lbp_default"]
+    pre = make_preprocessor(spec)
+    logs = []
+    r = ImageAlignerRunner(ImageAligner(pre, idf=idf), storage, pre, publish_result=lambda *a: None,
+                           publish_layout=lambda layout: None, clock=lambda: 1, log=lambda lv, t: logs.append(t),
+                           pictures=SnapshotPictures(), pack_pipeline=spec)   # the node's defaults
+    assert r.load([MemoryRange("m", T0, T0 + 2 * 10 ** 9, False)], []).success
+    assert any("1 memories read from packs, 0 packed now" in t for t in logs), logs
+    assert cli.main(["--storage", storage.root, "pack", "--pipeline", pipeline_file, "nothing"]) == 2
+    assert "nothing.bag: no such snapshots bag" in capsys.readouterr().err
+
+
+def test_calibrating_a_memory_packs_it_for_the_aligner(tmp_path):
+    """What the recorder does after a demonstration (memory_tau) leaves the pack the default aligner reads."""
+    from rosstuhl_nav import memory_tau
+    storage = Storage(str(tmp_path))
+    images, info = real_views()
+    write_bag(storage, "m", images[:5], info)
+    spec, idf = PIPELINES["lbp_default"]
+    views, positions = memory_tau.taught_views(storage, "m", spec)
+    from_bag, _ = loaded(storage, [MemoryRange("m", T0, T0 + 4 * 10 ** 9, False)], spec, idf, packed=False)
+    assert same_bits(views, from_bag.core.memory.images) and same_bits(positions, from_bag.core.memory.poses[:, :2])
+    pre = make_preprocessor(spec)
+    logs = []
+    r = ImageAlignerRunner(ImageAligner(pre, idf=idf), storage, pre, publish_result=lambda *a: None,
+                           publish_layout=lambda layout: None, clock=lambda: 1, log=lambda lv, t: logs.append(t),
+                           pictures=SnapshotPictures(), pack_pipeline=spec)
+    assert r.load([MemoryRange("m", T0, T0 + 4 * 10 ** 9, False)], []).success
+    assert any("1 memories read from packs, 0 packed now" in t for t in logs), logs

@@ -36,6 +36,8 @@ from typing import Tuple
 
 import numpy as np
 
+from omnicam.errors import OmnicamError
+
 __all__ = ["Codec", "CodecError", "choose", "ENCODINGS", "DTYPES"]
 
 ENCODINGS = ("planes", "table", "raw")
@@ -44,7 +46,7 @@ DTYPES = ("uint8", "uint16", "int16", "int32", "float32", "float64")
 MAX_PLANES = 16
 
 
-class CodecError(ValueError):
+class CodecError(OmnicamError, ValueError):
     """A codec description or payload that does not fit (the message says what)."""
 
 

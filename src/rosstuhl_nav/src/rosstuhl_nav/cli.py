@@ -10,6 +10,10 @@
     memory calibrate [--storage ROOT] --pipeline FILE [--margin M] SESSION...
                                                     each memory's own tau -> snapshots/SESSION.tau.yaml
                                                     (what the recorder does after a demonstration)
+    memory pack [--storage ROOT] --pipeline FILE [--picture-width PX] [--cascade FILE] SESSION...
+                                                    each memory's pack, snapshots/SESSION.KEY.pack, as the
+                                                    image_aligner configured alike makes it on its first load
+                                                    (packed_memory.py); prints bytes per snapshot
 
 A user's mistake is one line on stderr and exit status 2 (no traceback);
 ``recover`` exits 1 when it found problems it could not repair.
@@ -21,10 +25,45 @@ import sys
 
 from omnicam.cli_args import OneLineParser, finite_float
 
-from . import bag_io, bag_memory, indexer, memory_tau, visual_memory_folder
-from .preprocessing import PipelineError
+from . import bag_io, bag_memory, indexer, memory_tau, packed_memory, visual_memory_folder
+from .image_aligner import ImageAlignerNodeParams, aligner_pack_store
+from .packed_memory import PackError
+from .preprocessing import PipelineError, make_preprocessor
 from .recorder import Recorder
 from .storage import Storage, default_root
+
+
+def pack(storage, args):
+    """``memory pack``: each session's pack (read when fresh, else made from its bag); one line per session."""
+    from omnicam.packing import choose
+    from .aligner_pictures import SnapshotPictures
+    spec, idf = memory_tau.read_pipeline_file(args.pipeline)
+    if not 0 <= args.picture_width <= 4096:
+        raise ValueError(f"--picture-width must be in 0..4096 px (0: no pictures), got {args.picture_width}")
+    cascade = None
+    if args.cascade:
+        from omnicam.cascade import load_stages
+        from .aligner_cascade import AlignerCascade
+        cascade = AlignerCascade(load_stages(args.cascade, spec, idf), make_preprocessor)
+    pictures = SnapshotPictures(args.picture_width) if args.picture_width else None
+    store = aligner_pack_store(storage, spec, make_preprocessor(spec), cascade, pictures)
+    for session in args.session:
+        bag = storage.bag_path("snapshots", session)
+        if not os.path.isfile(bag):
+            raise ValueError(f"{bag}: no such snapshots bag")
+        notes = []
+        memory, how = store.get(session, notes=notes)
+        for line in notes:
+            print(f"memory: {line}", file=sys.stderr)
+        path = packed_memory.pack_path(storage, session, store.key)
+        if memory.size == 0 or not os.path.isfile(path):
+            raise PackError(f"{session}: no pack written ({'no snapshots' if memory.size == 0 else notes[-1]})")
+        nav = choose(memory.layers[0])
+        print(f"{session}: {memory.size} snapshots {'already packed' if how == 'read' else 'packed'} in {path}: "
+              f"{nav.bytes_per_snapshot} bytes per snapshot ({memory.layers[0][0].nbytes} as loaded, "
+              f"{memory.layers[0].dtype} {memory.layers[0].shape[1:]}, {nav.encoding}"
+              f"{f' {nav.bits} bits' if nav.bits else ''}); {os.path.getsize(path) // memory.size} bytes per "
+              f"snapshot with pictures and the rest, the bag's {os.path.getsize(bag) // memory.size}")
 
 
 def main(argv=None):
@@ -48,10 +87,17 @@ def main(argv=None):
                    "pipeline_file)")
     p.add_argument("--margin", type=finite_float, default=memory_tau.MARGIN,
                    help="tau = margin * the taught views' threshold (default %(default)s)")
+    p = sub.add_parser("pack", help="pack each memory's preprocessed snapshots as the image aligner loads them")
+    p.add_argument("session", nargs="+")
+    p.add_argument("--pipeline", required=True, help="pipeline YAML with pipeline and idf (navigation.launch's "
+                   "pipeline_file)")
+    p.add_argument("--picture-width", type=int, default=ImageAlignerNodeParams.picture_width,
+                   help="the aligner's ~picture_width (default %(default)s; 0: no pictures)")
+    p.add_argument("--cascade", default="", help="the aligner's ~cascade_file, if it has one")
     args = parser.parse_args(argv)
     storage = Storage(args.storage)
     try:
-        if args.command in ("list", "recover", "export", "calibrate") and not os.path.isdir(storage.root):
+        if args.command in ("list", "recover", "export", "calibrate", "pack") and not os.path.isdir(storage.root):
             raise ValueError(f"{storage.root}: no such storage root (--storage)")
         if args.command == "list":
             memories, problems = indexer.Indexer(storage).scan()
@@ -81,6 +127,8 @@ def main(argv=None):
                 path, content = memory_tau.calibrate_session(storage, session, spec, idf, margin=args.margin)
                 print(f"{session}: tau {content['tau']:.6g} (recall {content['recall']:.2f} on its "
                       f"{sum(content['cases'].values())} taught views) -> {path}")
+        elif args.command == "pack":
+            pack(storage, args)
         elif args.command == "demo":
             from . import synthetic
             poses = synthetic.route([(0, 0), (5, 0), (8, 3)], step=0.1)
@@ -90,7 +138,7 @@ def main(argv=None):
             os.remove(storage.bag_path("raw", name, active=True))   # the reservation: write_session wrote the bag
             print(f"wrote session {name}: {n} snapshots, places A, B, C")
     except (visual_memory_folder.FolderError, bag_io.BagError, bag_memory.BagMemoryError, memory_tau.MemoryTauError,
-            PipelineError, ValueError, OSError) as exc:
+            PipelineError, PackError, ValueError, OSError) as exc:
         print(f"memory: {exc}", file=sys.stderr)
         return 2
     return 0

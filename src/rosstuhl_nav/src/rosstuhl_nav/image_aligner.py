@@ -562,6 +562,27 @@ class InfoCache:
             return infos.get(stamp) or (infos[next(reversed(infos))] if infos else None)
 
 
+def aligner_pack_store(storage, pipeline, preprocess, cascade=None, pictures=None):
+    """The :class:`rosstuhl_nav.packed_memory.PackStore` of an aligner configuration.
+
+    Its layers: the navigation pipeline (``pipeline``, the list that
+    ``preprocess`` runs), each deeper stage of ``cascade``
+    (:class:`rosstuhl_nav.aligner_cascade.AlignerCascade` or None), the
+    pictures of ``pictures`` (:class:`rosstuhl_nav.aligner_pictures.SnapshotPictures`
+    or None); the key names all of them, so ``memory pack`` makes the pack
+    that the node configured alike reads.
+    """
+    producers, spec = [("navigation", preprocess)], [{"navigation": pipeline}]
+    if cascade is not None:
+        for stage, prep in zip(cascade.deeper, cascade.preprocessors):
+            producers.append((f"stage {stage['name']}", prep))
+            spec.append({"stage": stage["pipeline"]})
+    if pictures is not None:
+        producers.append(("picture", pictures.make))
+        spec.append({"picture_width": pictures.width})
+    return PackStore(storage, spec, producers, lambda path: read_snapshots(path, odom_topic=st.ODOM_TOPIC))
+
+
 class ImageAlignerRunner:
     """The image_aligner node without ROS: load/unload and window services, camera infos, views.
 
@@ -612,25 +633,14 @@ class ImageAlignerRunner:
                  available=available_memory, cascade=None, pictures=None, memory_taus=None, pack_pipeline=None):
         self.core, self.storage, self.preprocess, self.cascade = core, storage, preprocess, cascade
         self.pictures, self.memory_taus = pictures, memory_taus
-        self.packs = None if pack_pipeline is None else self._pack_store(pack_pipeline)
+        self.packs = None if pack_pipeline is None else aligner_pack_store(storage, pack_pipeline, preprocess,
+                                                                           cascade, pictures)
         self.publish_result, self.publish_layout = publish_result, publish_layout
         self.clock, self.log, self.release = clock, log, release
         self.max_snapshots, self.available = max_snapshots, available
         self.lock = threading.Lock()    # the core: one alignment or load install at a time
         self.gate = LoadGate()
         self.infos = InfoCache(info_cache)
-
-    def _pack_store(self, pipeline):
-        """The :class:`rosstuhl_nav.packed_memory.PackStore` of this configuration: navigation, stages, pictures."""
-        producers, spec = [("navigation", self.preprocess)], [{"navigation": pipeline}]
-        if self.cascade is not None:
-            for stage, prep in zip(self.cascade.deeper, self.cascade.preprocessors):
-                producers.append((f"stage {stage['name']}", prep))
-                spec.append({"stage": stage["pipeline"]})
-        if self.pictures is not None:
-            producers.append(("picture", self.pictures.make))
-            spec.append({"picture_width": self.pictures.width})
-        return PackStore(self.storage, spec, producers, lambda path: read_snapshots(path, odom_topic=st.ODOM_TOPIC))
 
     def start(self):
         self.publish_layout(AlignerLayout())

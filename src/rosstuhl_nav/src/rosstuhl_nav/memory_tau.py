@@ -105,21 +105,16 @@ def calibrate_session(storage, session, pipeline, idf, margin=MARGIN, epsilon=EP
     from omnicam.evaluation import metrics
     from omnicam.evaluation.calibrate import TAU_FORMAT, calibrate_taught, write_tau_file
     from omnicam.evaluation.experiment import _now
-    from omnicam.image_msg import from_image_msg
-    from .image_aligner import read_snapshots
-    from .preprocessing import make_preprocessor
     if not (margin > 0 and math.isfinite(margin)):
         raise ValueError(f"margin must be a finite number > 0, got {margin}")
     bag = storage.bag_path(st.SNAPSHOTS, session)
     if not os.path.exists(bag):
         raise MemoryTauError(f"session {session!r}: no snapshots bag {bag}")
-    snaps = read_snapshots(bag, odom_topic=st.ODOM_TOPIC)
-    if len(snaps) <= epsilon + 1:
-        raise MemoryTauError(f"session {session!r}: {len(snaps)} snapshots, too few to calibrate tau")
-    preprocess = make_preprocessor(pipeline)
-    views = np.stack([np.asarray(preprocess(from_image_msg(img), info)) for _, img, info, _ in snaps])
+    views, positions = taught_views(storage, session, pipeline)
+    if len(views) <= epsilon + 1:
+        raise MemoryTauError(f"session {session!r}: {len(views)} snapshots, too few to calibrate tau")
     D, _ = vca.localize_matrix(views, views, idf, threads=threads)
-    r = calibrate_taught(D, epsilon=epsilon, same_place=same_place(np.array([p[:2] for *_, p in snaps])))
+    r = calibrate_taught(D, epsilon=epsilon, same_place=same_place(positions))
     if not r.possible:
         raise MemoryTauError(f"session {session!r}: no tau gives precision 1 on its taught views (an aliased "
                              "place matches better than every neighbour); failure detection needs an explicit tau")
@@ -136,6 +131,33 @@ def calibrate_session(storage, session, pipeline, idf, margin=MARGIN, epsilon=EP
     except Exception as exc:   # omnicam's UserError: the message names the file
         raise MemoryTauError(str(exc)) from None
     return path, content
+
+
+def taught_views(storage, session, pipeline):
+    """(views (N, H, W), odometry positions (N, 2) [m]) of a session's snapshots through the navigation pipeline.
+
+    Read through the image aligner's pack for its default configuration
+    (pictures of the default width, no cascade; :mod:`rosstuhl_nav.packed_memory`),
+    which is written here when missing: after a demonstration the aligner's
+    first load of the new memory then reads its pack.  The views are the
+    ones the aligner loads, bit for bit; a memory whose snapshots cannot be
+    packed is preprocessed from the bag.
+    """
+    from omnicam.image_msg import from_image_msg
+    from .aligner_pictures import SnapshotPictures
+    from .image_aligner import ImageAlignerNodeParams, aligner_pack_store, read_snapshots
+    from .packed_memory import PackError
+    from .preprocessing import make_preprocessor
+    preprocess = make_preprocessor(pipeline)
+    store = aligner_pack_store(storage, list(pipeline or []), preprocess, None,
+                               SnapshotPictures(ImageAlignerNodeParams.picture_width))
+    try:
+        packed, _ = store.get(session)
+        return packed.layers[0], packed.poses[:, :2]
+    except PackError:
+        snaps = read_snapshots(storage.bag_path(st.SNAPSHOTS, session), odom_topic=st.ODOM_TOPIC)
+        views = [np.asarray(preprocess(from_image_msg(img), info)) for _, img, info, _ in snaps]
+        return np.stack(views) if views else np.zeros((0, 1, 1)), np.array([p[:2] for *_, p in snaps]).reshape(-1, 2)
 
 
 def same_place(xy, radius=SAME_PLACE_M):
