@@ -202,7 +202,9 @@ def choose(stack):
         return raw
     bits = max(1, int(a.max()).bit_length())
     planes = Codec("planes", a.dtype.name, shape, bits)
-    used = np.unique(a)
+    # The values that occur: a histogram, linear in the pixels (np.unique sorts them all).
+    used = np.flatnonzero(np.bincount((a if a.dtype.kind == "u" else a.astype(np.int64)).ravel(),
+                                      minlength=1 << bits))
     table_bits = max(1, int(len(used) - 1).bit_length())
     if table_bits < bits:
         planes = Codec("table", a.dtype.name, shape, table_bits, tuple(int(v) for v in used))
