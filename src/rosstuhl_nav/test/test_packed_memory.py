@@ -240,6 +240,31 @@ def test_a_broken_header_is_one_line_naming_the_file(tmp_path, header, why):
     assert str(e.value).startswith(path) and "\n" not in str(e.value)
 
 
+def test_every_bad_file_is_a_pack_error_or_a_rebuild(tmp_path):
+    """Not a regular file (a directory, a FIFO with no writer, /dev/zero), garbage, flipped bytes, padding."""
+    storage = Storage(str(tmp_path))
+    images, info = real_views()
+    write_bag(storage, "m", images[:2], info)
+    spec, idf = PIPELINES["lbp_riu2_p8"]
+    r, _ = loaded(storage, [MemoryRange("m", T0, T0 + 10 ** 9, False)], spec, idf, packed=True)
+    path = packed_memory.pack_path(storage, "m", r.packs.key)
+    good = open(path, "rb").read()
+    bag = packed_memory.bag_stamp(storage.bag_path(st.SNAPSHOTS, "m"))
+    flipped = bytes(b ^ 0xFF if k % 16 == 5 else b for k, b in enumerate(good))
+    for content in (b"\x00" * 4096, os.urandom(4096), good[:len(good) // 2], flipped, good + b" " * (8 << 20)):
+        open(path, "wb").write(content)
+        with pytest.raises(packed_memory.PackError) as e:
+            packed_memory.read_pack(path, r.packs.key, bag)
+        assert str(e.value).startswith(path) and "\n" not in str(e.value)
+    for make in (os.mkdir, os.mkfifo, lambda p: os.symlink("/dev/zero", p)):
+        os.remove(path) if not os.path.isdir(path) or os.path.islink(path) else os.rmdir(path)
+        make(path)
+        with pytest.raises(packed_memory.PackError, match="not a regular file"):
+            packed_memory.read_pack(path, r.packs.key, bag)
+        reply = r.load([MemoryRange("m", T0, T0 + 10 ** 9, False)], [])   # from the bag, with a notice
+        assert reply.success and reply.size == 2
+
+
 def test_memory_pack_makes_the_pack_the_aligner_reads(tmp_path, capsys):
     from rosstuhl_nav import cli
     storage = Storage(str(tmp_path))

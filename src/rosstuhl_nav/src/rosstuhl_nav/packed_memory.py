@@ -196,8 +196,11 @@ def read_pack(path, key, bag):
     PackError (one line naming the file, and the snapshot where a record's
     checksum fails) for a damaged one; OSError when it cannot be read.
     """
+    import stat
+    if not stat.S_ISREG(os.stat(path).st_mode):   # a FIFO would block the open, /dev/zero never end
+        raise PackError(f"{path}: not a regular file")
     with open(path, "rb") as f:
-        data = f.read()
+        data = f.read(os.fstat(f.fileno()).st_size)
     header, offset = _header(path, data)
     if header["version"] != VERSION:
         raise StalePack(f"{path}: format version {header['version']}, this code reads {VERSION}")
