@@ -81,16 +81,15 @@ def main(argv=None):
     p = sub.add_parser("unpack", help="unpack a snapshots bag into a cached memory folder and print its path")
     p.add_argument("bag")
     sub.add_parser("demo")
-    p = sub.add_parser("calibrate", help="calibrate each memory's failure threshold tau on its taught views")
-    p.add_argument("session", nargs="+")
-    p.add_argument("--pipeline", required=True, help="pipeline YAML with pipeline and idf (as navigation.launch's "
-                   "pipeline_file)")
-    p.add_argument("--margin", type=finite_float, default=memory_tau.MARGIN,
-                   help="tau = margin * the taught views' threshold (default %(default)s)")
-    p = sub.add_parser("pack", help="pack each memory's preprocessed snapshots as the image aligner loads them")
-    p.add_argument("session", nargs="+")
-    p.add_argument("--pipeline", required=True, help="pipeline YAML with pipeline and idf (navigation.launch's "
-                   "pipeline_file)")
+    for name, what in (("calibrate", "calibrate each memory's failure threshold tau on its taught views"),
+                       ("pack", "pack each memory's preprocessed snapshots as the image aligner loads them")):
+        p = sub.add_parser(name, help=what)
+        p.add_argument("session", nargs="+")
+        p.add_argument("--pipeline", required=True, help="pipeline YAML with pipeline and idf (as "
+                       "navigation.launch's pipeline_file)")
+        if name == "calibrate":
+            p.add_argument("--margin", type=finite_float, default=memory_tau.MARGIN,
+                           help="tau = margin * the taught views' threshold (default %(default)s)")
     p.add_argument("--picture-width", type=int, default=ImageAlignerNodeParams.picture_width,
                    help="the aligner's ~picture_width (default %(default)s; 0: no pictures)")
     p.add_argument("--cascade", default="", help="the aligner's ~cascade_file, if it has one")
