@@ -31,6 +31,7 @@ planner:
   index_timeout: 5.0                 # [s]
   max_places: 100
   max_snapshots: &max_snapshots 0    # 0: no limit on the number (the aligner refuses what RAM cannot hold)
+  max_experiences: 3                 # other experiences per segment (same places, taught the same way); 0: none
 
 image_aligner:
   storage_root: *storage_root

@@ -15,3 +15,6 @@ string[] stage_names    # stages 1.. in order
 float32[] stage_taus    # each stage's tau
 float32[] stage_idfs    # each stage's best IDF against each snapshot
 float32[] stage_headings  # [rad], + = left: each stage's whole-column heading to each snapshot
+# Multi-experience memories: the experience each entry's numbers come from (0: the plan's own memory, k:
+# MemoryLayout.experiences[k - 1]); per view one experience wins (the lowest IDF over the window).
+int32[] experiences

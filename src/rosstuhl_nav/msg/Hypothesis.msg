@@ -6,3 +6,4 @@ float32 idf                 # image difference to that snapshot (lower = more si
 bool reverse                # the snapshot belongs to a reversed segment
 bool localized              # false while the best IDF exceeds the failure threshold tau
 float32 offset              # off-route direction Tx to that snapshot (> 0 = right of the route); NaN = not computed
+int32 experience            # which experience the numbers come from: 0 the plan's own memory, k MemoryLayout.experiences[k - 1]

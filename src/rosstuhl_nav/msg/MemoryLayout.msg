@@ -11,3 +11,8 @@ float64[] segment_taus      # each segment's memory's own failure threshold tau 
                             # usable, detection off there); one per segment, empty when nothing is loaded
 geometry_msgs/Pose[] poses  # odometry pose of each snapshot, in the frame of the demonstration it was
                             # recorded in (NaN position: unknown); empty when nothing is loaded
+# Multi-experience memories: other teachings of the plan's segments loaded beside them (empty: none).
+# Experience number k (AlignerResult.experiences, Hypothesis.experience) is experiences[k - 1]; 0 is the plan's own.
+MemorySegment[] experiences
+int32[] experience_segments # the plan's segment each experience belongs to
+float64[] experience_taus   # each experience's memory's own tau (inf: none usable); empty when no taus are loaded

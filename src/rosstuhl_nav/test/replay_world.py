@@ -127,7 +127,7 @@ class LocalizerCase(unittest.TestCase):
 
     def load_route(self, itinerary=PLACES):
         segments, places = plan_segments(self.storage, list(itinerary))
-        reply = self.load(segments, places)
+        reply = self.load(segments=segments, places=places)
         self.assertTrue(reply.success, reply.message)
         rospy.sleep(0.5)   # the localizer resets on the latched layout
         return reply

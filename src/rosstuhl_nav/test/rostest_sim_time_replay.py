@@ -76,9 +76,9 @@ class SimTimeReplay(unittest.TestCase):
             rospy.wait_for_service("visual_navigation/aligner/load", 30)
             load = rospy.ServiceProxy("visual_navigation/aligner/load", LoadMemory)
             # Two loads while the clock stands still must still have stamps of their own.
-            before = load(*plan_segments(storage, list(PLACES[:2])))
+            before = load(*plan_segments(storage, list(PLACES[:2])), [], [])
             self.assertTrue(before.success, before.message)
-            reply = load(*plan_segments(storage, list(PLACES)))
+            reply = load(*plan_segments(storage, list(PLACES)), [], [])
             self.assertTrue(reply.success, reply.message)
             self.assertGreater(reply.stamp, before.stamp, "two loads with one stamp")
             self.assertGreaterEqual(before.stamp, first, "the load is stamped before the bag's clock")

@@ -37,7 +37,7 @@ def test_config_localizes_a_redrive(path):
     for k in range(len(ROUTE) - 1):
         x, y = (ROUTE[k][:2] + ROUTE[k + 1][:2]) / 2         # between two snapshots, yawed 15 deg
         yaw = ROUTE[k][2] + math.radians(15)
-        idx, headings, idfs, _, _, _ = al.align(WORLD.omni_image(x, y - 0.1, yaw), info())
+        idx, headings, idfs, *_ = al.align(WORLD.omni_image(x, y - 0.1, yaw), info())
         best = int(np.argmin(idfs))
         hits += idx[best] in (k, k + 1)
         expected = ROUTE[idx[best]][2] - yaw                   # turn by this to face like the snapshot

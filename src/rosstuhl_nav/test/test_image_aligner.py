@@ -63,8 +63,8 @@ def test_align_finds_the_snapshot_and_the_heading(storage):
     assert al.load(mem) == (0, 11)
     assert al.set_window(0, -1) == (0, 13)
     # 2.1 m along the route, turned 20 deg to the left of the snapshots.
-    idx, headings, idfs, stamps, reverse, offsets = al.align(pano(2.1, 0.0, math.radians(20)), None)
-    assert offsets.shape == idfs.shape
+    idx, headings, idfs, stamps, reverse, offsets, experiences = al.align(pano(2.1, 0.0, math.radians(20)), None)
+    assert offsets.shape == idfs.shape and experiences.tolist() == [0] * len(idfs)   # no other experiences
     best = int(np.argmin(idfs))
     assert idx[best] == 4
     assert headings[best] == pytest.approx(math.radians(-20), abs=math.radians(5.1))
@@ -82,7 +82,7 @@ def test_a_whole_memory_view_of_a_large_memory_goes_through_the_global_index(sto
         al.set_window(0, -1)
     assert brute.global_index is None and len(fast.global_index) == 13
     b_idx, b_head, b_idfs, *_ = brute.align(view, None)
-    f_idx, f_head, f_idfs, f_stamps, f_rev, f_off = fast.align(view, None)
+    f_idx, f_head, f_idfs, f_stamps, f_rev, f_off, _ = fast.align(view, None)
     assert len(b_idx) == 13 and len(f_idx) == len(f_off) == 4 and np.all(np.diff(f_idx) > 0)
     assert f_idx[np.argmin(f_idfs)] == b_idx[np.argmin(b_idfs)] == 4
     np.testing.assert_allclose(f_idfs, b_idfs[f_idx])
@@ -103,7 +103,7 @@ def test_offsets_are_the_per_snapshot_off_route_directions(storage):
         al = image_aligner.ImageAligner(identity, idf=idf, threads=threads)
         al.load(mem)
         al.set_window(0, -1)
-        idx, headings, idfs, stamps, reverse, offsets = al.align(view, None)
+        idx, headings, idfs, stamps, reverse, offsets, _ = al.align(view, None)
         shifts = np.rint(np.asarray(headings) * 72 / (2 * math.pi)).astype(int) % 72
         old = [off_route_direction(view, mem.images[i], int(k), idf=idf, half_width_deg=45.0).tx
                for i, k in zip(idx, shifts)]

@@ -84,8 +84,8 @@ def test_runner_loads_publishes_the_layout_and_aligns_each_view(storage):
     assert runner.window(-3, 99) == (True, "", 0, 13)
     msg = view(2.0, 5 * 10**9)
     runner.on_image(msg)
-    header, (idx, headings, idfs, stamps, reverse, offsets) = f.results[-1]
-    assert header is msg.header and reverse.all() and len(offsets) == 0
+    header, (idx, headings, idfs, stamps, reverse, offsets, experiences) = f.results[-1]
+    assert header is msg.header and reverse.all() and len(offsets) == 0 and not experiences.any()
     assert idx[int(np.argmin(idfs))] == 8                       # 2 m from A, travelled from C: 12 - 4
 
 
@@ -187,11 +187,11 @@ def test_converters_to_and_from_messages(storage):
     assert image_aligner.layout_msg(AlignerLayout()).poses == []
     header = Header(stamp=ns_to_time(42))
     out = (np.array([3, 4]), np.array([0.5, -0.25]), np.array([1.0, 2.0]), np.array([10**9 + 1, 2 * 10**9]),
-           np.array([False, True]), np.array([0.1, -0.2]))
+           np.array([False, True]), np.array([0.1, -0.2]), np.array([0, 2]))
     r = image_aligner.result_msg(header, out)
     assert r.header is header and r.indexes == [3, 4] and r.headings == [0.5, -0.25] and r.idfs == [1.0, 2.0]
     assert [s.to_nsec() for s in r.stamps] == [10**9 + 1, 2 * 10**9] and r.reverse == [False, True]
-    assert r.offsets == pytest.approx([0.1, -0.2])
+    assert r.offsets == pytest.approx([0.1, -0.2]) and r.experiences == [0, 2]
 
 
 def test_a_load_with_a_cascade_reads_each_bag_once_and_every_view_is_compared_in_every_stage(storage, monkeypatch):

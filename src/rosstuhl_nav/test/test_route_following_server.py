@@ -136,10 +136,12 @@ class FakeServices:
         self.calls.append(("plan", tuple(itinerary)))
         if self.plan_error:
             raise ServiceUnavailable(self.plan_error)
-        return PlanAnswer(self.plan_ok, "" if self.plan_ok else "unknown place(s): 'Q'", ["seg"], list(itinerary))
+        return PlanAnswer(self.plan_ok, "" if self.plan_ok else "unknown place(s): 'Q'", ["seg"], list(itinerary),
+                          ["dusk seg"], [0])
 
-    def load(self, segments, places):
+    def load(self, segments, places, experiences, experience_of):
         self.calls.append(("load", len(segments)))
+        self.experiences = (list(experiences), list(experience_of))   # the plan's, passed on as they are
         if self.load_error:
             raise ServiceUnavailable(self.load_error)
         if self.load_gate is not None:
@@ -194,6 +196,7 @@ def test_runner_stops_while_loading_releases_while_following_and_stops_for_a_whi
     assert runner.stop_requested()                           # ended: stop ...
     assert wait_until(lambda: not runner.stop_requested(), 2.0)   # ... for stop_after_s, then idle
     assert wait_until(lambda: services.calls[-1] == ("unload",))
+    assert services.experiences == (["dusk seg"], [0])
 
 
 @pytest.mark.parametrize("services, reason", [

@@ -22,6 +22,7 @@ from . import storage as st
 from .stamps import nearest_index, ns_to_time, stamp_ns
 from .localizer import LocalizerParams
 from .errors import NavError
+from .experiences import Comparison, Experience, best_experience, experience_mapping
 from omnicam.image_msg import from_image_msg
 
 
@@ -378,11 +379,14 @@ class ImageAligner:
         self.global_index_above, self.global_candidates = int(global_index_above), int(global_candidates)
         self.global_index = None
         self.memory = None
+        self.experiences = []     # rosstuhl_nav.experiences.Experience list: other teachings of the segments
         self.window = (0, 0)
 
-    def load(self, memory):
+    def load(self, memory, experiences=()):
+        """Load ``memory`` (SyntheticMemory) and its segments' other ``experiences`` (Experience list)."""
         from omnicam.relocalize import GlobalIndex, IndexParams
         self.memory = memory
+        self.experiences = list(experiences)
         self.global_index = None
         if 0 < self.global_index_above < memory.size:
             self.global_index = GlobalIndex.build(memory.images, self.idf, IndexParams(k=self.global_candidates))
@@ -391,6 +395,7 @@ class ImageAligner:
 
     def unload(self):
         self.memory = None
+        self.experiences = []
         self.global_index = None
         self.window = (0, 0)
 
@@ -403,13 +408,17 @@ class ImageAligner:
         return self.window
 
     def align(self, image, info):
-        """VCA of one current view against the window.
+        """VCA of one current view against the window, in the plan's memory and each experience.
 
         Returns
         -------
         indexes : (K,) int, headings : (K,) float [rad, + = left], idfs : (K,) float,
         stamps : (K,) int ns, reverse : (K,) bool, offsets : (K,) float (Tx, > 0 = right
-        of the route; empty when ``off_route`` is off) -- or None when nothing is loaded.
+        of the route; empty when ``off_route`` is off), experiences : (K,) int (which
+        experience each entry's numbers come from: 0 the plan's own memory, k the k-th
+        of :attr:`experiences`; :func:`rosstuhl_nav.experiences.best_experience`) -- or
+        None when nothing is loaded.  A global view through the index compares the
+        plan's own memory only.
         """
         if self.memory is None or self.memory.size == 0:
             return None
@@ -417,12 +426,22 @@ class ImageAligner:
         if end <= start:
             return None
         query = np.asarray(self.preprocess(image, info))
-        if self.global_index is not None and (start, end) == (0, self.memory.size):
+        indexed = self.global_index is not None and (start, end) == (0, self.memory.size)
+        if indexed:
             idx = self.global_index.candidates(query)   # the global view, coarse to fine
             snapshots = self.memory.images[idx]
         else:
             idx = np.arange(start, end)
             snapshots = self.memory.images[start:end]
+        headings, idfs, offsets = self._compare(query, snapshots)
+        numbers = np.zeros(len(idx), dtype=np.int64)
+        if self.experiences and not indexed:
+            idfs, headings, offsets, numbers = best_experience(idfs, headings, offsets,
+                                                               self._experience_comparisons(query, idx))
+        return (idx, headings, idfs, self.memory.stamps[idx], self.memory.reverse[idx], offsets, numbers)
+
+    def _compare(self, query, snapshots):
+        """(headings [rad], IDFs, off-route Tx or empty) of the preprocessed ``query`` against (K, H, W) snapshots."""
         if self.subcolumn:
             curves = self._vca.rotational_idfs(query, snapshots, idf=self.idf, threads=self.threads)
             S, D = self._vca.refine_shifts(curves)
@@ -436,8 +455,18 @@ class ImageAligner:
             offsets = self._off_route.off_route_directions(query, snapshots, whole, idf=self.idf,
                                                            half_width_deg=self.off_route_half_width_deg,
                                                            threads=self.threads).tx
-        return (idx, headings, np.asarray(D, dtype=float), self.memory.stamps[idx], self.memory.reverse[idx],
-                offsets)
+        return headings, np.asarray(D, dtype=float), np.asarray(offsets, dtype=float)
+
+    def _experience_comparisons(self, query, idx):
+        """The view against each experience's snapshots at the window's plan snapshots ``idx`` it covers."""
+        out = []
+        for e in self.experiences:
+            entries = np.flatnonzero(e.covers(idx))
+            if not len(entries):
+                continue
+            headings, idfs, offsets = self._compare(query, e.memory.images[e.snapshots_of(idx[entries])])
+            out.append(Comparison(e.number, e.name, entries, idfs, headings, offsets))
+        return out
 
 
 # -- the node's logic: services, camera info cache, one alignment per view ---------------------------
@@ -466,6 +495,17 @@ def ranges_from_msgs(segments):
     return [MemoryRange(s.memory, s.start.to_nsec(), s.end.to_nsec(), bool(s.reverse)) for s in segments]
 
 
+def experience_pairs(experience_of, ranges):
+    """LoadMemory's ``experience_of`` and experiences (:class:`MemoryRange`) -> (segment, range) pairs.
+
+    Raises PlanLoadError when the two differ in length.
+    """
+    if len(experience_of) != len(ranges):
+        raise PlanLoadError(f"{len(ranges)} experiences but {len(experience_of)} experience_of indexes: "
+                            "need one each")
+    return [(int(i), r) for i, r in zip(experience_of, ranges)]
+
+
 @dataclass
 class AlignerLayout:
     """The loaded synthetic memory as the localizer needs it (MemoryLayout; size 0: nothing loaded)."""
@@ -480,6 +520,9 @@ class AlignerLayout:
     segment_taus: List[float] = field(default_factory=list)   # each segment's memory's own tau (inf: none)
     # (size, 7) odometry x y z qx qy qz qw of each snapshot (NaN rows: unknown), or None; an array, so not compared
     poses: object = field(default=None, compare=False)
+    experiences: List[MemoryRange] = field(default_factory=list)   # other experiences loaded (number k at k - 1)
+    experience_segments: List[int] = field(default_factory=list)   # the plan's segment of each
+    experience_taus: List[float] = field(default_factory=list)     # each one's memory's own tau (inf: none)
 
 
 @dataclass
@@ -500,7 +543,11 @@ def layout_msg(layout):
                        travel=list(layout.travel), segments=[MemorySegment(r.memory, ns_to_time(r.start),
                                                                            ns_to_time(r.end), r.reverse)
                                                              for r in layout.ranges],
-                       segment_taus=[float(t) for t in layout.segment_taus])
+                       segment_taus=[float(t) for t in layout.segment_taus],
+                       experiences=[MemorySegment(r.memory, ns_to_time(r.start), ns_to_time(r.end), r.reverse)
+                                    for r in layout.experiences],
+                       experience_segments=[int(i) for i in layout.experience_segments],
+                       experience_taus=[float(t) for t in layout.experience_taus])
     if layout.poses is not None:
         from geometry_msgs.msg import Point, Pose, Quaternion
         msg.poses = [Pose(Point(*row[:3]), Quaternion(*row[3:])) for row in np.asarray(layout.poses, dtype=float)]
@@ -513,12 +560,13 @@ def result_msg(header, out, stages=()):
     """The tuple of :meth:`ImageAligner.align` (and a cascade's stage results) -> rosstuhl_nav/AlignerResult."""
     from rosstuhl_nav.msg import AlignerResult
     from .aligner_cascade import stage_fields
-    idx, headings, idfs, stamps, reverse, offsets = out
+    idx, headings, idfs, stamps, reverse, offsets, experiences = out
     names, taus, stage_idfs, stage_headings = stage_fields(stages)
     return AlignerResult(header=header, headings=headings.tolist(), idfs=idfs.tolist(),
                          stamps=[ns_to_time(s) for s in stamps], indexes=idx.tolist(),
                          reverse=reverse.tolist(), offsets=offsets.tolist(), stage_names=names, stage_taus=taus,
-                         stage_idfs=stage_idfs, stage_headings=stage_headings)
+                         stage_idfs=stage_idfs, stage_headings=stage_headings,
+                         experiences=np.asarray(experiences, dtype=np.int64).tolist())
 
 
 class InfoCache:
@@ -599,8 +647,12 @@ class ImageAlignerRunner:
     def start(self):
         self.publish_layout(AlignerLayout())
 
-    def load(self, ranges, places):
-        """LoadMemory: ``ranges`` (:class:`MemoryRange`), ``places``; empty ranges unload. Returns LoadReply."""
+    def load(self, ranges, places, experiences=()):
+        """LoadMemory: ``ranges`` (:class:`MemoryRange`), ``places``; empty ranges unload. Returns LoadReply.
+
+        ``experiences``: (segment index, :class:`MemoryRange`) of other teachings of the
+        segments (the planner's); each is loaded beside the plan (:meth:`_load_experiences`).
+        """
         stamp = self.clock()
         if not ranges:
             self.gate.abort("aborted by unload")
@@ -634,6 +686,13 @@ class ImageAlignerRunner:
             return LoadReply(False, str(exc), 0, [], stamp)
         except Exception as exc:  # a pipeline failing on a snapshot: say so, keep running
             return LoadReply(False, f"preprocessing the snapshots failed: {type(exc).__name__}: {exc}", 0, [], stamp)
+        try:
+            loaded = self._load_experiences(memory, ranges, experiences, token)
+        except LoadAborted as exc:
+            self.log("info", f"load {exc}")
+            return LoadReply(False, str(exc), 0, [], stamp)
+        except PlanLoadError as exc:
+            return LoadReply(False, str(exc), 0, [], stamp)
         with self.lock:
             if not self.gate.current(token):   # an unload came between the last snapshot and here
                 return LoadReply(False, self.gate.cancelled(token)() or "aborted", 0, [], stamp)
@@ -642,18 +701,53 @@ class ImageAlignerRunner:
                     self.cascade.install(deeper, memory.size)
                 except NavError as exc:
                     return LoadReply(False, f"runtime cascade: {exc}", 0, [], stamp)
-            self.core.load(memory)
+            self.core.load(memory, [e for e, _ in loaded])
             if self.pictures is not None:
                 self.pictures.install(pictures, memory.reverse, stamp)
         self.publish_layout(AlignerLayout(stamp, memory.size, memory.places, memory.place_indexes,
                                           memory.segment_starts, [bool(r.reverse) for r in ranges],
                                           list(memory.travel()), list(ranges), self._segment_taus(ranges),
-                                          memory.poses))
-        self.log("info", f"loaded {memory.size} snapshots from {len(ranges)} segments")
+                                          memory.poses, [r for _, r in loaded], [e.segment for e, _ in loaded],
+                                          self._segment_taus([r for _, r in loaded]) if loaded else []))
+        also = f" and {len(loaded)} other experiences of them" if loaded else ""
+        self.log("info", f"loaded {memory.size} snapshots from {len(ranges)} segments{also}")
         return LoadReply(True, "", memory.size, memory.place_indexes, stamp)
 
+    def _load_experiences(self, memory, ranges, experiences, token):
+        """(Experience, MemoryRange) of each experience that loads, numbered from 1 in the request's order.
+
+        Each is one segment of its own memory, preprocessed by the plain pipeline
+        (a runtime cascade's deeper stages and the pictures are the plan's only).
+        One that is travelled the other way round from its segment, or whose bag
+        is missing or broken, is left out with a notice: the plan's own memory
+        still drives.  An unload or newer load aborts (LoadAborted); a segment
+        index outside the plan is a PlanLoadError.
+        """
+        out, travel = [], memory.travel()
+        for k, (segment, rng) in enumerate(experiences):
+            if not 0 <= int(segment) < len(ranges):
+                raise PlanLoadError(f"experience {k + 1} ({rng.memory!r}) of segment {segment}: "
+                                    f"the plan has {len(ranges)} segments")
+            if bool(rng.reverse) != bool(ranges[segment].reverse):
+                self.log("notice", f"experience {rng.memory!r} of segment {segment} left out: travelled the "
+                                   "other way round from the segment (its views face the other way)")
+                continue
+            try:
+                own = load_synthetic_memory(self.storage, [rng], [], self.preprocess,
+                                            cancelled=self.gate.cancelled(token), max_snapshots=self.max_snapshots,
+                                            available=self.available)
+            except LoadAborted:
+                raise
+            except PlanLoadError as exc:
+                self.log("notice", f"experience {rng.memory!r} of segment {segment} left out: {exc}")
+                continue
+            lo, hi, mapping = experience_mapping(travel, memory.segment_starts, memory.size, int(segment),
+                                                 own.travel(), own.size)
+            out.append((Experience(len(out) + 1, rng.memory, int(segment), own, lo, hi, mapping), rng))
+        return out
+
     def _segment_taus(self, ranges):
-        """Each segment's memory's own tau (empty without ``memory_taus``); says which tau or why none."""
+        """Each range's memory's own tau (empty without ``memory_taus``); says which tau or why none."""
         if self.memory_taus is None:
             return []
         taus, notes = self.memory_taus([r.memory for r in ranges])

@@ -49,6 +49,14 @@ for the same snapshots: when stage 0's best candidate is above tau, the
 first deeper stage whose best IDF over the same candidates is <= its own
 tau gives the match; the localization is above tau (and counts towards a
 failure) only when no stage accepts.
+
+Multi-experience memories (:mod:`rosstuhl_nav.experiences`): the aligner
+compares each view with other teachings of the segments too and reports
+the window from the experience that matched best, with each entry's
+experience number.  The localizer needs no other rule: the hypothesis,
+the gates and the junctions work on the plan's snapshot indexes as
+before; only tau is the experience's own (each memory keeps its tau), and
+the hypothesis says which experience it came from.
 """
 import bisect
 import collections
@@ -184,6 +192,7 @@ class Hypothesis:
     reverse: bool
     localized: bool
     offset: float = math.nan     # off-route direction Tx to that snapshot (NaN: not computed)
+    experience: int = 0          # the experience its numbers come from (0: the plan's own memory)
 
 
 @dataclass
@@ -208,7 +217,7 @@ class Localizer:
         self.set_memory(0, [], [])
 
     def set_memory(self, size, places, place_indexes, segment_starts=(), segment_reverse=(), travel=(),
-                   segment_taus=()):
+                   segment_taus=(), experience_taus=()):
         """A new synthetic memory: forget everything.
 
         ``segment_starts`` (first index of each segment) and ``segment_reverse``
@@ -216,7 +225,9 @@ class Localizer:
         the odometry distance along the memory to each snapshot) may be empty:
         the odometry gate is off then.  ``segment_taus`` (one per segment: the
         calibrated tau of its memory, ``inf`` = no detection there) replace
-        ``params.tau`` when given.
+        ``params.tau`` when given.  ``experience_taus`` (one per experience of the
+        load, number k at ``k - 1``: its memory's own tau) apply to the entries of
+        a result that come from that experience, where ``segment_taus`` are given.
         """
         if len(places) != len(place_indexes):
             raise ValueError("places and place_indexes differ in length")
@@ -234,6 +245,9 @@ class Localizer:
                              any(math.isnan(t) for t in segment_taus)):
             raise ValueError(f"segment_taus: need one number per segment, got {list(segment_taus)}")
         self.segment_taus = [float(t) for t in segment_taus]
+        if any(math.isnan(t) for t in experience_taus):
+            raise ValueError(f"experience_taus: need numbers, got {list(experience_taus)}")
+        self.experience_taus = [float(t) for t in experience_taus]
         self.segment_starts = [int(i) for i in segment_starts] or [0]
         self.segment_reverse = [bool(r) for r in segment_reverse] or [False]
         self.size = int(size)
@@ -249,9 +263,14 @@ class Localizer:
         self.failed = False
         self.global_search = False
 
-    def tau_at(self, index):
-        """The failure threshold at snapshot ``index``: its segment's tau, else ``params.tau``."""
-        return self.segment_taus[self._segment_of(index)] if self.segment_taus else self.params.tau
+    def tau_at(self, index, experience=0):
+        """The failure threshold at snapshot ``index`` compared in ``experience``: that experience's memory's
+        tau, else its segment's, else ``params.tau`` (one tau for every memory)."""
+        if not self.segment_taus:
+            return self.params.tau
+        if 0 < experience <= len(self.experience_taus):
+            return self.experience_taus[experience - 1]
+        return self.segment_taus[self._segment_of(index)]
 
     def _segment_of(self, index):
         return max(0, bisect.bisect_right(self.segment_starts, index) - 1)
@@ -286,10 +305,12 @@ class Localizer:
             self._odometry_m += step
         self._last_xy = (x, y)
 
-    def on_result(self, stamp, indexes, idfs, headings, reverse, offsets=(), stages=()):
+    def on_result(self, stamp, indexes, idfs, headings, reverse, offsets=(), stages=(), experiences=()):
         """One aligner result; ``stamp`` in seconds, arrays of one entry per window snapshot.
 
-        ``offsets`` (the off-route direction Tx to each snapshot) may be empty.
+        ``offsets`` (the off-route direction Tx to each snapshot) may be empty;
+        so may ``experiences`` (the experience each entry comes from; empty:
+        all from the plan's own memory).
         ``stages`` (a runtime cascade, 4.2: :class:`rosstuhl_nav.aligner_cascade.StageResult`
         list, stage 1 first, arrays like ``idfs``) are asked in order when the
         best candidate is above tau: the first whose best IDF over the same
@@ -304,7 +325,7 @@ class Localizer:
         indexes outside the loaded memory (nothing is changed then).
         """
         update = Update(places_reached=self.places[: self.reached])
-        view = self._checked_view(indexes, idfs, headings, reverse, offsets)
+        view = self._checked_view(indexes, idfs, headings, reverse, offsets, experiences)
         if self.size == 0 or len(view.idfs) == 0 or self.failed:
             return update
         previous = self.hypothesis
@@ -322,7 +343,7 @@ class Localizer:
         update.places_reached = self.places[: self.reached]
         return update
 
-    def _checked_view(self, indexes, idfs, headings, reverse, offsets):
+    def _checked_view(self, indexes, idfs, headings, reverse, offsets, experiences=()):
         if not len(indexes) == len(idfs) == len(headings) == len(reverse):
             raise ValueError(f"aligner result arrays differ in length: {len(indexes)} indexes, {len(idfs)} idfs, "
                              f"{len(headings)} headings, {len(reverse)} reverse flags")
@@ -337,7 +358,18 @@ class Localizer:
         if len(indexes) and (min(indexes) < 0 or max(indexes) >= self.size):
             raise ValueError(f"aligner result indexes outside the memory of {self.size} snapshots")
         return _View(np.asarray(indexes, dtype=np.int64), idfs, np.asarray(headings, dtype=float),
-                     np.asarray(reverse, dtype=bool), offsets)
+                     np.asarray(reverse, dtype=bool), offsets, self._checked_experiences(experiences, len(idfs)))
+
+    def _checked_experiences(self, experiences, count):
+        """(count,) int experience numbers of a result's entries; ValueError for a wrong length or number."""
+        experiences = np.asarray(experiences, dtype=np.int64)
+        if len(experiences) == 0:
+            return np.zeros(count, dtype=np.int64)
+        if len(experiences) != count:
+            raise ValueError(f"aligner result has {len(experiences)} experience numbers for {count} snapshots")
+        if experiences.min() < 0:
+            raise ValueError(f"aligner result names experience {int(experiences.min())}: numbers are >= 0")
+        return experiences
 
     def _candidates(self, view, previous):
         """The IDFs of the snapshots the hypothesis may move to (inf elsewhere).
@@ -362,7 +394,7 @@ class Localizer:
     def _match(self, view, candidates, stages):
         """(view, best entry, above tau, stage name): the minimum candidate, or a deeper cascade stage's match."""
         best = int(np.argmin(candidates))
-        above = not view.idfs[best] <= self.tau_at(int(view.indexes[best]))
+        above = not view.idfs[best] <= view.tau(best, self.tau_at)
         if not above:
             return view, best, False, ""
         allowed = np.isfinite(candidates)
@@ -385,7 +417,7 @@ class Localizer:
         verdict = update.verdict = self.detector.on_evidence(stamp, evidence)
         if verdict.failure:
             self.failed = True
-            best_idf, tau = float(view.idfs[best]), self.tau_at(int(view.indexes[best]))
+            best_idf, tau = float(view.idfs[best]), view.tau(best, self.tau_at)
             update.failure = f"{verdict.failure} (best IDF {best_idf:.4g}, tau {tau:.4g})"
             update.failure_idf, update.failure_duration = best_idf, verdict.doubt_s
         return verdict
@@ -419,7 +451,8 @@ class Localizer:
         self._travel = 0.0
         k = view.entry(turn)
         if k is None:   # not in this window: until the next result, the junction's heading
-            return Hypothesis(turn, h.heading, h.idf, self.segment_reverse[self._segment_of(turn)], h.localized)
+            return Hypothesis(turn, h.heading, h.idf, self.segment_reverse[self._segment_of(turn)], h.localized,
+                              experience=h.experience)
         return view.hypothesis(k, h.localized)
 
 
@@ -431,6 +464,11 @@ class _View:
     headings: np.ndarray   # (n,) float [rad]
     reverse: np.ndarray    # (n,) bool
     offsets: np.ndarray    # (n,) float Tx, NaN where not computed
+    experiences: np.ndarray = None   # (n,) int experience numbers (0: the plan's own memory)
+
+    def tau(self, k, tau_at):
+        """The tau of entry ``k`` (``tau_at(index, experience)``: :meth:`Localizer.tau_at`)."""
+        return tau_at(int(self.indexes[k]), int(self.experiences[k]))
 
     def entry(self, index):
         """The entry of memory snapshot ``index``, or None when the window did not hold it."""
@@ -439,7 +477,7 @@ class _View:
 
     def hypothesis(self, k, localized):
         return Hypothesis(int(self.indexes[k]), float(self.headings[k]), float(self.idfs[k]), bool(self.reverse[k]),
-                          localized, float(self.offsets[k]))
+                          localized, float(self.offsets[k]), int(self.experiences[k]))
 
 
 # -- the node's logic: tau, layouts, odometry, results, the aligner window ---------------------------
@@ -461,7 +499,7 @@ def hypothesis_msg(header, h):
     """:class:`Hypothesis` -> rosstuhl_nav/Hypothesis with the aligned view's ``header``."""
     from rosstuhl_nav.msg import Hypothesis as HypothesisMsg
     return HypothesisMsg(header=header, index=h.index, heading=h.heading, idf=h.idf, reverse=h.reverse,
-                         localized=h.localized, offset=h.offset)
+                         localized=h.localized, offset=h.offset, experience=h.experience)
 
 
 def places_msg(stamp, places):
@@ -517,6 +555,7 @@ class LocalizerRunner:
         self.stamp = None     # the layout's (load's) stamp
         self.window = None    # the last window the aligner accepted
         self.accepted = collections.Counter()   # deeper cascade stage name -> views it gave the match of
+        self.steered = collections.Counter()    # experience number -> hypotheses it gave (0: the plan's own)
         self.searching = False  # the core searched the whole memory after the last result (logged on change)
 
     def _request_window(self, window):
@@ -529,17 +568,21 @@ class LocalizerRunner:
             self.log(f"cannot set the aligner window: {exc}")
 
     def on_layout(self, stamp, size, places, place_indexes, segment_starts=(), segment_reverse=(), travel=(),
-                  segment_taus=()):
+                  segment_taus=(), experience_taus=()):
         """A MemoryLayout: a new memory (size 0: none); no place reached yet.
 
-        ``segment_taus``: each segment's memory's own tau (:func:`rosstuhl_nav.memory_tau.memory_taus`).
+        ``segment_taus``: each segment's memory's own tau (:func:`rosstuhl_nav.memory_tau.memory_taus`);
+        ``experience_taus``: each experience's (multi-experience memories).
         """
         with self.lock:
             if self.accepted:
                 self.log(f"views matched by the deeper cascade stages: {dict(self.accepted)}")
                 self.accepted.clear()
+            if set(self.steered) - {0}:
+                self.log(f"hypotheses by experience (0: the plan's own memory): {dict(sorted(self.steered.items()))}")
+            self.steered.clear()
             self.core.set_memory(size, list(places), list(place_indexes), list(segment_starts),
-                                 list(segment_reverse), list(travel), list(segment_taus))
+                                 list(segment_reverse), list(travel), list(segment_taus), list(experience_taus))
             self.stamp = stamp
             self.window = None
             window = self.core.initial_window() if size else None
@@ -561,20 +604,24 @@ class LocalizerRunner:
         with self.lock:
             self.core.on_odometry(x, y)
 
-    def on_result(self, header, stamp, indexes, idfs, headings, reverse, offsets=(), stages=()):
+    def on_result(self, header, stamp, indexes, idfs, headings, reverse, offsets=(), stages=(), experiences=()):
         """An AlignerResult; ``stamp`` [s] its header's, ``header`` passed on with the hypothesis.
 
-        ``stages``: a runtime cascade's deeper stages for this view (:meth:`Localizer.on_result`).
+        ``stages``: a runtime cascade's deeper stages for this view (:meth:`Localizer.on_result`);
+        ``experiences``: each entry's experience number (may be empty).
         """
         with self.lock:
             try:
-                update = self.core.on_result(stamp, indexes, idfs, headings, reverse, offsets, stages=stages)
+                update = self.core.on_result(stamp, indexes, idfs, headings, reverse, offsets, stages=stages,
+                                             experiences=experiences)
             except ValueError as exc:   # e.g. a result for a memory no longer loaded
                 self.log(f"ignored an aligner result: {exc}")
                 return
             load_stamp = self.stamp
             if update.stage:
                 self.accepted[update.stage] += 1
+            if update.hypothesis is not None:
+                self.steered[update.hypothesis.experience] += 1
             self._note_search(update)
         if update.verdict is not None:   # before the hypothesis: the controller has the scale to drive it with
             self.publish_verdict(update.verdict)

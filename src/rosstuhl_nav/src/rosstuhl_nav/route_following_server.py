@@ -247,6 +247,8 @@ class PlanAnswer:
     message: str
     segments: Sequence
     places: List[str]
+    experiences: Sequence = ()      # other experiences of the segments (passed on to the load as they are)
+    experience_of: Sequence = ()    # the segment index of each
 
 
 @dataclass
@@ -263,7 +265,7 @@ class FollowRouteRunner:
     Parameters
     ----------
     plan : callable (itinerary) -> PlanAnswer
-    load : callable (segments, places) -> LoadAnswer
+    load : callable (segments, places, experiences, experience_of) -> LoadAnswer
     unload : callable () -> None
         Empty the aligner.  May be called while a load is still running
         (the aligner aborts it); it is called again if that load succeeds late.
@@ -341,7 +343,7 @@ class FollowRouteRunner:
             if rf.on_plan(answer.success, answer.message, answer.places) is not None:
                 return
         try:
-            reply = self._load(answer.segments, answer.places)
+            reply = self._load(answer.segments, answer.places, answer.experiences, answer.experience_of)
         except ServiceUnavailable as exc:
             with self.lock:
                 rf.on_error(f"image aligner not available: {exc}")
