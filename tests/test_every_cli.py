@@ -32,6 +32,7 @@ MISTAKES = {
     "rosstuhl_sim/nodes/sim_demo": [
         (["--law", "bogus"], r"^scripts/run: error: argument --law: invalid choice"),
         (["--rate-cap", "0"], r"^run: --rate-cap must be a number > 0 \(simulated s per wall s\), got 0.0$"),
+        (["--experience", "{sky: mars}"], r"^run: --experience: sky: unknown sky 'mars'; known: "),
         (["--scenario", "/nonexistent/scenario.yaml"], r"/nonexistent/scenario.yaml: cannot read"),
         (["--scenario", "nowhere"], r"^run: --scenario nowhere: .*nowhere: cannot read \(no such file\) and no "
                                     r"shipped scenario of that name; shipped: default, (\w+, )*remotes, short"

@@ -2,6 +2,7 @@
 import json
 import math
 import os
+import re
 
 import numpy as np
 import pytest
@@ -356,3 +357,54 @@ def test_fault_options():
     assert sim_demo.parse_args([]).fault is None
     with pytest.raises(SystemExit):
         sim_demo.parse_args(["--fault", "fog"])
+
+
+# -- multi-experience memories: --experience, --teach-appearance, what the report says -------------------
+def test_experience_and_teach_appearance_options():
+    args = sim_demo.parse_args(["--experience", "{sky: sunset, gain: 0.6}", "--experience", "{sky: night}",
+                                "--teach-appearance", "{gain: 0.9}"])
+    sc = sim_demo.apply_overrides(parse_scenario(base()), args)
+    assert args.experiences == [{"sky": "sunset", "gain": 0.6}, {"sky": "night"}]
+    assert sc.teach_appearance == {"gain": 0.9}
+    assert sim_demo.apply_overrides(parse_scenario(base()), sim_demo.parse_args([])) and \
+        sim_demo.parse_args([]).experience == []
+    for option, text, message in (("--experience", "{sky: mars}", "--experience: sky: unknown sky 'mars'"),
+                                  ("--experience", "[1]", "--experience must be a mapping"),
+                                  ("--teach-appearance", "{gain: -1}", "--teach-appearance: Appearance.gain"),
+                                  ("--experience", "{" * 900, "--experience is not YAML")):
+        with pytest.raises(sim_demo.DemoError, match=re.escape(message)):
+            sim_demo.apply_overrides(parse_scenario(base()), sim_demo.parse_args([option, text]))
+
+
+def test_teaching_other_experiences_gives_a_memory_of_its_own():
+    sc = parse_scenario(base())
+    alone = sim_demo.layout_for("/out", sc)
+    assert alone == sim_demo.layout_for("/out", sc, experiences=[])      # the key of a single teaching stays
+    both = sim_demo.layout_for("/out", sc, experiences=[{"sky": "sunset"}])
+    assert both != alone and both != sim_demo.layout_for("/out", sc, experiences=[{"sky": "night"}])
+    # sim/appearance applies a mapping over the current one: the full set of fields switches for good.
+    full = sim_demo.full_appearance({"sky": "sunset", "gain": 0.6})
+    assert (full["sky"], full["gain"], full["gamma"], full["noise_sigma"]) == ("sunset", 0.6, 1.0, 0.0)
+
+
+def test_a_teaching_with_experiences_round_trips_and_a_bad_record_is_named(tmp_path):
+    path = str(tmp_path / "teach.json")
+    t = sim_demo.Teaching("k", "s1", 12, [[0, 0], [1, 0]], {"A": [0, 0]}, 3.5, "now",
+                          [{"session": "s2", "snapshots": 11, "appearance": {"sky": "sunset"}}])
+    t.save(path)
+    assert sim_demo.Teaching.load(path) == t
+    t.experiences = [{"session": 3}]
+    t.save(path)
+    with pytest.raises(sim_demo.DemoError, match="experiences: must be a list"):
+        sim_demo.Teaching.load(path)
+
+
+def test_experience_summary_says_who_steered_and_the_idf_over_its_own_tau():
+    rows = [(0.0, 1, 0.0, 10.0, 0.0, 0), (0.1, 2, 0.0, 20.0, 0.0, 1), (0.2, 3, 0.0, 30.0, 0.0, 2),
+            (0.3, 4, 0.0, float("nan"), 0.0, 1)]
+    out = sim_demo.experience_summary(rows, ["day", "dusk", "dusk"], [40.0, 25.0, 25.0])
+    assert out["steered_by"] == {"day": 0.333, "dusk": 0.667}
+    assert out["idf_over_own_tau_max"] == 1.2 and out["idf_over_own_tau_p95"] == pytest.approx(1.16, abs=1e-3)
+    assert sim_demo.experience_summary(rows[:1], [], []) == {"steered_by": {"experience 0": 1.0}}
+    assert sim_demo.experience_summary([], ["day"], [1.0]) == {}
+    assert sim_demo.experience_summary([(0.0, 1, 0.0, 1.0, 0.0)], ["day"], [1.0]) == {}   # rows of old: no column

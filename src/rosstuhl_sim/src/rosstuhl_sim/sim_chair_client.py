@@ -44,7 +44,7 @@ class SimChairClient:
         from sensor_msgs.msg import Image
         from std_msgs.msg import String
 
-        from rosstuhl_nav.msg import FollowRouteAction, Hypothesis
+        from rosstuhl_nav.msg import FollowRouteAction, Hypothesis, MemoryLayout
         self.rospy, self.Twist, self.Pose2D = rospy, Twist, Pose2D
         self.clock = node_clock(rospy.get_param, rospy.get_time)
         self.sim_time = uses_sim_time(rospy.get_param)
@@ -54,8 +54,9 @@ class SimChairClient:
         self.status = None
         self.images = 0
         self.track = None          # list of truth rows while recording one
-        self.hypotheses = None     # list of (t, index, heading, idf) while recording them
+        self.hypotheses = None     # list of (t, index, heading, idf, reverse, experience) while recording them
         self.hypothesis = None
+        self.layout = None         # the newest MemoryLayout with a plan loaded (kept after the unload)
         self.cmd = rospy.Publisher("cmd_vel", Twist, queue_size=1)
         self.set_pose_pub = rospy.Publisher("sim/set_pose", Pose2D, queue_size=1, latch=True)
         self.appearance_pub = rospy.Publisher("sim/appearance", String, queue_size=1, latch=True)
@@ -63,6 +64,7 @@ class SimChairClient:
         rospy.Subscriber("xeno/status", XenoStatus, self.on_status, queue_size=1)
         rospy.Subscriber("sensors/omnicamera/image_raw", Image, self.on_image, queue_size=1, buff_size=2 ** 24)
         rospy.Subscriber("visual_navigation/localizer/hypothesis", Hypothesis, self.on_hypothesis, queue_size=10)
+        rospy.Subscriber("visual_navigation/aligner/memory", MemoryLayout, self.on_layout, queue_size=1)
         self.client = actionlib.SimpleActionClient("visual_navigation/follow_route", FollowRouteAction)
 
     def on_truth(self, msg):
@@ -80,8 +82,24 @@ class SimChairClient:
     def on_image(self, _msg):
         self.images += 1
 
+    def on_layout(self, msg):
+        if msg.size:
+            self.layout = msg
+
+    def experience_names_and_taus(self):
+        """(names, taus) of each experience number of the last plan loaded: 0 the plan's own memory (its first
+        segment's), k its layout's experiences[k - 1]; empty before a load."""
+        m = self.layout
+        if m is None or not m.segments:
+            return [], []
+        names = [m.segments[0].memory] + [e.memory for e in m.experiences]
+        own = list(m.segment_taus[:1]) or [float("nan")]
+        taus = own + (list(m.experience_taus) if len(m.experience_taus) == len(m.experiences)
+                      else [float("nan")] * len(m.experiences))
+        return names, taus
+
     def on_hypothesis(self, msg):
-        row = (self.clock(), msg.index, msg.heading, msg.idf, float(msg.reverse))
+        row = (self.clock(), msg.index, msg.heading, msg.idf, float(msg.reverse), msg.experience)
         with self.lock:
             self.hypothesis = row
             if self.hypotheses is not None:

@@ -7,6 +7,10 @@ master of its own, then
 1. **teach**: a scripted driver (:mod:`rosstuhl_sim.demonstrator`) drives
    the chair along the scenario's route on ``cmd_vel`` while the real
    recorder records (start, mark_place at each place, stop);
+   With ``--experience APPEARANCE`` (repeatable) the same route is then
+   taught again under each appearance, each a memory of its own with the
+   same places: the repeat's plan gets them as other experiences of its
+   segments (docs/navigation.md, "Multi-experience memories");
 2. **repeat**: puts the chair down beside the first place, yawed, changes
    the lighting and sends a FollowRoute goal through actionlib;
 3. **report**: measures the repeat on the ground truth
@@ -84,6 +88,11 @@ def build_parser():
     p.add_argument("--yaw", type=float, default=None, help="start yaw [deg] relative to the route")
     p.add_argument("--appearance", default=None,
                    help="repeat appearance as a YAML mapping, e.g. '{sky: forest, gain: 0.7}'")
+    p.add_argument("--teach-appearance", default=None, metavar="APPEARANCE",
+                   help="the first teaching's appearance (default: the scenario's teach_appearance), a YAML mapping")
+    p.add_argument("--experience", action="append", default=[], metavar="APPEARANCE",
+                   help="after the first teaching, teach the route again under this appearance (a YAML mapping, "
+                        "e.g. '{sky: sunset, gain: 0.6}'): another experience of the same route; repeatable")
     p.add_argument("--chair-seed", type=int_in(0, 2 ** 32 - 1), default=0,
                    help="seed of the simulated chair's wheel noise")
     p.add_argument("--timeout", type=float, default=None, help="give the repeat up after this many seconds")
@@ -133,9 +142,33 @@ def parse_args(argv):
     return args
 
 
-def apply_overrides(scenario: Scenario, args):
-    """The scenario with the command line's --offset, --yaw, --appearance, --timeout applied."""
+def appearance_option(text, option):
+    """The mapping of an appearance option (``--appearance``, ``--teach-appearance``, ``--experience``).
+
+    Raises DemoError naming ``option``: longer than 1000 characters, not YAML, not a mapping, or not an
+    appearance (:func:`rosstuhl_sim.sim_scenario.check_appearance`).
+    """
     import yaml
+    if len(text) > 1000:
+        raise DemoError(f"{option}: {len(text)} characters; a mapping of at most 1000")
+    try:
+        look = yaml.safe_load(text)
+    except (yaml.YAMLError, RecursionError) as exc:
+        raise DemoError(f"{option} is not YAML: {one_line(exc)}") from None
+    if not isinstance(look, dict):
+        raise DemoError(f"{option} must be a mapping, e.g. '{{gain: 0.7}}', got {short(text)}")
+    try:
+        check_appearance(look, option)
+    except ScenarioError as exc:
+        raise DemoError(str(exc)) from None
+    return look
+
+
+def apply_overrides(scenario: Scenario, args):
+    """The scenario with the command line's --offset, --yaw, --appearance, --teach-appearance, --timeout applied.
+
+    Also checks ``args.experience`` and puts their mappings in ``args.experiences``.
+    """
     if args.offset is not None:
         scenario.start_offset = args.offset
     if args.yaw is not None:
@@ -143,20 +176,17 @@ def apply_overrides(scenario: Scenario, args):
     if args.timeout is not None:
         scenario.timeout = args.timeout
     if args.appearance is not None:
-        if len(args.appearance) > 1000:
-            raise DemoError(f"--appearance: {len(args.appearance)} characters; a mapping of at most 1000")
-        try:
-            look = yaml.safe_load(args.appearance)
-        except (yaml.YAMLError, RecursionError) as exc:
-            raise DemoError(f"--appearance is not YAML: {one_line(exc)}") from None
-        if not isinstance(look, dict):
-            raise DemoError(f"--appearance must be a mapping, e.g. '{{gain: 0.7}}', got {short(args.appearance)}")
-        try:
-            check_appearance(look, "--appearance")
-        except ScenarioError as exc:
-            raise DemoError(str(exc)) from None
-        scenario.appearance = look
+        scenario.appearance = appearance_option(args.appearance, "--appearance")
+    if getattr(args, "teach_appearance", None) is not None:
+        scenario.teach_appearance = appearance_option(args.teach_appearance, "--teach-appearance")
+    args.experiences = [appearance_option(text, "--experience") for text in getattr(args, "experience", [])]
     return scenario
+
+
+def full_appearance(look):
+    """Every Appearance field of the mapping ``look`` (the others at their defaults): what sim/appearance
+    needs to switch to ``look`` whatever was shown before (it applies a mapping over the current one)."""
+    return asdict(check_appearance(look, "appearance"))
 
 
 def _is_xy(p):
@@ -176,6 +206,10 @@ def _check_teaching(t, path):
         raise DemoError(f"{path}: taught_xy: must be a list of [x, y] in m")
     if not isinstance(t.places_xy, dict) or not all(_is_xy(p) for p in t.places_xy.values()):
         raise DemoError(f"{path}: places_xy: must map place names to [x, y] in m")
+    if not isinstance(t.experiences, list) or not all(
+            isinstance(e, dict) and isinstance(e.get("session"), str) and isinstance(e.get("appearance"), dict)
+            for e in t.experiences):
+        raise DemoError(f"{path}: experiences: must be a list of {{session: name, appearance: mapping, ...}}")
 
 
 @dataclass
@@ -188,6 +222,8 @@ class Teaching:
     places_xy: Dict[str, List[float]]             # ground truth where each place was marked [m]
     duration_s: float = 0.0
     created: str = ""
+    # Other experiences of the route (--experience): {session, snapshots, appearance} each, in teaching order
+    experiences: List[dict] = field(default_factory=list)
 
     def save(self, path):
         tmp = path + ".part"
@@ -231,8 +267,18 @@ class Layout:
         return os.path.join(self.root, "runs", f"{stamp}_{law}")
 
 
-def layout_for(out_dir, scenario: Scenario, law="feedforward"):
-    return Layout(os.path.join(out_dir, f"{scenario.name}-{scenario.teach_key(memory_settings(law))}"))
+def teach_settings(law, experiences=()):
+    """What a scenario's taught memories depend on besides the scenario: the recorder's settings for ``law``
+    and the appearances of the other experiences (none: the key of a single teaching, as before)."""
+    settings = memory_settings(law)
+    if experiences:
+        settings["experiences"] = list(experiences)
+    return settings
+
+
+def layout_for(out_dir, scenario: Scenario, law="feedforward", experiences=()):
+    key = scenario.teach_key(teach_settings(law, experiences))
+    return Layout(os.path.join(out_dir, f"{scenario.name}-{key}"))
 
 
 def camera_params(scenario: Scenario, appearance=None, spacing=0.25):
@@ -375,6 +421,33 @@ def idf_summary(hypotheses, tau):
     return {"tau": round(float(tau), 4) if tau is not None and math.isfinite(tau) else None,
             "idf_max": round(float(idf.max()), 4), "idf_p95": round(float(np.percentile(idf, 95)), 4),
             "idf_max_over_tau": None if ratio is None else round(ratio, 3)}
+
+
+def experience_summary(hypotheses, names, taus):
+    """Which teaching steered the repeat and its IDF headroom: ``hypotheses`` rows (t, index, heading, idf,
+    reverse, experience), ``names`` / ``taus`` the memory and tau of each experience number (0: the plan's own).
+
+    Returns {"steered_by": {memory: share of the hypotheses}, "idf_over_own_tau_p95", "..._max"}: each
+    hypothesis' IDF over the tau of the teaching it came from (the localizer's own test); {} without rows.
+    """
+    import numpy as np
+    rows = [r for r in hypotheses or [] if len(r) >= 6 and math.isfinite(r[3])]
+    if not rows:
+        return {}
+    count = {}
+    ratios = []
+    for r in rows:
+        k = int(r[5])
+        name = names[k] if 0 <= k < len(names) else f"experience {k}"
+        count[name] = count.get(name, 0) + 1
+        tau = taus[k] if 0 <= k < len(taus) else None
+        if tau is not None and math.isfinite(tau) and tau > 0:
+            ratios.append(r[3] / tau)
+    out = {"steered_by": {n: round(c / len(rows), 3) for n, c in sorted(count.items())}}
+    if ratios:
+        out["idf_over_own_tau_p95"] = round(float(np.percentile(ratios, 95)), 3)
+        out["idf_over_own_tau_max"] = round(float(np.max(ratios)), 3)
+    return out
 
 
 def shipped_scenarios(folder):
