@@ -400,11 +400,17 @@ def test_a_teaching_with_experiences_round_trips_and_a_bad_record_is_named(tmp_p
 
 
 def test_experience_summary_says_who_steered_and_the_idf_over_its_own_tau():
-    rows = [(0.0, 1, 0.0, 10.0, 0.0, 0), (0.1, 2, 0.0, 20.0, 0.0, 1), (0.2, 3, 0.0, 30.0, 0.0, 2),
-            (0.3, 4, 0.0, float("nan"), 0.0, 1)]
-    out = sim_demo.experience_summary(rows, ["day", "dusk", "dusk"], [40.0, 25.0, 25.0])
+    # A plan of two segments, the first from 'day', the second from 'dusk' (the cheaper of each), and the other
+    # memory of each as experiences 1 (dusk, segment 0) and 2 (day, segment 1).
+    teachings = sim_demo.PlanTeachings([0, 5], ["day", "dusk"], [40.0, 25.0], ["dusk", "day"], [25.0, 40.0])
+    assert teachings.of(3, 0) == ("day", 40.0) and teachings.of(7, 0) == ("dusk", 25.0)
+    assert teachings.of(7, 2) == ("day", 40.0) and teachings.of(3, 1) == ("dusk", 25.0)
+    assert teachings.of(3, 3)[0] == "?" and math.isnan(teachings.of(3, 3)[1])
+    rows = [(0.0, 1, 0.0, 10.0, 0.0, 0), (0.1, 2, 0.0, 20.0, 0.0, 1), (0.2, 6, 0.0, 30.0, 0.0, 0),
+            (0.3, 7, 0.0, float("nan"), 0.0, 2)]
+    out = sim_demo.experience_summary(rows, teachings)
     assert out["steered_by"] == {"day": 0.333, "dusk": 0.667}
     assert out["idf_over_own_tau_max"] == 1.2 and out["idf_over_own_tau_p95"] == pytest.approx(1.16, abs=1e-3)
-    assert sim_demo.experience_summary(rows[:1], [], []) == {"steered_by": {"experience 0": 1.0}}
-    assert sim_demo.experience_summary([], ["day"], [1.0]) == {}
-    assert sim_demo.experience_summary([(0.0, 1, 0.0, 1.0, 0.0)], ["day"], [1.0]) == {}   # rows of old: no column
+    assert sim_demo.experience_summary(rows[:1], sim_demo.PlanTeachings()) == {"steered_by": {"?": 1.0}}
+    assert sim_demo.experience_summary([], teachings) == {}
+    assert sim_demo.experience_summary([(0.0, 1, 0.0, 1.0, 0.0)], teachings) == {}   # rows of old: no column

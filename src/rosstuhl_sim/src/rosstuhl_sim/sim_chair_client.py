@@ -86,17 +86,14 @@ class SimChairClient:
         if msg.size:
             self.layout = msg
 
-    def experience_names_and_taus(self):
-        """(names, taus) of each experience number of the last plan loaded: 0 the plan's own memory (its first
-        segment's), k its layout's experiences[k - 1]; empty before a load."""
+    def plan_teachings(self):
+        """The :class:`rosstuhl_sim.sim_demo.PlanTeachings` of the last plan loaded (empty before a load)."""
+        from .sim_demo import PlanTeachings
         m = self.layout
-        if m is None or not m.segments:
-            return [], []
-        names = [m.segments[0].memory] + [e.memory for e in m.experiences]
-        own = list(m.segment_taus[:1]) or [float("nan")]
-        taus = own + (list(m.experience_taus) if len(m.experience_taus) == len(m.experiences)
-                      else [float("nan")] * len(m.experiences))
-        return names, taus
+        if m is None:
+            return PlanTeachings()
+        return PlanTeachings(list(m.segment_starts), [s.memory for s in m.segments], list(m.segment_taus),
+                             [e.memory for e in m.experiences], list(m.experience_taus))
 
     def on_hypothesis(self, msg):
         row = (self.clock(), msg.index, msg.heading, msg.idf, float(msg.reverse), msg.experience)

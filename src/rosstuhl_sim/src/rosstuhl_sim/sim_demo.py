@@ -423,9 +423,39 @@ def idf_summary(hypotheses, tau):
             "idf_max_over_tau": None if ratio is None else round(ratio, 3)}
 
 
-def experience_summary(hypotheses, names, taus):
+@dataclass
+class PlanTeachings:
+    """Which teaching (memory) and tau each (snapshot index, experience number) of a loaded plan stands for.
+
+    From the aligner's layout: ``segment_starts``, the memory and tau of each segment (experience 0 is the
+    plan's own memory of the segment the index lies in: a plan may take each segment from another memory)
+    and the memory and tau of each other experience (number k at ``k - 1``).  Unknown taus are NaN.
+    """
+    segment_starts: List[int] = field(default_factory=list)
+    segment_memories: List[str] = field(default_factory=list)
+    segment_taus: List[float] = field(default_factory=list)
+    experience_memories: List[str] = field(default_factory=list)
+    experience_taus: List[float] = field(default_factory=list)
+
+    def of(self, index, number):
+        """(memory, tau) of snapshot ``index`` compared in experience ``number``; ("?", NaN) where unknown."""
+        import bisect
+        nan = float("nan")
+        if number > 0:
+            k = number - 1
+            if k >= len(self.experience_memories):
+                return "?", nan
+            tau = self.experience_taus[k] if k < len(self.experience_taus) else nan
+            return self.experience_memories[k], tau
+        k = max(0, bisect.bisect_right(self.segment_starts, index) - 1)
+        if k >= len(self.segment_memories):
+            return "?", nan
+        return self.segment_memories[k], (self.segment_taus[k] if k < len(self.segment_taus) else nan)
+
+
+def experience_summary(hypotheses, teachings: PlanTeachings):
     """Which teaching steered the repeat and its IDF headroom: ``hypotheses`` rows (t, index, heading, idf,
-    reverse, experience), ``names`` / ``taus`` the memory and tau of each experience number (0: the plan's own).
+    reverse, experience); ``teachings`` maps each row to its memory and that memory's tau.
 
     Returns {"steered_by": {memory: share of the hypotheses}, "idf_over_own_tau_p95", "..._max"}: each
     hypothesis' IDF over the tau of the teaching it came from (the localizer's own test); {} without rows.
@@ -434,14 +464,11 @@ def experience_summary(hypotheses, names, taus):
     rows = [r for r in hypotheses or [] if len(r) >= 6 and math.isfinite(r[3])]
     if not rows:
         return {}
-    count = {}
-    ratios = []
+    count, ratios = {}, []
     for r in rows:
-        k = int(r[5])
-        name = names[k] if 0 <= k < len(names) else f"experience {k}"
+        name, tau = teachings.of(int(r[1]), int(r[5]))
         count[name] = count.get(name, 0) + 1
-        tau = taus[k] if 0 <= k < len(taus) else None
-        if tau is not None and math.isfinite(tau) and tau > 0:
+        if math.isfinite(tau) and tau > 0:
             ratios.append(r[3] / tau)
     out = {"steered_by": {n: round(c / len(rows), 3) for n, c in sorted(count.items())}}
     if ratios:
