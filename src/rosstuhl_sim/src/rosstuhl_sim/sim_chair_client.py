@@ -44,7 +44,7 @@ class SimChairClient:
         from sensor_msgs.msg import Image
         from std_msgs.msg import String
 
-        from rosstuhl_nav.msg import FollowRouteAction, Hypothesis
+        from rosstuhl_nav.msg import FollowRouteAction, Hypothesis, MemoryLayout
         self.rospy, self.Twist, self.Pose2D = rospy, Twist, Pose2D
         self.clock = node_clock(rospy.get_param, rospy.get_time)
         self.sim_time = uses_sim_time(rospy.get_param)
@@ -54,8 +54,9 @@ class SimChairClient:
         self.status = None
         self.images = 0
         self.track = None          # list of truth rows while recording one
-        self.hypotheses = None     # list of (t, index, heading, idf) while recording them
+        self.hypotheses = None     # list of (t, index, heading, idf, reverse, experience) while recording them
         self.hypothesis = None
+        self.layout = None         # the newest MemoryLayout with a plan loaded (kept after the unload)
         self.cmd = rospy.Publisher("cmd_vel", Twist, queue_size=1)
         self.set_pose_pub = rospy.Publisher("sim/set_pose", Pose2D, queue_size=1, latch=True)
         self.appearance_pub = rospy.Publisher("sim/appearance", String, queue_size=1, latch=True)
@@ -63,6 +64,7 @@ class SimChairClient:
         rospy.Subscriber("xeno/status", XenoStatus, self.on_status, queue_size=1)
         rospy.Subscriber("sensors/omnicamera/image_raw", Image, self.on_image, queue_size=1, buff_size=2 ** 24)
         rospy.Subscriber("visual_navigation/localizer/hypothesis", Hypothesis, self.on_hypothesis, queue_size=10)
+        rospy.Subscriber("visual_navigation/aligner/memory", MemoryLayout, self.on_layout, queue_size=1)
         self.client = actionlib.SimpleActionClient("visual_navigation/follow_route", FollowRouteAction)
 
     def on_truth(self, msg):
@@ -80,8 +82,21 @@ class SimChairClient:
     def on_image(self, _msg):
         self.images += 1
 
+    def on_layout(self, msg):
+        if msg.size:
+            self.layout = msg
+
+    def plan_teachings(self):
+        """The :class:`rosstuhl_sim.sim_demo.PlanTeachings` of the last plan loaded (empty before a load)."""
+        from .sim_demo import PlanTeachings
+        m = self.layout
+        if m is None:
+            return PlanTeachings()
+        return PlanTeachings(list(m.segment_starts), [s.memory for s in m.segments], list(m.segment_taus),
+                             [e.memory for e in m.experiences], list(m.experience_taus))
+
     def on_hypothesis(self, msg):
-        row = (self.clock(), msg.index, msg.heading, msg.idf, float(msg.reverse))
+        row = (self.clock(), msg.index, msg.heading, msg.idf, float(msg.reverse), msg.experience)
         with self.lock:
             self.hypothesis = row
             if self.hypotheses is not None:
