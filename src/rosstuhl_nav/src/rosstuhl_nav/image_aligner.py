@@ -808,6 +808,7 @@ class ImageAlignerRunner:
         deeper = [[c[i] for c in collected] for i in range(stages)] if self.cascade is not None else None
         pictures = [c[stages] for c in collected] if self.pictures is not None else None
         return memory, deeper, pictures, f" ({counts['read']} memories read from packs, {counts['built']} packed now)"
+
     def _load_experiences(self, memory, ranges, experiences, token):
         """(Experience, MemoryRange) of each experience that loads, numbered from 1 in the request's order.
 
