@@ -12,5 +12,5 @@ appearances:
   - {moved_fraction: 0.3, removed_fraction: 0.1, seed: 2}
 faults: [none, kidnap, cover, freeze]
 seeds: [0]
-laws: [converging]
+laws: [feedforward]          # the default law
 timeout: 900

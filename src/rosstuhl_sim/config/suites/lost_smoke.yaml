@@ -8,5 +8,5 @@ appearances:
   - {sky: night, gain: 0.8, gamma: 1.2, noise_sigma: 4.0}
 faults: [none, kidnap, cover, freeze]
 seeds: [0]
-laws: [converging]
+laws: [feedforward]          # the default law
 timeout: 600
