@@ -109,6 +109,37 @@ def test_pld_after_a_float_pipeline_is_one_line(real, tmp_path, command):
     assert "--idf pld" in lines[0] and "float" in lines[0]
 
 
+@pytest.mark.parametrize("command", [["unwrap", "--calib", os.path.join(CONFIG, "zhang_table_5_3.yaml"), "{img}",
+                                      "out.png"], ["calibrate-naive", "{img}"]])
+@pytest.mark.parametrize("kind, data", [("PNG", b"\x89PNG\r\n\x1a\n\x00\x00\x00\rIHDR"),
+                                        ("JPEG", b"\xff\xd8\xff\xe0\x00\x10JFIF\x00" + bytes(200))])
+def test_an_image_cut_short_is_one_line_without_the_decoders_own(tmp_path, command, kind, data):
+    """libpng printed its own 'Read Error' line before our error; a cut JPEG decoded halfway."""
+    img = tmp_path / "cut.img"
+    img.write_bytes(data)
+    r = omnicam(*[a.replace("{img}", str(img)) for a in command])
+    assert r.returncode == 2 and r.stderr.count("\n") == 1, r.stderr
+    assert f"{img}: a {kind} file cut short" in r.stderr
+
+
+def test_a_100_kb_argument_is_quoted_cut(tmp_path):
+    r = omnicam("x" * 100000)
+    assert r.returncode == 2 and r.stderr.count("\n") == 1 and len(r.stderr) < 600, r.stderr[:300]
+    assert "invalid choice" in r.stderr and "(100" in r.stderr
+
+
+def test_nesting_beyond_any_file_is_refused_before_the_parser(tmp_path):
+    from omnicam.text_files import flow_depth, load_yaml
+    assert flow_depth("a: [[1, 2], {b: [3]}]\nc: '[x'") == 3 and flow_depth("[" * 500) == 101
+    deep = tmp_path / "deep.yaml"
+    deep.write_text("[" * 50000 + "]" * 50000)
+    with pytest.raises(ValueError, match=r"deep.yaml: not valid YAML \(lists or mappings nested more than 100"):
+        load_yaml(str(deep), 1 << 20, ValueError, "pipeline")
+    fine = tmp_path / "fine.yaml"
+    fine.write_text("a: " + "[" * 100 + "]" * 100)
+    assert load_yaml(str(fine), 1 << 20, ValueError)["a"] is not None
+
+
 def test_wrong_size_image(tmp_path):
     img = str(tmp_path / "small.png")
     cv2.imwrite(img, np.zeros((10, 10), np.uint8))

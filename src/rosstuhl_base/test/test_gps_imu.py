@@ -141,6 +141,9 @@ def test_profiles(tmp_path):
         ImuProfile.load(bad)
     with pytest.raises(ImuProfileError, match="cannot read"):
         ImuProfile.load(tmp_path / "missing.yaml")
+    bad.write_text("angle_unit: " + "[" * 50000 + "]" * 50000)     # PyYAML took seconds before its RecursionError
+    with pytest.raises(ImuProfileError, match="bad.yaml: not YAML: lists or mappings nested more than 100 deep"):
+        ImuProfile.load(bad)
 
 
 # --- fields out of spec -------------------------------------------------------------------------

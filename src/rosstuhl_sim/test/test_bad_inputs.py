@@ -97,3 +97,22 @@ def test_a_sample_of_the_corpus_ends_cleanly(tmp_path):
            if (r.fmt, r.name) not in bad_input_corpus.KNOWN]
     assert not bad, "\n".join(bad)
     assert sum(r.kind == "clean" for r in results) >= len(results) // 2
+
+
+# Command-line cases that the table's full run of 2026-12-23 failed (a 100 KB argument echoed whole, libpng's
+# own line, an absurd value that started work, YAML nested 50 000 deep that ran past 60 s), one of each kind
+# of fix: each must now be a clean refusal.
+ONCE_FAILED_CLI = ["omnicam a 100 KB subcommand", "omnicam unwrap input a PNG cut short", "sim_demo --offset 1e300",
+                   "sim_demo --law xxxxxxxxxxxxxx", "sim_memory render --cube-size 0",
+                   "sim_memory render --route 0,0 1e9,0", "sim_memory render --camera-height nan",
+                   "profile check lists nested 50000 deep", "xenocan dump udp://xxxxxxxxxxxxxx",
+                   "bench_answer_latency.py --frames 0", "memory export a 100 KB session name",
+                   "preflight window_s:=xxxxxxxxxxxxxx"]
+
+
+def test_command_line_cases_that_once_failed_are_clean_refusals(tmp_path):
+    from concurrent.futures import ThreadPoolExecutor
+    cases = {c.name: c for c in bad_input_corpus.build("command-line arguments (every CLI)", str(tmp_path))}
+    with ThreadPoolExecutor(4) as pool:
+        got = dict(zip(ONCE_FAILED_CLI, pool.map(lambda name: cases[name].judge(), ONCE_FAILED_CLI)))
+    assert {name: kind for name, (kind, _) in got.items() if kind != "clean"} == {}, got

@@ -136,6 +136,11 @@ def test_generated_route_with_places_and_appearance(tmp_path, calib):
     (["--route", "0,0 1,0", "--gain", "0"], "gain"),
     (["--route", "0,0 1,0", "--calib", "missing.yaml"], "no such calibration"),
     (["--route", "0,0 1,0", "--places", "A,B,C,D"], "4 places for 3 poses"),
+    # Refused before the world is built (issue 21.7's bad-input table: these started rendering).
+    (["--route", "nan,0 1,1"], "--route: at most 2000 corners of finite numbers"),
+    (["--route", "0,0 1e9,0"], "--route: 1e+09 m long, at most 10000 m"),
+    (["--route", "0,0 5000,0 5000,5000 0,5000 0,0"], "at most 10000 m"),
+    (["--route", "0,0 1,0", "--places", "A," + "x" * 100000], "--places: a place name has at most 200"),
 ])
 def test_user_errors_are_one_line_and_exit_2(tmp_path, capsys, calib, args, message):
     if "--calib" not in args:
@@ -143,6 +148,25 @@ def test_user_errors_are_one_line_and_exit_2(tmp_path, capsys, calib, args, mess
     rc = main(["render", *args, "--step", "0.5", "--quiet", str(tmp_path / "out")])
     err = capsys.readouterr().err.strip()
     assert rc == 2 and len(err.splitlines()) == 1 and message in err and err.startswith("sim_memory render: ")
+    assert len(err) < 600 and not os.path.exists(tmp_path / "out")
+
+
+def test_too_many_snapshots_are_refused_before_rendering(tmp_path, capsys, calib):
+    rc = main(["render", "--route", "0,0 9000,0", "--step", "0.01", "--quiet", "--calib", calib, str(tmp_path)])
+    assert rc == 2 and "more than 100000 snapshots" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("args, message", [
+    (["--cube-size", "0"], "argument --cube-size: must be in 16..4096, got 0"),
+    (["--cube-size", "100000"], "argument --cube-size: must be in 16..4096"),
+    (["--camera-height", "nan"], "argument --camera-height: must be a finite number"),
+    (["--camera-height", "0"], "argument --camera-height: must be in 0.1..10"),
+])
+def test_option_ranges_are_usage_errors(tmp_path, capsys, args, message):
+    with pytest.raises(SystemExit) as stop:
+        main(["render", "--route", "0,0 1,0", *args, str(tmp_path / "out")])
+    err = capsys.readouterr().err
+    assert stop.value.code == 2 and err.count("\n") == 1 and message in err, err
 
 
 def test_bad_poses_files(tmp_path):

@@ -41,6 +41,8 @@ def base():
     ({"repeat": {"itinerary": ["A", "Q"]}}, "unknown place.*Q"),
     ({"repeat": {"itinerary": ["A"]}}, "at least two place names"),
     ({"repeat": {"start_offset": float("nan")}}, "repeat.start_offset must be a finite number"),
+    ({"repeat": {"start_offset": 1e300}}, r"repeat.start_offset must be within \+-100, got 1e\+300"),
+    ({"repeat": {"start_yaw_deg": -400}}, r"repeat.start_yaw_deg must be within \+-360"),
     ({"repeat": {"speed": 1}}, r"unknown key\(s\) repeat.speed"),
     ({"teach": {"speed": 0}}, "teach.speed must be > 0"),
     ({"world_seed": -1}, "world_seed must be an integer"),
@@ -117,6 +119,10 @@ def test_options_and_overrides():
     assert (sc.start_offset, sc.start_yaw_deg, sc.appearance) == (0.6, -5.0, {"gain": 0.7})
     with pytest.raises(sim_demo.DemoError, match="--offset must be a finite number"):
         sim_demo.parse_args(["--offset", "nan"])
+    with pytest.raises(sim_demo.DemoError, match=r"--offset must be within \+-100 \(a scenario's limit\), got 1e\+300"):
+        sim_demo.parse_args(["--offset", "1e300"])
+    with pytest.raises(sim_demo.DemoError, match=r"--yaw must be within \+-360"):
+        sim_demo.parse_args(["--yaw", "1000"])
     with pytest.raises(sim_demo.DemoError, match="--appearance must be a mapping"):
         sim_demo.apply_overrides(parse_scenario(base()), sim_demo.parse_args(["--appearance", "[1]"]))
     with pytest.raises(SystemExit):
@@ -139,6 +145,13 @@ def test_teaching_round_trip(tmp_path):
     t = sim_demo.Teaching("k", "s1", 12, [[0, 0], [1, 0]], {"A": [0, 0]}, 3.5, "now")
     t.save(str(tmp_path / "teach.json"))
     assert sim_demo.Teaching.load(str(tmp_path / "teach.json")) == t
+
+
+def test_a_place_without_coordinates_in_teach_json_is_named(tmp_path):
+    t = sim_demo.Teaching("k", "s1", 12, [[0, 0], [1, 0]], {"A": [0, 0], "B": 1}, 3.5, "now")
+    t.save(str(tmp_path / "teach.json"))
+    with pytest.raises(sim_demo.DemoError, match=r"teach.json: places_xy.'B': must be \[x, y\] in m, got 1$"):
+        sim_demo.Teaching.load(str(tmp_path / "teach.json"))
 
 
 def straight_track(offset=0.0, length=10.0, n=201, t0=100.0):

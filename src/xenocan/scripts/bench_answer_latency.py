@@ -17,7 +17,7 @@ import threading
 import time
 
 import xenocan
-from xenocan.dump import OneLineUsageParser
+from xenocan.dump import OneLineUsageParser, number_type
 
 
 def measure(peer, port, frames):
@@ -59,7 +59,9 @@ def run_controller(port, nav_port, frames):
 
 def main():
     parser = OneLineUsageParser(prog="bench_answer_latency.py", description=__doc__.splitlines()[0])
-    parser.add_argument("--frames", type=int, default=1000)
+    # 0 or a negative count measured nothing for minutes (the controller waited for frames never sent).
+    parser.add_argument("--frames", type=number_type(int, 1, "--frames"), default=1000,
+                        help="frames per measurement (>= 1, default 1000)")
     parser.add_argument("--controller", type=int, help=argparse.SUPPRESS)
     args = parser.parse_args()
     if args.controller:

@@ -55,6 +55,7 @@ def test_an_empty_file_is_the_default(tmp_path):
     ("keep_alive_frames: ['081#00']\n", "keep_alive"),
     ("- a list\n", "mapping"),
     ("horn_id: [\n", "not valid YAML"),
+    ("horn_id: " + "[" * 50000 + "]" * 50000 + "\n", "nested more than 100 deep"),   # refused before PyYAML
 ])
 def test_bad_files_raise_naming_the_key(tmp_path, text, message):
     path = tmp_path / "bad.yaml"

@@ -6,14 +6,25 @@ loading OpenCV.
 import argparse
 import math
 
-__all__ = ["OneLineParser", "int_in", "finite_float"]
+__all__ = ["OneLineParser", "int_in", "float_in", "finite_float", "cut_message"]
+
+MAX_MESSAGE = 400       # [characters] of a usage error; argparse quotes the user's argument whole
+
+
+def cut_message(message, limit=MAX_MESSAGE):
+    """``message`` on one line, its middle cut when it is longer than ``limit`` (a 100 KB argument)."""
+    message = " ".join(str(message).split())
+    if len(message) <= limit:
+        return message
+    return f"{message[:limit // 2]}... ({len(message)} characters) ...{message[-limit // 4:]}"
 
 
 class OneLineParser(argparse.ArgumentParser):
-    """argparse, but a usage mistake is one line (``prog: error: ...``) and status 2."""
+    """argparse, but a usage mistake is one line (``prog: error: ...``, at most ~MAX_MESSAGE characters)
+    and status 2."""
 
     def error(self, message):
-        self.exit(2, f"{self.prog}: error: {message}\n")
+        self.exit(2, f"{self.prog}: error: {cut_message(message)}\n")
 
 
 def int_in(lower, upper):
@@ -38,3 +49,13 @@ def finite_float(text):
     if not math.isfinite(value):
         raise argparse.ArgumentTypeError(f"must be a finite number, got {text!r}")
     return value
+
+
+def float_in(lower, upper):
+    """An argparse type: a finite number in [lower, upper]."""
+    def parse(text):
+        value = finite_float(text)
+        if not lower <= value <= upper:
+            raise argparse.ArgumentTypeError(f"must be in {lower:g}..{upper:g}, got {value:g}")
+        return value
+    return parse

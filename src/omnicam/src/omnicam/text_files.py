@@ -10,9 +10,14 @@ through its descriptor before it is read: a FIFO with no writer would
 otherwise block the open forever.
 """
 import os
+import re
 import stat
 
 MAX_TEXT = 200          # the longest piece of a user's input quoted in an error [characters]
+# Flow collections ([...], {...}) nested deeper than this are refused before PyYAML sees them: it takes
+# quadratic time in the depth (4 s at 1000 levels) before its own RecursionError at a few hundred.
+MAX_FLOW_DEPTH = 100
+_OPEN_CLOSE = str.maketrans({"[": "(", "{": "(", "]": ")", "}": ")"})
 
 
 def short(value, limit=MAX_TEXT):
@@ -67,10 +72,29 @@ def read_text(path, max_bytes, error, what="file"):
         raise error(f"{path}: not a text file (byte {exc.start} is not UTF-8)") from None
 
 
+def flow_depth(text, limit=MAX_FLOW_DEPTH):
+    """The deepest nesting of brackets and braces in ``text``, counted up to ``limit`` + 1.
+
+    Brackets in quoted strings count too: a conservative bound for :func:`load_yaml`'s check
+    (no file of ours nests brackets a hundred deep, in strings or not).
+    """
+    depth = deepest = 0
+    for c in re.sub(r"[^\[\]{}]", "", text).translate(_OPEN_CLOSE):
+        depth = depth + 1 if c == "(" else max(depth - 1, 0)
+        if depth > deepest:
+            deepest = depth
+            if deepest > limit:
+                break
+    return deepest
+
+
 def load_yaml(path, max_bytes, error, what="file"):
     """The YAML document in ``path`` (see :func:`read_text`); a syntax error or deep nesting is ``error``."""
     import yaml
     text = read_text(path, max_bytes, error, what)
+    if flow_depth(text) > MAX_FLOW_DEPTH:
+        raise error(f"{path}: not valid YAML (lists or mappings nested more than {MAX_FLOW_DEPTH} deep: "
+                    f"not a {what})")
     try:
         return yaml.safe_load(text)
     except yaml.YAMLError as exc:

@@ -51,6 +51,7 @@ import yaml
 from rosstuhl_base.errors import RosstuhlBaseError
 from rosstuhl_base.fix_gate import FixGateParams
 from rosstuhl_base.node_params import check_range, check_text
+from xenocan.profile import safe_load_bounded
 
 #: NMEA 0183 allows 82 characters; the IMU lines are shorter.  Room for receivers that bend the rule.
 MAX_LINE = 256
@@ -155,7 +156,7 @@ class ImuProfile:
                 text = f.read(1 << 20)
             if len(text) >= 1 << 20:
                 raise ImuProfileError(f"{path}: 1 MB or more: not a gps_imu profile")
-            values = yaml.safe_load(text.decode("utf-8"))
+            values = safe_load_bounded(text.decode("utf-8"))
         except OSError as exc:
             raise ImuProfileError(f"{path}: cannot read: {exc.strerror}") from None
         except (yaml.YAMLError, RecursionError, UnicodeDecodeError) as exc:

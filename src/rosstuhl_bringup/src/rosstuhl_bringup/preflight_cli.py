@@ -17,6 +17,7 @@ from dataclasses import fields
 
 import yaml
 
+from omnicam.cli_args import cut_message
 from rosstuhl_bringup.preflight import PreflightError, PreflightParams, run_checks, safe_to_drive
 from rosstuhl_bringup.profile import ProfileError, load_profile
 from rosstuhl_bringup.profile_cli import find_package, profile_path
@@ -74,7 +75,7 @@ def main(argv=None):
         source, overrides, params = parse_args([a for a in argv if not a.startswith("__")])
         profile = None if source is None else load_profile(profile_path(source), find_package, overrides)
     except (PreflightError, ProfileError) as exc:
-        print(f"preflight: {exc}" if isinstance(exc, ProfileError) else str(exc), file=sys.stderr)
+        print(cut_message(f"preflight: {exc}" if isinstance(exc, ProfileError) else str(exc)), file=sys.stderr)
         return 2
     import rosgraph
     import rospy

@@ -19,7 +19,7 @@ Rendering a route in the simulated world is ``rosrun rosstuhl_sim sim_memory ren
 import os
 import sys
 
-from omnicam.cli_args import OneLineParser, finite_float
+from omnicam.cli_args import OneLineParser, cut_message, finite_float
 
 from . import bag_io, bag_memory, indexer, memory_tau, visual_memory_folder
 from .preprocessing import PipelineError
@@ -91,6 +91,6 @@ def main(argv=None):
             print(f"wrote session {name}: {n} snapshots, places A, B, C")
     except (visual_memory_folder.FolderError, bag_io.BagError, bag_memory.BagMemoryError, memory_tau.MemoryTauError,
             PipelineError, ValueError, OSError) as exc:
-        print(f"memory: {exc}", file=sys.stderr)
+        print(cut_message(f"memory: {exc}"), file=sys.stderr)    # a 100 KB session name is quoted cut
         return 2
     return 0

@@ -108,9 +108,11 @@ def _cli_cases(folder):
         add(demo, f"--scenario {label}", ["--scenario", path, "--out", out + "_demo"], (path,))
         add(demo, f"--pipeline {label}", ["--pipeline", path, "--out", out + "_demo"], (path,))
         add(simmem, f"render --calib {label}", ["render", out, "--route", "0,0 5,0", "--calib", path], (path,))
-        add(prof, f"check {label}", ["check", path], (path,))
-        add(pre, f"profile:={label}", [f"profile:={path}"], (path,))
-        add(xeno, f"replay {label}", ["replay", path, "udp://127.0.0.1:0?peer=127.0.0.1:9"], (path,))
+        # An empty chair profile is all defaults, an empty candump log replays nothing: valid (probes).
+        empty = label == "empty file"
+        add(prof, f"check {label}", ["check", path], (path,), probe=empty)
+        add(pre, f"profile:={label}", [f"profile:={path}"], (path,), probe=empty)
+        add(xeno, f"replay {label}", ["replay", path, "udp://127.0.0.1:0?peer=127.0.0.1:9"], (path,), probe=empty)
     for flag in ("--width", "--height"):
         for value in ("abc", "0", "-5", "1e9", "nan"):
             add(om, f"unwrap {flag} {value}", ["unwrap", calib, out + ".png", "--calib", calib, flag, value], (flag,))

@@ -44,7 +44,7 @@ def read(package, *path):
 
 
 def yaml_cases(name, folder, good_text, load, errors, empty_ok=False, unknown_refused=True, max_leaves=60,
-               free_maps=()):
+               free_maps=(), open_maps=()):
     """Whole-file damage and one-value changes of ``good_text``, each loaded with ``load(path)``.
 
     A clean refusal names the file; a one-value change's also names its key.
@@ -52,7 +52,7 @@ def yaml_cases(name, folder, good_text, load, errors, empty_ok=False, unknown_re
     import yaml
     cases = file_cases(name, folder, good_text, load, errors, empty_ok=empty_ok)
     doc = yaml.safe_load(good_text)
-    for k, (label, new, probe, key) in enumerate(leaf_variants(doc, unknown_refused, max_leaves, free_maps)):
+    for k, (label, new, probe, key) in enumerate(leaf_variants(doc, unknown_refused, max_leaves, free_maps, open_maps)):
         path = write(os.path.join(folder, f"leaf{k}.yaml"), lambda new=new: dump(new))
         cases.append(loader_case(name, label, lambda p=path: load(p), errors, names=(path, key) if key else (path,),
                                  probe=probe, files=(path,)))
@@ -116,7 +116,8 @@ def _calibration(folder):
     from omnicam.errors import OmnicamError
     from omnicam.models import load_calibration
     return yaml_cases("camera calibration YAML (omnicam)", folder,
-                      read("rosstuhl_sim", "config", "sim_fisheye.yaml"), load_calibration, OmnicamError)
+                      read("rosstuhl_sim", "config", "sim_fisheye.yaml"), load_calibration, OmnicamError,
+                      open_maps=((),))    # an unknown top-level key is accepted on purpose (docs/bad_inputs.md)
 
 
 @fmt("pipeline YAML (omnicam)")
@@ -199,7 +200,8 @@ def _key_file(folder):
     from rosstuhl_gui.udp_protocol import load_key
     name = "UDP proxy key file"
     good = "0123456789abcdef" * 4 + "\n"
-    cases = file_cases(name, folder, good, load_key, RosstuhlGuiError, suffix=".key", text=False, mode=0o600)
+    cases = file_cases(name, folder, good, load_key, RosstuhlGuiError, suffix=".key", text=False, mode=0o600,
+                       bytes_ok=True)     # a key is any 16-4096 bytes
     extra = [("readable by others", "open.key", good, 0o644), ("15 bytes", "short.key", "x" * 15, 0o600),
              ("whitespace only", "blank.key", " " * 100, 0o600), ("a 1 MB key", "mb.key", "x" * MB, 0o600)]
     for label, base, text, mode in extra:

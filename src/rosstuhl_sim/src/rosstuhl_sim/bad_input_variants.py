@@ -62,12 +62,14 @@ def _alias_bomb():
     return "\n".join(lines) + "\n"
 
 
-def file_variants(folder, good_text, suffix=".yaml", empty_ok=False, text=True, mode=None):
+def file_variants(folder, good_text, suffix=".yaml", empty_ok=False, text=True, mode=None, bytes_ok=False):
     """(name, path, probe) of whole-file damage to ``good_text``; files are written into ``folder``.
 
     ``empty_ok``: an empty file is valid (every key has a default); ``text``:
     the format is text (YAML and the like), so text-level damage applies;
-    ``mode``: the files' mode (0o600 for key files).
+    ``mode``: the files' mode (0o600 for key files); ``bytes_ok``: any bytes
+    of a sane length are a valid file (a key), so garbage and flipped bytes
+    are probes.
     """
     def write(path, data):
         return _write(path, data, mode)
@@ -86,13 +88,14 @@ def file_variants(folder, good_text, suffix=".yaml", empty_ok=False, text=True, 
     out.append(("/dev/null", "/dev/null", empty_ok))
     out.append(("empty file", write(os.path.join(folder, "empty" + suffix), b""), empty_ok))
     out.append(("binary garbage", write(os.path.join(folder, "binary" + suffix),
-                                        bytes(rng.getrandbits(8) for _ in range(4096))), False))
+                                        bytes(rng.getrandbits(8) for _ in range(4096))), bytes_ok))
     out.append(("truncated at half", write(os.path.join(folder, "half" + suffix), good[:half]), True))
     out.append(("truncated at 10 bytes", write(os.path.join(folder, "ten" + suffix), good[:10]), True))
     flipped = bytearray(good)
     for k in range(0, len(flipped), max(1, len(flipped) // 16)):
         flipped[k] ^= 0xFF
-    out.append(("every 16th byte flipped", write(os.path.join(folder, "flipped" + suffix), bytes(flipped)), False))
+    out.append(("every 16th byte flipped", write(os.path.join(folder, "flipped" + suffix), bytes(flipped)),
+                bytes_ok))
     out.append(("8 MB of padding", write(os.path.join(folder, "huge" + suffix),
                                          lambda: (b"#" + b"x" * 1023 + b"\n") * 8192 + good), True))
     if not text:
@@ -191,12 +194,14 @@ def _values(value):
     return [("a mapping", {"x": 1})], [("a word", "abc"), ("a number", 1.5), ("NaN", NAN)]
 
 
-def leaf_variants(doc, unknown_refused=True, max_leaves=60, free_maps=()):
+def leaf_variants(doc, unknown_refused=True, max_leaves=60, free_maps=(), open_maps=()):
     """(name, document, probe, key) of one-value changes of ``doc`` (a parsed valid document).
 
     ``key`` is what a refusal must name ("" for a deleted key: the loader may
     name what is now missing in its own words); ``free_maps``: paths of
-    mappings whose keys are data (place names), where a new key is no mistake.
+    mappings whose keys are data (place names), where a new key is no mistake;
+    ``open_maps``: paths of mappings that take extra keys on purpose (a
+    calibration's top level: third-party files carry keys of their own).
     """
     out = []
     for path, value in list(leaves(doc))[:max_leaves]:
@@ -213,7 +218,7 @@ def leaf_variants(doc, unknown_refused=True, max_leaves=60, free_maps=()):
         for key in path:
             node = node[key]
         out.append((f"{where}: unknown key", replaced(doc, path + ("bogus_key",), 1),
-                    not unknown_refused or path in free_maps, "bogus_key"))
+                    not unknown_refused or path in free_maps or path in open_maps, "bogus_key"))
         for key in list(node)[:12]:
             out.append((f"{where}: {key} missing", replaced(doc, path + (key,), _DELETE), True, ""))
     return out

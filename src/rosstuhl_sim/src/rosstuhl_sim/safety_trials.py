@@ -26,7 +26,7 @@ import rospy
 from geometry_msgs.msg import Twist
 from nav_msgs.msg import Odometry
 from sensor_msgs.msg import Joy
-from std_msgs.msg import Bool, UInt32
+from std_msgs.msg import Bool, String, UInt32
 from std_srvs.srv import Trigger
 
 from rosstuhl_base.msg import XenoStatus
@@ -271,6 +271,11 @@ class Trials:
         self.last_cruise = 0.0      # [m/s] the speed just before the last trial's event
         self.not_cruising = 0       # trials made again: the chair was already slowing at the event
         self.link_pub = rospy.Publisher("sim/can_link", Bool, queue_size=1, latch=True)
+        self.controller_status = "ok"    # velocity_controller/status (latched): "ok" or its fault
+        self.faults_acknowledged = 0     # controller faults cleared by a zero command in cruise()
+        self.global_stop = None
+        rospy.Subscriber("velocity_controller/status", String, self.on_controller_status, queue_size=1)
+        rospy.Subscriber("global_stop", Bool, self.on_global_stop, queue_size=1)
         self.remote_hold = RemoteHold()
         self.start_interface()
         self.start_controller()
@@ -281,13 +286,29 @@ class Trials:
     def on_joy(self, _msg):
         self.joy_count += 1
 
+    def on_controller_status(self, msg):
+        self.controller_status = msg.data
+
+    def on_global_stop(self, msg):
+        self.global_stop = msg.data
+
+    def state(self):
+        """The chain's state in one line (for a trial that cannot get the chair going)."""
+        s = self.status
+        chair = "no xeno/status" if s is None else (
+            f"xeno/status: CAN {'up' if s.can_connected else 'down'}, "
+            f"{'autonomous' if s.autonomous_mode_enabled else 'user mode'}, "
+            f"{'stopped' if s.stopped else 'not stopped'}, gear {s.gear}")
+        return (f"true speed {self.truth.speed():.2f} m/s, global_stop {self.global_stop}, {chair}, "
+                f"velocity_controller: {self.controller_status}")
+
     def wait(self, predicate, timeout, what):
         end = time.monotonic() + timeout
         while time.monotonic() < end:
             if predicate():
                 return
             time.sleep(0.01)
-        raise AssertionError(f"{what}: not within {timeout} s")
+        raise AssertionError(f"{what}: not within {timeout} s ({self.state()})")
 
     def start_controller(self):
         kill(self.controller)
@@ -315,15 +336,32 @@ class Trials:
         kill(self.interface)
         self.remote_hold.close()
 
-    def cruise(self, linear=0.5):
-        """Release every stop, drive at ``linear`` until the ground truth is steady near it."""
+    def cruise(self, linear=0.5, timeout=20.0):
+        """Release every stop, drive at ``linear`` until the ground truth is steady near it.
+
+        A velocity-controller fault (odometry disagreeing with the reference for over 1 s: the chair
+        held still by a stop the controller's status gate had not yet heard of, on a loaded machine)
+        holds the chair until the command is zero: acknowledged here as a user would, by a zero
+        command for 0.2 s, and counted in ``faults_acknowledged``.
+        """
         d = self.driver
         with d.lock:
             d.command_on = True
             d.linear, d.angular = linear, 0.0
             for name, entry in d.sources.items():
                 entry[1:] = [False, True]
-        self.wait(lambda: self.truth.speed() > 0.9 * linear, 20.0, f"cruising at {linear} m/s")
+        end = time.monotonic() + timeout
+        while self.truth.speed() <= 0.9 * linear:
+            if time.monotonic() > end:
+                raise AssertionError(f"cruising at {linear} m/s: not within {timeout} s ({self.state()})")
+            if self.controller_status != "ok":
+                self.faults_acknowledged += 1
+                with d.lock:
+                    d.linear = 0.0
+                self.wait(lambda: self.controller_status == "ok", 5.0, "the fault cleared by a zero command")
+                with d.lock:
+                    d.linear = linear
+            time.sleep(0.01)
         time.sleep(0.3)
 
     def until_halted(self, t0, limit=3.0):

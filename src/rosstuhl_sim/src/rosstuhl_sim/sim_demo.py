@@ -31,7 +31,7 @@ from omnicam.text_files import one_line, short
 
 from rosstuhl_gui.remote import itinerary_reached
 
-from .sim_scenario import Scenario, ScenarioError, check_appearance
+from .sim_scenario import MAX_START_OFFSET_M, MAX_START_YAW_DEG, Scenario, ScenarioError, check_appearance
 from .errors import SimError
 
 # --law NAME: navigation.launch arguments over rosstuhl_nav/config/navigation.yaml
@@ -113,10 +113,12 @@ def add_fault_options(p):
 
 def parse_args(argv):
     args = build_parser().parse_args(argv)
-    for name in ("offset", "yaw", "timeout"):
+    for name, bound in (("offset", MAX_START_OFFSET_M), ("yaw", MAX_START_YAW_DEG), ("timeout", math.inf)):
         value = getattr(args, name)
         if value is not None and not math.isfinite(value):
             raise DemoError(f"--{name} must be a finite number, got {value}")
+        if value is not None and abs(value) > bound:
+            raise DemoError(f"--{name} must be within +-{bound:g} (a scenario's limit), got {value:g}")
     if args.timeout is not None and args.timeout <= 0:
         raise DemoError(f"--timeout must be > 0 s, got {args.timeout}")
     if args.rate_cap is not None and not (math.isfinite(args.rate_cap) and args.rate_cap > 0):
@@ -174,8 +176,11 @@ def _check_teaching(t, path):
             raise DemoError(f"{path}: {name}: must be a {kind.__name__}, got {short(value)}")
     if not isinstance(t.taught_xy, list) or not all(_is_xy(p) for p in t.taught_xy):
         raise DemoError(f"{path}: taught_xy: must be a list of [x, y] in m")
-    if not isinstance(t.places_xy, dict) or not all(_is_xy(p) for p in t.places_xy.values()):
-        raise DemoError(f"{path}: places_xy: must map place names to [x, y] in m")
+    if not isinstance(t.places_xy, dict):
+        raise DemoError(f"{path}: places_xy: must map place names to [x, y] in m, got {short(t.places_xy)}")
+    bad = next((name for name, p in t.places_xy.items() if not _is_xy(p)), None)
+    if bad is not None:
+        raise DemoError(f"{path}: places_xy.{short(bad)}: must be [x, y] in m, got {short(t.places_xy[bad])}")
 
 
 @dataclass

@@ -13,7 +13,7 @@ import json
 import math
 import sys
 
-from omnicam.cli_args import OneLineParser, finite_float
+from omnicam.cli_args import OneLineParser, finite_float, float_in, int_in
 
 from .errors import SimError
 
@@ -51,8 +51,10 @@ def _add_render_parser(sub):
     p.add_argument("--clearance", type=float, default=d.clearance, help="objects' distance from the route [m]")
     p.add_argument("--offset", type=float, default=d.offset, help="lateral offset, + = left [m] (%(default)s)")
     p.add_argument("--yaw-offset", type=float, default=d.yaw_offset_deg, help="added yaw [deg] (%(default)s)")
-    p.add_argument("--camera-height", type=float, default=d.camera_height, help="[m] (%(default)s)")
-    p.add_argument("--cube-size", type=int, default=d.cube_size, help="cube-map face [px] (%(default)s)")
+    # The sim camera node's ranges (SimCameraNodeParams): a cube of 0 or 10^5 px only fails after the world is built.
+    p.add_argument("--camera-height", type=float_in(0.1, 10.0), default=d.camera_height, help="[m] (%(default)s)")
+    p.add_argument("--cube-size", type=int_in(16, 4096), default=d.cube_size,
+                   help="cube-map face [px] (%(default)s)")
     p.add_argument("--grey", action="store_true", help="store 8-bit grey PNGs")
     p.add_argument("--depth", action="store_true", help="also write a depth image beside each snapshot "
                    "(NNNNNN.depth.npy: float32 metres along the ray, inf = sky, NaN = outside the ring) and depth.csv")
@@ -69,16 +71,48 @@ def _add_render_parser(sub):
     p.set_defaults(func=_render)
 
 
-def _route_corners(text):
-    """'X,Y X,Y ...' -> [[x, y], ...] [m]; FolderError naming --route otherwise."""
+MAX_ROUTE_M = 10000.0      # [m] a rendered route's length at most (a scenario's, sim_scenario.MAX_ROUTE_M)
+MAX_SNAPSHOTS = 100000     # poses of one render at most (--route length / --step)
+MAX_CORNERS = 2000
+MAX_PLACE_NAME = 200       # [characters] (a scenario's place names, sim_scenario.MAX_TEXT)
+
+
+def _route_corners(text, step):
+    """'X,Y X,Y ...' -> [[x, y], ...] [m]; FolderError naming --route (or --step) otherwise.
+
+    Checked before anything is built: finite corners, at most MAX_CORNERS of them, a route of at most
+    MAX_ROUTE_M metres and MAX_SNAPSHOTS poses at ``step`` [m] (1e9 m would be sampled into memory).
+    """
+    from omnicam.text_files import short
     from rosstuhl_nav.visual_memory_folder import FolderError
     try:
         corners = [[float(v) for v in c.split(",")] for c in text.split()]
     except ValueError:
         corners = None
     if not corners or any(len(c) != 2 for c in corners):
-        raise FolderError(f"--route: expected 'X,Y X,Y ...', got {text!r}")
+        raise FolderError(f"--route: expected 'X,Y X,Y ...', got {short(text)}")
+    if len(corners) > MAX_CORNERS or not all(math.isfinite(v) for c in corners for v in c):
+        raise FolderError(f"--route: at most {MAX_CORNERS} corners of finite numbers, got {short(text)}")
+    length = sum(math.hypot(b[0] - a[0], b[1] - a[1]) for a, b in zip(corners, corners[1:]))
+    if length > MAX_ROUTE_M:
+        raise FolderError(f"--route: {length:.3g} m long, at most {MAX_ROUTE_M:.0f} m")
+    if not (math.isfinite(step) and step > 0):
+        raise FolderError(f"--step must be > 0 m, got {step}")
+    if length / step > MAX_SNAPSHOTS:
+        raise FolderError(f"--route / --step: {length:.3g} m every {step:g} m is more than {MAX_SNAPSHOTS} snapshots")
     return corners
+
+
+def _place_names(text):
+    """--places' names; FolderError naming --places for a name too long or with control characters."""
+    from omnicam.text_files import short
+    from rosstuhl_nav.visual_memory_folder import FolderError
+    names = text.split(",")
+    bad = next((n for n in names if len(n) > MAX_PLACE_NAME or any(ord(c) < 32 for c in n)), None)
+    if bad is not None:
+        raise FolderError(f"--places: a place name has at most {MAX_PLACE_NAME} characters without control "
+                          f"characters, got {short(bad)}")
+    return names
 
 
 def _render(args):
@@ -92,9 +126,9 @@ def _render(args):
         if args.poses:
             poses, places = rm.read_poses_csv(args.poses)
         else:
-            poses, places = rm.route_poses(_route_corners(args.route), args.step), {}
+            poses, places = rm.route_poses(_route_corners(args.route, args.step), args.step), {}
         if args.places:
-            places = rm.places_evenly(args.places.split(","), len(poses))
+            places = rm.places_evenly(_place_names(args.places), len(poses))
         world_paths = [rm.read_poses_csv(args.world_route)[0][:, :2]] if args.world_route else None
         options = rm.RenderOptions(calibration=args.calib, seed=args.seed, clearance=args.clearance,
                                    offset=args.offset, yaw_offset_deg=args.yaw_offset,

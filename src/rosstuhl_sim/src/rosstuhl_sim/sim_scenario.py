@@ -76,6 +76,8 @@ class Scenario:
 MAX_FILE_BYTES = 1 << 20
 MAX_ROUTE_M = 10000.0
 MAX_LEGS = 2000
+MAX_START_OFFSET_M = 100.0   # [m] a repeat's start beside the route at most (far beyond any relocalization)
+MAX_START_YAW_DEG = 360.0
 MAX_TEXT = 200          # place names, sky names, file names [characters]
 
 
@@ -108,10 +110,13 @@ def _section(data, key, keys, source):
     return value
 
 
-def _number(section, key, default, source, prefix, lo=None, positive=False):
+def _number(section, key, default, source, prefix, lo=None, positive=False, bound=None):
+    """A finite number ``section[key]``; ``bound``: its magnitude at most this."""
     value = section.get(key, default)
     if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
         raise ScenarioError(f"{source}: {prefix}.{key} must be a finite number, got {short(value)}")
+    if bound is not None and abs(value) > bound:
+        raise ScenarioError(f"{source}: {prefix}.{key} must be within +-{bound:g}, got {value!r}")
     if positive and value <= 0:
         raise ScenarioError(f"{source}: {prefix}.{key} must be > 0, got {value!r}")
     if lo is not None and value < lo:
@@ -171,8 +176,8 @@ def parse_scenario(data, source="scenario"):
         teach_speed=_number(teach, "speed", 0.5, source, "teach", positive=True),
         teach_lookahead=_number(teach, "lookahead", 1.0, source, "teach", positive=True),
         itinerary=list(itinerary),
-        start_offset=_number(repeat, "start_offset", 0.0, source, "repeat"),
-        start_yaw_deg=_number(repeat, "start_yaw_deg", 0.0, source, "repeat"),
+        start_offset=_number(repeat, "start_offset", 0.0, source, "repeat", bound=MAX_START_OFFSET_M),
+        start_yaw_deg=_number(repeat, "start_yaw_deg", 0.0, source, "repeat", bound=MAX_START_YAW_DEG),
         appearance=dict(repeat.get("appearance", {}) or {}),
         teach_appearance=dict(data.get("teach_appearance", {}) or {}),
         timeout=_number(repeat, "timeout", 300.0, source, "repeat", positive=True),

@@ -101,7 +101,7 @@ def replay(path, url, speed=1.0, err=sys.stderr):
     return sent
 
 
-def _number_type(kind, lower, name):
+def number_type(kind, lower, name):
     """An argparse type: a finite ``kind`` >= ``lower``."""
     def parse(text):
         try:
@@ -118,11 +118,20 @@ class OneLineUsageParser(argparse.ArgumentParser):
     """argparse, but a usage mistake is one line (``prog: error: ...``) and status 2.
 
     For the CLIs of xenocan and the packages on it that do not use omnicam
-    (rosstuhl_base's safety_table); the others use omnicam.cli_args.OneLineParser.
+    (rosstuhl_base's safety_table); the others use omnicam.cli_args.OneLineParser.  A message quoting
+    a huge argument is cut in the middle to about 400 characters.
     """
 
     def error(self, message):
-        self.exit(2, f"{self.prog}: error: {message}\n")
+        self.exit(2, f"{self.prog}: error: {cut_message(message)}\n")
+
+
+def cut_message(message, limit=400):
+    """``message`` on one line, its middle cut when longer than ``limit`` characters (as omnicam.cli_args's)."""
+    message = " ".join(str(message).split())
+    if len(message) <= limit:
+        return message
+    return f"{message[:limit // 2]}... ({len(message)} characters) ...{message[-limit // 4:]}"
 
 
 def main(argv=None):
@@ -131,12 +140,12 @@ def main(argv=None):
     d = sub.add_parser("dump", help="print (and log) the frames on a transport")
     d.add_argument("url", help="socketcan://can0, udp://127.0.0.1:47001, ...")
     d.add_argument("--log", help="also write a candump -L log file (python-can's CanutilsLogWriter)")
-    d.add_argument("--count", type=_number_type(int, 1, "--count"), help="stop after this many frames")
-    d.add_argument("--duration", type=_number_type(float, 0.0, "--duration"), help="stop after this many seconds")
+    d.add_argument("--count", type=number_type(int, 1, "--count"), help="stop after this many frames")
+    d.add_argument("--duration", type=number_type(float, 0.0, "--duration"), help="stop after this many seconds")
     r = sub.add_parser("replay", help="send the frames of a candump log to a transport")
     r.add_argument("log", help="candump -L or classic candump file")
     r.add_argument("url", help="udp://127.0.0.1:0?peer=127.0.0.1:47000, socketcan://vcan0, ...")
-    r.add_argument("--speed", type=_number_type(float, 0.0, "--speed"), default=1.0,
+    r.add_argument("--speed", type=number_type(float, 0.0, "--speed"), default=1.0,
                    help="time scale (2: twice as fast; 0: no pauses)")
     args = parser.parse_args(argv)
     try:
@@ -147,6 +156,6 @@ def main(argv=None):
             sent = replay(args.log, args.url, args.speed)
             print(f"xenocan replay: {sent} frames sent", file=sys.stderr)
     except (ValueError, RuntimeError, OSError) as exc:  # LogFormatError is a ValueError
-        print(f"xenocan {args.command}: {exc}", file=sys.stderr)
+        print(cut_message(f"xenocan {args.command}: {exc}"), file=sys.stderr)
         return 2
     return 0

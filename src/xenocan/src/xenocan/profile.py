@@ -6,6 +6,7 @@ byte index beyond 7) are errors that name the key and the file.
 """
 import math
 import os
+import re
 import stat
 
 import yaml
@@ -24,6 +25,23 @@ _INT_FIELDS = ("joystick_active_id", "joystick_redirected_id", "sdo_id", "gear_b
                "horn_byte", "horn_pressed_value", "battery_id", "indicators_id", "indicators_byte",
                "left_blinker_mask", "right_blinker_mask", "hazard_mask", "nmt_id", "autonomous_gear")
 FIELDS = ("name",) + _INT_FIELDS + _BYTES_FIELDS + _FLOAT_FIELDS + _BOOL_FIELDS + ("keep_alive_frames",)
+
+
+MAX_FLOW_DEPTH = 100            # brackets nested deeper: refused before PyYAML parses (see safe_load_bounded)
+
+
+def safe_load_bounded(text):
+    """``yaml.safe_load(text)``, but brackets / braces nested over MAX_FLOW_DEPTH deep are a ``yaml.YAMLError``
+    at once: PyYAML takes time quadratic in the depth (seconds at 1000) before its own RecursionError.
+    Brackets inside strings count too (no profile nests a hundred of them).  The same rule as
+    omnicam.text_files.load_yaml, for the packages below omnicam (this one and rosstuhl_base's gps_imu)."""
+    depth = deepest = 0
+    for c in re.sub(r"[^\[\]{}]", "", text):
+        depth = depth + 1 if c in "[{" else max(depth - 1, 0)
+        deepest = max(deepest, depth)
+        if deepest > MAX_FLOW_DEPTH:
+            raise yaml.YAMLError(f"lists or mappings nested more than {MAX_FLOW_DEPTH} deep")
+    return yaml.safe_load(text)
 
 
 def default_profile_path():
@@ -112,7 +130,7 @@ def load_profile(path):
             raw = stream.read(MAX_PROFILE_BYTES + 1)
         if len(raw) > MAX_PROFILE_BYTES:
             raise ProfileError(f"{path}: larger than {MAX_PROFILE_BYTES} bytes: not a chair profile")
-        values = yaml.safe_load(raw.decode("utf-8"))
+        values = safe_load_bounded(raw.decode("utf-8"))
     except OSError as exc:
         raise ProfileError(f"{path}: cannot read ({exc.strerror})") from None
     except UnicodeDecodeError:
