@@ -177,6 +177,13 @@ def test_unwrap_refuses_wrong_image():
         unwrap.unwrap(np.zeros((160, 200), np.uint8), m.with_vfov(-80, -60))
 
 
+@pytest.mark.parametrize("vfov", [(float("nan"), 40.0), (-10.0, float("nan")), (float("-inf"), 40.0)])
+def test_a_vfov_must_be_finite(vfov):
+    """``with_vfov(nan, ...)`` was accepted (NaN fails no comparison; issue 21.7)."""
+    with pytest.raises(models.CalibrationError, match="min_fov_deg, max_fov_deg: must be finite"):
+        naive().with_vfov(*vfov)
+
+
 @pytest.mark.parametrize("dtype", ["<u1", "=u1", "<f4", "=f4"])
 def test_unwrap_takes_equivalent_byte_order_tagged_dtypes(dtype):
     """Images decoded from messages carry '<u1'-style dtypes: equal to the native ones, other objects."""

@@ -197,6 +197,18 @@ def test_images_of_2_or_5_channels_are_a_value_error(channels):
         to_gray(np.zeros((4, 4, channels), np.uint8))
 
 
+@pytest.mark.parametrize("shape", [(160, 200, 2), (160, 200, 5), (160, 200, 3, 1), (0, 200)])
+def test_pipeline_apply_refuses_an_image_of_the_wrong_shape_at_its_entry(shape):
+    """A 5-channel image reached OpenCV's resize (an assertion traceback); a 2-channel one was refused
+    only after the unwrap, with the unwrapped shape (issue 21.7)."""
+    m = models.NaiveModel(width=200, height=160, pole=(99.5, 80.0), radius=75.0, border_radius=80.0,
+                          fov_rad=np.radians(200))
+    p = Pipeline([{"Unwrap": None}, {"LowResolution": {"azimuth_resolution": 10.0, "elevation_resolution": 10.0}}])
+    with pytest.raises(PipelineError, match=r"an image is \(H, W\) or \(H, W, 1\|3\|4\) channels, got shape "
+                       + repr(shape).replace("(", r"\(").replace(")", r"\)")):
+        p.apply(np.zeros(shape, np.uint8), m)
+
+
 @pytest.mark.parametrize("definition, param", [
     ([{"Unwrap": {"width": 1000000, "height": 100}}], "width"),
     ([{"Unwrap": {"width": 10000, "height": 10000}}], "width"),

@@ -92,6 +92,9 @@ class CameraModel(ABC):
             raise CalibrationError(f"radius: must be > 0, got {self.radius!r}")
         if not np.isfinite(self.mount_yaw_deg):
             raise CalibrationError(f"mount_yaw_deg: must be a finite angle, got {self.mount_yaw_deg!r}")
+        if not (np.isfinite(self.min_fov_deg) and np.isfinite(self.max_fov_deg)):   # NaN passed the test below
+            raise CalibrationError(f"min_fov_deg, max_fov_deg: must be finite elevations [deg], got "
+                                   f"{self.min_fov_deg!r}, {self.max_fov_deg!r}")
         if self.min_fov_deg > self.max_fov_deg:
             raise CalibrationError(f"min_fov_deg {self.min_fov_deg} > max_fov_deg {self.max_fov_deg}")
 

@@ -513,6 +513,10 @@ class Pipeline:
         (:func:`assumed_panorama_model` of the image).
         """
         image = np.asarray(image)
+        # Checked at the entry: a 5-channel image reached OpenCV's resize (an assertion traceback), a
+        # 2-channel one was refused only after the unwrap, naming a shape the caller never gave.
+        if image.ndim not in (2, 3) or (image.ndim == 3 and image.shape[2] not in (1, 3, 4)) or 0 in image.shape:
+            raise PipelineError(f"an image is (H, W) or (H, W, 1|3|4) channels, got shape {image.shape}")
         if self.source == "panorama":
             if model is None:
                 model = assumed_panorama_model(image)
