@@ -66,7 +66,7 @@ def test_bad_folders_are_refused_and_leave_nothing(taught, tmp_path):
     with pytest.raises(FolderError, match="no PNG"):
         import_memory(str(tmp_path), taught, "x")
     (tmp_path / "000000.png").write_bytes(b"not a png")
-    with pytest.raises(FolderError, match="not a readable image"):
+    with pytest.raises(FolderError, match="000000.png: not an image OpenCV can read"):
         import_memory(str(tmp_path), taught, "x")
     assert not os.path.exists(taught.bag_path(st.SNAPSHOTS, "x") + ".active")
     assert "x" not in taught.sessions(st.SNAPSHOTS)
@@ -80,6 +80,43 @@ def test_bad_folders_are_refused_and_leave_nothing(taught, tmp_path):
         f.write("000001.png,1.0,0,0,0,0,0,0,1\n")     # a stamp going backwards
     with pytest.raises(FolderError, match="stamps must increase"):
         import_memory(str(out), taught, "y")
+
+
+def _odometry_count(storage, session):
+    import rosbag
+    with rosbag.Bag(storage.bag_path(st.SNAPSHOTS, session)) as bag:
+        return bag.get_message_count(st.ODOM_TOPIC)
+
+
+def test_a_folder_with_gps_keeps_its_odometry(taught, tmp_path):
+    """gps.csv's rows once replaced odometry.csv's: every pose of such a folder was dropped without a word."""
+    folder = tmp_path / "vm"
+    export_memory(taught, "taught", str(folder))
+    with open(folder / "gps.csv", "w") as f:
+        f.write("file,stamp,latitude,longitude,altitude\n")
+        f.writelines(f"{k:06d}.png,,52.5,13.3,40\n" for k in range(7))
+    assert import_memory(str(folder), taught, "with_gps") == 7
+    assert _odometry_count(taught, "with_gps") == _odometry_count(taught, "taught") == 7
+
+
+@pytest.mark.parametrize("csv_name, change, message", [
+    ("odometry.csv", lambda t: t.replace(",0.5,", ",nan,", 1),
+     r"odometry.csv, '000001.png': x: must be a finite number"),
+    ("odometry.csv", lambda t: t.replace(",0.5,", ",abc,", 1), r"'000001.png': x: must be a finite number, got 'abc'"),
+    ("odometry.csv", lambda t: t + "000099.png,99.0,0,0,0,0,0,0,1\n", r"'000099.png' is not a snapshot"),
+    ("odometry.csv", lambda t: t.replace(",y,", ",why,"), r"odometry.csv: needs columns file, stamp, x, y"),
+    ("odometry.csv", lambda t: t[:40] + "\0" + t[40:], r"odometry.csv: not a CSV file \(NUL byte"),
+    ("places.csv", lambda t: t + "000002.png\n", r"places.csv: 000002.png: no place name"),
+])
+def test_bad_csv_values_are_one_line_naming_file_snapshot_and_key(taught, tmp_path, csv_name, change, message):
+    folder = tmp_path / "vm"
+    export_memory(taught, "taught", str(folder))
+    path = folder / csv_name
+    path.write_text(change(path.read_text()))
+    with pytest.raises(FolderError, match=message) as info:
+        import_memory(str(folder), taught, "bad")
+    assert "\n" not in str(info.value) and len(str(info.value)) < 600
+    assert "bad" not in taught.sessions(st.SNAPSHOTS)
 
 
 def test_localize_and_import_take_the_same_files_of_a_folder(taught, tmp_path):

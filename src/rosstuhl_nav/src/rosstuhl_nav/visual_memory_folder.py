@@ -15,6 +15,8 @@ written losslessly in the image's own encoding (8-bit grey or BGR,
 16-bit grey).
 """
 import csv
+import io
+import math
 import os
 
 
@@ -136,12 +138,55 @@ def export_memory(storage, session, folder):
     return len(names)
 
 
-def _read_csv(path, columns):
-    with open(path, newline="") as f:
-        rows = list(csv.DictReader(f))
-    if rows and not set(columns) <= set(rows[0]):
-        raise FolderError(f"{path}: needs columns {', '.join(columns)}, has {', '.join(rows[0])}")
+MAX_CSV_BYTES = 64 << 20      # a folder's CSV at most (10^5 snapshots take about 10 MB)
+
+
+def _read_csv(path, columns, names=None):
+    """The rows of ``path`` as dicts; FolderError naming the file for a FIFO, device, binary or huge file,
+    a CSV syntax error (NUL bytes, a field over 128 KB), a header without ``columns`` or, given the
+    folder's snapshot ``names``, a row for a file that is not one of them (a CSV of another folder)."""
+    from omnicam.text_files import one_line, read_text, short
+    text = read_text(path, MAX_CSV_BYTES, FolderError, "CSV file")
+    if "\0" in text:          # Python's csv takes NUL bytes since 3.11; in a CSV they are damage
+        raise FolderError(f"{path}: not a CSV file (NUL byte at character {text.index(chr(0))})")
+    try:
+        reader = csv.DictReader(io.StringIO(text, newline=""))
+        rows = list(reader)
+    except csv.Error as exc:
+        raise FolderError(f"{path}: not a CSV file ({one_line(exc)})") from None
+    if reader.fieldnames is not None and not set(columns) <= set(reader.fieldnames):
+        raise FolderError(f"{path}: needs columns {', '.join(columns)}, has "
+                          f"{one_line(', '.join(map(str, reader.fieldnames)))}")
+    stranger = next((r["file"] for r in rows if names is not None and r["file"] not in names), None)
+    if stranger is not None or any(r["file"] is None for r in rows):
+        raise FolderError(f"{path}: {short(stranger)} is not a snapshot of the folder")
     return rows
+
+
+def _number(path, row, key, default=None):
+    """``row[key]`` as a finite float (``default`` when empty or absent); FolderError naming file, row and key."""
+    from omnicam.text_files import short
+    text = row.get(key)
+    if default is not None and not text:
+        return default
+    try:
+        value = float(text)
+    except (TypeError, ValueError):
+        value = math.nan
+    if not math.isfinite(value):
+        raise FolderError(f"{path}, {short(row.get('file'))}: {key}: must be a finite number, got {short(text)}")
+    return value
+
+
+def _read_snapshot(path):
+    """The image at ``path`` (omnicam.image_files.read_image: a PNG or JPEG cut short is refused before
+    OpenCV prints libpng's own line); FolderError naming the file."""
+    from omnicam.errors import UserError
+    from omnicam.image_files import read_image
+    try:
+        return read_image(path)
+    except UserError as exc:
+        raise FolderError(str(exc)) from None
 
 
 def import_memory(folder, storage, session, period=1.0):
@@ -150,7 +195,6 @@ def import_memory(folder, storage, session, period=1.0):
     Snapshots without a stamp in odometry.csv get one ``period`` seconds
     apart.  Never overwrites an existing session.  Returns the snapshot count.
     """
-    import cv2
     import rosbag
     from nav_msgs.msg import Odometry
     from sensor_msgs.msg import Image, NavSatFix
@@ -168,11 +212,11 @@ def import_memory(folder, storage, session, period=1.0):
     rows = {}
     odo_path = os.path.join(folder, "odometry.csv")
     if os.path.exists(odo_path):
-        rows = {r["file"]: r for r in _read_csv(odo_path, ["file", "stamp", "x", "y"])}
+        rows = {r["file"]: r for r in _read_csv(odo_path, ["file", "stamp", "x", "y"], set(names))}
     gps = {}
-    if os.path.exists(os.path.join(folder, "gps.csv")):
-        rows = _read_csv(os.path.join(folder, "gps.csv"), ["file", "latitude", "longitude", "altitude"])
-        gps = {r["file"]: r for r in rows}
+    gps_path = os.path.join(folder, "gps.csv")
+    if os.path.exists(gps_path):     # (its rows once replaced odometry.csv's: a KeyError on 'x')
+        gps = {r["file"]: r for r in _read_csv(gps_path, ["file", "latitude", "longitude", "altitude"], set(names))}
     info = None
     if os.path.exists(os.path.join(folder, "camera.yaml")):
         from omnicam import models
@@ -181,9 +225,10 @@ def import_memory(folder, storage, session, period=1.0):
         except ValueError as exc:
             raise FolderError(str(exc)) from None
     try:
-        stamps = [parse_stamp(rows[n]["stamp"]) if n in rows else None for n in names]
+        stamps = [parse_stamp(rows[n]["stamp"] or "") if n in rows else None for n in names]
     except ValueError as exc:
-        raise FolderError(f"{odo_path}: {exc}") from None
+        from omnicam.text_files import one_line
+        raise FolderError(f"{odo_path}: {one_line(exc)}") from None
     start = max([s for s in stamps if s is not None], default=0) + int(period * 1e9)
     for k, s in enumerate(stamps):
         if s is None:
@@ -194,9 +239,7 @@ def import_memory(folder, storage, session, period=1.0):
     try:
         with rosbag.Bag(target + ".active", "w") as bag:
             for name, stamp in zip(names, stamps):
-                arr = cv2.imread(os.path.join(folder, name), cv2.IMREAD_UNCHANGED)
-                if arr is None:
-                    raise FolderError(f"{os.path.join(folder, name)}: not a readable image")
+                arr = _read_snapshot(os.path.join(folder, name))
                 t = ns_to_time(stamp)
                 img = to_image_msg(arr, msg_class=Image)
                 img.header.stamp = t
@@ -210,26 +253,28 @@ def import_memory(folder, storage, session, period=1.0):
                     o.header.stamp = t
                     o.header.frame_id = "odom"
                     p, q = o.pose.pose.position, o.pose.pose.orientation
-                    try:
-                        p.x, p.y = float(r["x"]), float(r["y"])
-                        p.z = float(r.get("z") or 0.0)
-                        q.x, q.y, q.z = (float(r.get(k) or 0.0) for k in ("qx", "qy", "qz"))
-                        q.w = float(r.get("qw") or 1.0)
-                    except ValueError as exc:
-                        raise FolderError(f"{odo_path}, {name}: {exc}") from None
+                    p.x, p.y = _number(odo_path, r, "x"), _number(odo_path, r, "y")
+                    p.z = _number(odo_path, r, "z", 0.0)
+                    q.x, q.y, q.z = (_number(odo_path, r, k, 0.0) for k in ("qx", "qy", "qz"))
+                    q.w = _number(odo_path, r, "qw", 1.0)
                     bag.write(st.ODOM_TOPIC, o, t)
                 if name in gps:
                     g = gps[name]
-                    bag.write("gps/fix", NavSatFix(header=img.header, latitude=float(g["latitude"]),
-                                                   longitude=float(g["longitude"]), altitude=float(g["altitude"])), t)
+                    fix = [_number(gps_path, g, k) for k in ("latitude", "longitude", "altitude")]
+                    bag.write("gps/fix", NavSatFix(header=img.header, latitude=fix[0], longitude=fix[1],
+                                                   altitude=fix[2]), t)
         places_csv = os.path.join(folder, "places.csv")
         if os.path.exists(places_csv):
             by_name = dict(zip(names, stamps))
             marks = []
-            for r in _read_csv(places_csv, ["file", "place"]):
-                if r["file"] not in by_name:
-                    raise FolderError(f"{places_csv}: {r['file']} is not a snapshot of the folder")
-                marks.append((r["place"], parse_stamp(r["stamp"]) if r.get("stamp") else by_name[r["file"]]))
+            for r in _read_csv(places_csv, ["file", "place"], set(names)):
+                if not r["place"]:
+                    raise FolderError(f"{places_csv}: {r['file']}: no place name")
+                try:
+                    marks.append((r["place"], parse_stamp(r["stamp"]) if r.get("stamp") else by_name[r["file"]]))
+                except ValueError as exc:
+                    from omnicam.text_files import one_line
+                    raise FolderError(f"{places_csv}: {one_line(exc)}") from None
             with rosbag.Bag(storage.bag_path(st.PLACES, session), "w") as bag:
                 for place, stamp in sorted(marks, key=lambda m: m[1]):
                     bag.write(st.PLACE_TOPIC, String(data=place), ns_to_time(stamp))

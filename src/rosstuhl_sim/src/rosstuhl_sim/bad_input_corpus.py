@@ -277,6 +277,98 @@ def _teaching(folder):
     return cases
 
 
+_ODOMETRY = ("file,stamp,x,y,z,qx,qy,qz,qw\n000000.png,1.000000000,0,0,0,0,0,0,1\n"
+             "000001.png,2.000000000,0.5,0,0,0,0,0,1\n000002.png,3.000000000,1.0,0,0,0,0,0,1\n")
+_GPS = ("file,stamp,latitude,longitude,altitude\n000000.png,1.000000000,52.5,13.3,40\n"
+        "000001.png,2.000000000,52.5,13.3,40\n")
+_PLACES = "file,stamp,place\n000000.png,1.000000000,A\n000002.png,3.000000000,B\n"
+
+
+def _memory_folder(folder, k, files=None, links=None):
+    """A visual memory folder ``folder/case<k>`` (3 snapshots, odometry.csv, places.csv, camera.yaml)
+    with ``files`` ({name: bytes or text}) replacing or adding files and ``links`` ({name: path}) as
+    symbolic links to variant files; returns (folder, its pending file paths)."""
+    import cv2
+    import numpy as np
+    case = os.path.join(folder, f"case{k}")
+    contents = {f"00000{i}.png": cv2.imencode(".png", np.full((8, 8), 60 * i, np.uint8))[1].tobytes()
+                for i in range(3)}
+    contents.update({"odometry.csv": _ODOMETRY, "places.csv": _PLACES,
+                     "camera.yaml": read("rosstuhl_sim", "config", "sim_fisheye.yaml")})
+    contents.update(files or {})
+    paths = [write(os.path.join(case, name), data) for name, data in contents.items()
+             if name not in (links or {}) and data is not None]
+    os.makedirs(case, exist_ok=True)
+    for name, target in (links or {}).items():
+        link = os.path.join(case, name)
+        if not os.path.lexists(link):
+            os.symlink(target, link)
+    return case, paths
+
+
+def _import(case):
+    import tempfile
+
+    from rosstuhl_nav.storage import Storage
+    from rosstuhl_nav.visual_memory_folder import import_memory
+    root = tempfile.mkdtemp(prefix="import_", dir=os.path.dirname(case))
+    return import_memory(case, Storage(root), "s")
+
+
+@fmt("memory folder (memory import)")
+def _memory_import(folder):
+    from rosstuhl_nav.errors import NavError
+    name = "memory folder (memory import)"
+    cases = []
+
+    def add(label, names, probe=False, **changes):
+        case, paths = _memory_folder(folder, len(cases), **changes)
+        where = tuple(os.path.join(case, n) if n else case for n in names)
+        cases.append(loader_case(name, label, lambda: _import(case), NavError, names=where, probe=probe,
+                                 files=paths))
+    add("the good folder", (), probe=True)
+    add("with gps.csv (valid)", (), probe=True, files={"gps.csv": _GPS})
+    for csv_name, good in (("odometry.csv", _ODOMETRY), ("places.csv", _PLACES), ("gps.csv", _GPS),
+                           ("camera.yaml", None)):
+        good = good or read("rosstuhl_sim", "config", "sim_fisheye.yaml")
+        sub = os.path.join(folder, csv_name.replace(".", "_"))
+        os.makedirs(sub, exist_ok=True)
+        for label, path, probe in file_variants(sub, good, suffix=os.path.splitext(csv_name)[1]):
+            # A missing or empty optional file is no file: the folder imports without it.
+            probe = probe or label in ("missing file", "empty file", "/dev/null")
+            realize_first = [path] if os.path.dirname(path) == sub else []
+            case, paths = _memory_folder(folder, len(cases), links={csv_name: path})
+            cases.append(loader_case(name, f"{csv_name}: {label}", lambda c=case: _import(c), NavError,
+                                     names=(os.path.join(case, csv_name),), probe=probe,
+                                     files=paths + realize_first))
+    odometry_rows = {
+        "x is NaN": _ODOMETRY.replace("0.5,0,0", "nan,0,0"), "x is a word": _ODOMETRY.replace("0.5,0,0", "abc,0,0"),
+        "y is missing in a row": _ODOMETRY.replace("0.5,0,0,0,0,0,1", "0.5"),
+        "qw is inf": _ODOMETRY.replace("0.5,0,0,0,0,0,1", "0.5,0,0,0,0,0,inf"),
+        "a stamp is a word": _ODOMETRY.replace("2.000000000", "two"),
+        "a 1 MB stamp": _ODOMETRY.replace("2.000000000", "9" * MB),
+        "stamps decrease": _ODOMETRY.replace("3.000000000", "1.500000000"),
+        "no y column": _ODOMETRY.replace(",y,", ",why,"),
+    }
+    for label, text in odometry_rows.items():
+        add(f"odometry.csv: {label}", ("odometry.csv",), files={"odometry.csv": text})
+    for label, text in {"latitude is a word": _GPS.replace("52.5,13.3,40\n000001", "north,13.3,40\n000001"),
+                        "altitude is NaN": _GPS.replace(",40\n", ",nan\n", 1)}.items():
+        add(f"gps.csv: {label}", ("gps.csv",), files={"gps.csv": text})
+    for label, text in {"a file that is no snapshot": _PLACES.replace("000002.png", "000009.png"),
+                        "a place without a name": _PLACES.replace(",B\n", ",\n"),
+                        "a stamp is a word": _PLACES.replace("3.000000000", "three"),
+                        "a short row": _PLACES + "000001.png\n"}.items():
+        add(f"places.csv: {label}", ("places.csv",), files={"places.csv": text})
+    add("places.csv: a 1 MB place name", (), probe=True, files={"places.csv": _PLACES.replace(",B", "," + "B" * MB)})
+    add("a snapshot cut short", ("000001.png",), files={"000001.png": b"\x89PNG\r\n\x1a\n\x00\x00\x00\rIHDR"})
+    add("a snapshot of binary garbage", ("000001.png",), files={"000001.png": bytes(range(256)) * 4})
+    missing = os.path.join(folder, "no_such_folder")
+    cases.append(loader_case(name, "a missing folder", lambda: _import(missing), NavError, names=(missing,)))
+    add("no snapshots", ("",), files={f"00000{i}.png": None for i in range(3)})
+    return cases
+
+
 @fmt("evaluation result HDF5 (omnicam)")
 def _result(folder):
     from omnicam.errors import OmnicamError
