@@ -97,3 +97,16 @@ def test_a_clock_that_goes_back_starts_the_commands_again():
     probe.on_cmd_vel(0.5, (0.5, 0.1))                            # a new sim time
     probe.on_hypothesis(0.4, 0.38, (0.5, 0.1))
     assert probe.summary()["stamp_to_cmd_vel"]["max_ms"] == pytest.approx(120.0)
+
+
+@pytest.mark.parametrize("values, message", [
+    ({"out": [1, 2]}, "~out: expected a string"),
+    ({"controller": ""}, "~controller must not be empty"),
+    ({"controller": "x" * 5000}, "~controller must be at most"),
+])
+def test_the_nodes_parameters_are_checked(values, message):
+    """``~out`` as a list was taken (and the node ran on), ``~controller`` a traceback (issue 21.7's table)."""
+    from rosstuhl_base.node_params import read_params
+    from rosstuhl_sim.latency_probe import LatencyProbeNodeParams
+    with pytest.raises(ValueError, match=message):
+        read_params(LatencyProbeNodeParams, lambda name, default: values.get(name[1:], default))

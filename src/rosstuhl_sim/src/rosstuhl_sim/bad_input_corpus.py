@@ -411,6 +411,7 @@ def _base_param_classes():
     from rosstuhl_base.xeno_interface import XenoInterfaceNodeParams
     from rosstuhl_gui.gui_params import GuiNodeParams
     from rosstuhl_gui.route_views import RouteViewsNodeParams
+    from rosstuhl_sim.latency_probe import LatencyProbeNodeParams
     from rosstuhl_sim.sim_camera import SimCameraNodeParams
     from rosstuhl_sim.sim_chair import SimChairNodeParams
     return [("wheel_odometry", WheelOdometryNodeParams), ("gps_imu", GpsImuNodeParams),
@@ -419,7 +420,7 @@ def _base_param_classes():
             ("xeno_interface", XenoInterfaceNodeParams), ("teleop_key", TeleopKeyNodeParams),
             ("omnicam_info_publisher", OmnicamInfoPublisherNodeParams), ("pipeline", PipelineNodeParams),
             ("sim_chair", SimChairNodeParams), ("sim_camera", SimCameraNodeParams), ("gui", GuiNodeParams),
-            ("route_views", RouteViewsNodeParams)]
+            ("route_views", RouteViewsNodeParams), ("latency_probe", LatencyProbeNodeParams)]
 
 
 def _param_values(default):

@@ -24,10 +24,24 @@ the node) to report each node's share of a core over the repeat (the
 first to the last hypothesis).  Times in seconds; figures in ms.
 """
 import bisect
+from dataclasses import dataclass
 
 import numpy as np
 
+from rosstuhl_base.node_params import check_text
+
 MATCH_WINDOW_S = 1.0   # [s] a command later than this after a hypothesis is not its command
+
+
+@dataclass(frozen=True)
+class LatencyProbeNodeParams:
+    """The latency_probe node's parameters (``~<field>``, read with rosstuhl_base.node_params)."""
+    out: str = ""                                  # JSON file the summary is written to at shutdown ("": none)
+    controller: str = "/route_following_controller"   # the route-following controller's node name
+
+    def check(self):
+        check_text("out", self.out, empty=True)
+        check_text("controller", self.controller)
 
 
 def spread(values_s):
