@@ -64,7 +64,7 @@ CASES = [
     ("pipeline-binary", case("omnicam", "compare", "--pipeline", "{d}/binary.yaml", "{d}/omni.png",
                              "{d}/omni.png"), "not a text file"),
     ("pipeline-nested", case("omnicam", "compare", "--pipeline", "{d}/nested.yaml", "{d}/omni.png",
-                             "{d}/omni.png"), "nested too deeply"),
+                             "{d}/omni.png"), "nested more than 100 deep"),
     ("bench-repeats-0", case("omnicam", "bench", "--repeats", "0"), "--repeats"),
     ("localize-threads-minus-3", case("omnicam", "localize", "--pipeline", "{d}/pano.yaml", "--memory",
                                       "{d}/memory", "--threads", "-3", "{d}/omni.png"), "--threads"),
