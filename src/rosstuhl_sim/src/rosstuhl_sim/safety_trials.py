@@ -36,6 +36,11 @@ from rosstuhl_gui.udp_proxy import ProxyCore, ProxyParams
 from rosstuhl_gui.udp_server import UdpServer, open_socket
 
 TARGET_S = 0.5          # CI bound (safety.test): every stop path to standstill within this
+# [s] the earliest a path can make the chair brake after its event: its timeout, less one 50 Hz frame
+# where the timeout runs from the last frame before the event.  A trial whose chair began braking
+# sooner was stopped by something else (one of the trials' own publishers late on a loaded machine).
+EARLIEST_BRAKING_S = {"source_silent": 0.15, "cmd_vel_silent": 0.15, "hold_to_run_lapsed": 0.15,
+                      "velocity_controller_killed": 0.08, "xeno_interface_killed": 0.08, "can_link_lost": 0.08}
 TABLE_TARGET_S = 0.25   # issue 21.5's target, printed in the table (see docs/base.md for what bounds it)
 BRAKING_DROP = 0.03     # [m/s] below the cruise speed: braking (the sim's speed noise is 1 %, 0.005 m/s)
 CRUISE_FRACTION = 0.9   # of the 0.5 m/s cruise: a trial whose event finds the chair slower is made again
@@ -141,7 +146,7 @@ class Driver(threading.Thread):
         self.sources = {}    # name -> [publisher, value, publishing]
         self.lock = threading.Lock()
         self.last_cmd = None
-        self.last_sent = None      # [s, monotonic] after the last round of stop sources
+        self.last_sent = {}        # source -> [s, monotonic] just after its last message was published
         self.add_source("user_stop", False)
         self.start()
 
@@ -163,10 +168,10 @@ class Driver(threading.Thread):
                     twist.linear.x, twist.angular.z = self.linear, self.angular
                     self.cmd.publish(twist)
                     self.last_cmd = time.monotonic()
-                for pub, value, publishing in self.sources.values():
+                for name, (pub, value, publishing) in self.sources.items():
                     if publishing:
                         pub.publish(Bool(value))
-                self.last_sent = time.monotonic()
+                        self.last_sent[name] = time.monotonic()
             time.sleep(1.0 / self.rate)
 
 
@@ -269,7 +274,7 @@ class Trials:
         self.new_sources = 0
         self.last_braking = None    # seconds from the last trial's event to its first braking (None: not seen)
         self.last_cruise = 0.0      # [m/s] the speed just before the last trial's event
-        self.not_cruising = 0       # trials made again: the chair was already slowing at the event
+        self.not_cruising = 0       # trials made again: a stop began before the path could act (void_trial)
         self.link_pub = rospy.Publisher("sim/can_link", Bool, queue_size=1, latch=True)
         self.controller_status = "ok"    # velocity_controller/status (latched): "ok" or its fault
         self.faults_acknowledged = 0     # controller faults cleared by a zero command in cruise()
@@ -412,7 +417,7 @@ class Trials:
         self.cruise()
         with self.driver.lock:
             self.driver.sources["user_stop"][2] = False
-            t0 = self.driver.last_sent     # its last message: the silence began there
+            t0 = self.driver.last_sent["user_stop"]     # its last message: the silence began there
         return self.until_halted(t0)
 
     def cmd_vel_silent(self):
@@ -465,20 +470,22 @@ class Trials:
              "velocity_controller_killed", "xeno_interface_killed", "can_link_lost", "hold_to_run_lapsed")
 
     def run(self, trials, paths=PATHS, log=print):
-        """{path: [(seconds to standstill, seconds to the first braking or None) per trial]}.
+        """{path: [(seconds to standstill, seconds to the first braking or None) per trial]}, in ``paths``' order.
 
-        ``log`` sees each figure as it comes.
+        ``log`` sees each figure as it comes.  The new-source trials run last: each leaves one more live
+        source that the trials' driver thread must keep publishing, and on a loaded machine every one of
+        them is one more chance of a stop by silence in the trials that follow.
         """
-        results = {}
-        for path in paths:
-            results[path] = []
+        results = {path: [] for path in paths}
+        for path in sorted(paths, key=lambda p: p == "new_source_true"):
             while len(results[path]) < trials:
                 took = getattr(self, path)()
-                if self.last_cruise < CRUISE_FRACTION * 0.5:
-                    # Already slowing at the event: a stop before it (a publisher late on the loaded
-                    # machine, silence of > ~timeout); not this path's figure.  Counted, made again.
+                void = self.void_trial(path)
+                if void:
+                    # A stop before this path's event could act (a publisher late on the loaded machine):
+                    # not this path's figure.  Counted, made again.
                     self.not_cruising += 1
-                    log(f"{path}: not cruising at the event ({self.last_cruise:.2f} m/s): trial made again")
+                    log(f"{path}: {void}: trial made again")
                     if self.not_cruising > 10 * trials:
                         raise AssertionError(f"{path}: the chair kept stopping before the event")
                     continue
@@ -487,6 +494,15 @@ class Trials:
                 log(f"{path} trial {len(results[path])}: {took:.3f} s (braking after "
                     + ("?" if braking is None else f"{braking:.3f} s") + ")")
         return results
+
+    def void_trial(self, path):
+        """Why the last trial of ``path`` measured something else ('' if it did not)."""
+        if self.last_cruise < CRUISE_FRACTION * 0.5:
+            return f"not cruising at the event ({self.last_cruise:.2f} m/s)"
+        earliest = EARLIEST_BRAKING_S.get(path, 0.0)
+        if self.last_braking is not None and self.last_braking < earliest:
+            return f"braking {self.last_braking:.3f} s after the event, before this path can act ({earliest} s)"
+        return ""
 
     # --- issue 21.4: odometry under encoder noise, and the speed limit ---------------------
     def odometry_under_noise(self, count=100_000, linear=0.3, angular=0.1, seconds=10.0):
