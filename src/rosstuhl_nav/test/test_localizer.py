@@ -293,7 +293,7 @@ def test_bad_gate_parameters_are_refused(field, value):
     (2.0, 14, "localized"),     # 2 m driven since: that is where the chair is
 ])
 def test_a_flat_window_whose_minimum_is_off_odometry_is_doubtful(travel, view_best, state):
-    loc = gated(lost=LostParams(contrast_off=0.9, off_m=1.0))   # the rule is off by default (false aborts)
+    loc = gated(lost=LostParams(contrast_off=0.9, off_m=1.0))   # measured at 1 m (the default is 1.5 m)
     idx = np.arange(5, 16)
     loc.on_result(0.0, idx, 10.0 + np.abs(idx - 10), np.zeros(len(idx)), np.zeros(len(idx), bool))
     loc.on_odometry(0.0, 0.0)

@@ -69,14 +69,12 @@ EVIDENCE_CASES = [
 
 @pytest.mark.parametrize("evidence, doubtful", EVIDENCE_CASES)
 def test_which_results_are_doubtful(evidence, doubtful):
-    with_off_rule = LostDetector(LostParams(contrast_off=0.9))   # the off-odometry rule is off by default
-    assert (with_off_rule.on_evidence(0.0, evidence).state == "slowing") == doubtful
+    assert (LostDetector().on_evidence(0.0, evidence).state == "slowing") == doubtful
 
 
-def test_by_default_off_odometry_alone_is_no_doubt():
-    # It aborted good repeats at contrast 0.92 (the default demo's reversed leg, a short GUI memory).
+def test_the_off_odometry_rule_can_be_switched_off():
     evidence = Evidence(contrast=0.93, off_odometry=True)
-    assert LostDetector().on_evidence(0.0, evidence).state == "localized"
+    assert LostDetector(LostParams(contrast_off=math.inf)).on_evidence(0.0, evidence).state == "localized"
 
 
 def test_failure_is_said_once_with_its_reason():
