@@ -478,14 +478,18 @@ class SimRemotesTest(unittest.TestCase):
             self.assertIn(f"{span} snapshots", reply["plan"])
             end = gui.send("await_end", limit=80, timeout=100)
             bag = os.path.basename(st.Storage(self.root).bag_path(st.SNAPSHOTS, self.taught["gui"]["session"]))
-            read = opens.take().get(bag, 0)
+            # The aligner reads the memory's pack (rosstuhl_nav.packed_memory, written by the tau calibration
+            # after the teach) where one is up to date, else the bag: either counts as the load's one read.
+            session = self.taught["gui"]["session"]
+            read = sum(n for name, n in opens.take().items()
+                       if name == bag or (name.startswith(session + ".") and name.endswith(".pack")))
             m = re.match(r"(arrived|route ended): (.*)$", end["message"])
             self.assertIsNotNone(m, end)
             # One owner of the loaded plan: the image aligner reads the goal's snapshots once (its load), and
             # the GUI's live picture of the matched snapshot comes from it, not from a second read of the bag.
-            rospy.loginfo("sim_remotes: gui repeat: the snapshots bag was opened %d time(s); a matched snapshot "
-                          "was shown in %d of %d picture polls", read, end["pictured"], end["polls"])
-            self.assertEqual(read, 1, "opens of the goal's snapshots bag during the GUI's repeat")
+            rospy.loginfo("sim_remotes: gui repeat: the snapshots bag or its pack was opened %d time(s); a matched "
+                          "snapshot was shown in %d of %d picture polls", read, end["pictured"], end["polls"])
+            self.assertEqual(read, 1, "opens of the goal's snapshots bag or pack during the GUI's repeat")
             self.assertGreater(end["pictured"], end["polls"] // 2, end)
             return m.group(1) == "arrived", m.group(2), None
 
