@@ -58,7 +58,7 @@ localizer:
   failure_time: 3.0                  # [s]
   relocalize: false
   max_advance_per_m: 4.0             # .inf: no bound
-  gate: 1.0                          # [m] .inf: off
+  gate: 0.6                          # [m] .inf: off
   gate_per_m: 0.1                    # [m/m]
   # Lost detection (docs/navigation.md, "When the chair is lost"): slow down, stop, then fail.
   lost_contrast: 0.98                # best / median IDF of the window above this: doubtful; .inf: off

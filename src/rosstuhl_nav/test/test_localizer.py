@@ -236,11 +236,12 @@ def gated(size=30, spacing=0.5, **kw):
 
 @pytest.mark.parametrize("travel, view_best, expected", [
     # Hypothesis 14 (7.0 m along the memory); the chair drives ``travel`` metres and the view's
-    # best match is ``view_best``.  The gate is 7.0 + travel +- (1 + 0.1 * travel) m.
-    (0.3, 11, 13),   # 1.5 m behind (the tight-turn failure): outside [6.27, 8.33]; the best inside is 13
-    (0.3, 13, 13),   # 0.5 m behind, inside: taken (the gate is no ban on going back)
-    (0.3, 16, 16),   # 1 m ahead, inside: taken
-    (1.0, 19, 18),   # 9.5 m: outside [6.9, 9.1]; the best inside is 18 (9.0 m)
+    # best match is ``view_best``.  The gate is 7.0 + travel +- (0.6 + 0.1 * travel) m.
+    (0.3, 11, 14),   # 1.5 m behind (the tight-turn failure): outside [6.67, 7.93]; the best inside is 14
+    (0.3, 15, 15),   # 0.2 m from odometry: taken
+    (0.3, 16, 15),   # 0.7 m ahead of odometry (sim_remotes' repeat that ended 0.86 m short): the best inside
+    (1.0, 15, 15),   # 0.5 m behind odometry, inside [7.3, 8.7]: taken (the gate is no ban on going back)
+    (1.0, 19, 17),   # 9.5 m: outside; the best inside is 17 (8.5 m)
     (2.0, 14, 14),   # the view still matches 14 best after 2 m: it stays (no push by odometry alone)
     (2.0, 11, 14),   # ... and a match 1.5 m behind it is still refused
 ])
@@ -266,7 +267,7 @@ def test_when_the_gate_leaves_nothing_in_the_window_the_other_bounds_apply_alone
     loc = gated(half_window=2, max_advance_per_m=math.inf)
     loc.on_odometry(0.0, 0.0)
     result(loc, 0.0, 4, (2, 7))
-    loc.on_odometry(5.0, 0.0)                     # the gate: 7.0 +- 1.5 m = snapshots 11..17
+    loc.on_odometry(5.0, 0.0)                     # the gate: 7.0 +- 1.1 m = snapshots 12..16
     assert result(loc, 0.1, 3, (2, 7)).hypothesis.index == 3     # none in the window: the bounds alone
 
 

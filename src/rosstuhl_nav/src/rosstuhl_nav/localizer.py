@@ -80,7 +80,7 @@ class LocalizerParams:
     failure_time: float = 3.0    # [s] above tau for longer than this = failure
     relocalize: bool = False     # widen to the whole memory while above tau
     max_advance_per_m: float = 4.0   # snapshots per metre of travel the hypothesis may advance (inf: no bound)
-    gate: float = 1.0            # [m] odometry gate half-width (inf: off)
+    gate: float = 0.6            # [m] odometry gate half-width (inf: off); 1.0 let a view 0.9 m ahead end a route
     gate_per_m: float = 0.1      # [m/m] gate growth per metre of travel since the last change (odometry drift)
     lost: LostParams = field(default_factory=LostParams)   # slow down, stop, fail (its abort_after: failure_time)
 
