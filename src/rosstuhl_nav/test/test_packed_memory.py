@@ -306,3 +306,42 @@ def test_calibrating_a_memory_packs_it_for_the_aligner(tmp_path):
                            pictures=SnapshotPictures(), pack_pipeline=spec)
     assert r.load([MemoryRange("m", T0, T0 + 4 * 10 ** 9, False)], []).success
     assert any("1 memories read from packs, 0 packed now" in t for t in logs), logs
+
+
+@pytest.fixture(scope="module")
+def taught_twice(tmp_path_factory):
+    """Memories 'a' and 'b' of one 5 m route (b's views 0.1 m to the left); the plan is on 'a', 'b' is its
+    experience, so 'b' is loaded only as an experience."""
+    s = Storage(str(tmp_path_factory.mktemp("twice")))
+    poses = synthetic.route([(0, 0), (5, 0)], step=0.1)
+    world = synthetic.World(5, avoid=poses[:, :2])
+    synthetic.write_session(s, "a", world, poses, {})
+    shifted = poses.copy()
+    shifted[:, 1] += 0.1
+    synthetic.write_session(s, "b", world, shifted, {}, t0=5000.0)
+    plan = [MemoryRange("a", 1000 * 10 ** 9, 1000 * 10 ** 9 + len(poses) * 10 ** 8, False)]
+    experience = (0, MemoryRange("b", 5000 * 10 ** 9, 5000 * 10 ** 9 + len(poses) * 10 ** 8, False))
+    return s, plan, experience
+
+
+def test_an_experience_loads_from_its_pack_bit_for_bit(taught_twice):
+    """An experience is read through the pack store too (a bag load of it costs about 50 times the CPU)."""
+    storage, plan, experience = taught_twice
+    spec, idf = PIPELINES["lbp_default"]
+    loads = {}
+    for packed in (False, True, True):        # from the bags; packs made now; packs read
+        r, logs = runner(storage, spec, idf, packed)
+        reply = r.load(plan, [], [experience])
+        assert reply.success, reply.message
+        loads.setdefault(packed, []).append((r, logs))
+    (bag, _), = loads[False]
+    (first, _), (again, logs) = loads[True]
+    assert os.path.exists(packed_memory.pack_path(storage, "b", first.packs.key))   # packed by the experience load
+    assert not [t for lv, t in logs if lv == "notice"], logs
+    for r in (first, again):
+        [eb], [ep] = bag.core.experiences, r.core.experiences
+        assert (ep.number, ep.name, ep.segment, ep.lo, ep.hi) == (eb.number, eb.name, eb.segment, eb.lo, eb.hi)
+        assert np.array_equal(ep.mapping, eb.mapping)
+        assert same_bits(ep.memory.images, eb.memory.images) and same_bits(ep.memory.poses, eb.memory.poses)
+        assert same_bits(ep.memory.stamps, eb.memory.stamps)
+    assert np.ptp(bag.core.experiences[0].memory.images) > 0

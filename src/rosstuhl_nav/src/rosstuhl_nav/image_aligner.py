@@ -781,8 +781,11 @@ class ImageAlignerRunner:
                                        extra_bytes=beside)
         return memory, deeper, pictures
 
-    def _read_packed(self, ranges, places, token, notes):
-        """(memory, deeper, pictures, how) of a load from the memories' packs (each made from its bag if need be)."""
+    def _read_packed(self, ranges, places, token, notes, beside=True):
+        """(memory, deeper, pictures, how) of a load from the memories' packs (each made from its bag if need be).
+
+        ``beside`` False: the plain pipeline's layer only (an experience's load; deeper and pictures None).
+        """
         packs, collected, counts = {}, [], {"read": 0, "built": 0}
         cancelled = self.gate.cancelled(token)
 
@@ -798,16 +801,20 @@ class ImageAlignerRunner:
 
         def from_pack(ref, info):
             layers = packs[ref[0]].snapshot(ref[1])
-            collected.append([np.array(a) for a in layers[1:]])   # copies: the memory's whole layer goes after the load
+            if beside:
+                collected.append([np.array(a) for a in layers[1:]])   # copies: the memory's layers go after the load
             return layers[0]
         memory = load_synthetic_memory(self.storage, ranges, places, from_pack, cancelled=cancelled,
                                        max_snapshots=self.max_snapshots, available=self.available,
-                                       extra_bytes=lambda: sum(int(a.nbytes) for a in collected[0]),
+                                       extra_bytes=lambda: sum(int(a.nbytes) for a in collected[0]) if collected else 0,
                                        reader=reader, decode=lambda ref: ref)
+        how = f" ({counts['read']} memories read from packs, {counts['built']} packed now)"
+        if not beside:
+            return memory, None, None, how
         stages = len(self.cascade.deeper) if self.cascade is not None else 0
         deeper = [[c[i] for c in collected] for i in range(stages)] if self.cascade is not None else None
         pictures = [c[stages] for c in collected] if self.pictures is not None else None
-        return memory, deeper, pictures, f" ({counts['read']} memories read from packs, {counts['built']} packed now)"
+        return memory, deeper, pictures, how
 
     def _load_experiences(self, memory, ranges, experiences, token):
         """(Experience, MemoryRange) of each experience that loads, numbered from 1 in the request's order.
@@ -829,9 +836,7 @@ class ImageAlignerRunner:
                                    "other way round from the segment (its views face the other way)")
                 continue
             try:
-                own = load_synthetic_memory(self.storage, [rng], [], self.preprocess,
-                                            cancelled=self.gate.cancelled(token), max_snapshots=self.max_snapshots,
-                                            available=self.available)
+                own = self._read_experience(rng, token)
             except LoadAborted:
                 raise
             except PlanLoadError as exc:
@@ -841,6 +846,21 @@ class ImageAlignerRunner:
                                                  own.travel(), own.size)
             out.append((Experience(len(out) + 1, rng.memory, int(segment), own, lo, hi, mapping), rng))
         return out
+
+    def _read_experience(self, rng, token):
+        """One experience's segment as a memory of its own: from its memory's pack where packs are on
+        (the plain pipeline's layer, bit for bit the bag's), else, or where it cannot be packed, from the bag."""
+        if self.packs is not None:
+            notes = []
+            try:
+                return self._read_packed([rng], [], token, notes, beside=False)[0]
+            except PackError as exc:
+                notes.append(f"{exc}; loading experience {rng.memory!r} from its bag")
+            finally:
+                for line in notes:
+                    self.log("notice", line)
+        return load_synthetic_memory(self.storage, [rng], [], self.preprocess, cancelled=self.gate.cancelled(token),
+                                     max_snapshots=self.max_snapshots, available=self.available)
 
     def _segment_taus(self, ranges):
         """Each range's memory's own tau (empty without ``memory_taus``); says which tau or why none."""
