@@ -47,6 +47,7 @@ image_aligner:
   global_index_above: 20000          # memories of more snapshots: whole-memory views coarse to fine; 0: never
   global_candidates: 256             # snapshots the exact VCA sees in such a view (omnicam.relocalize)
   packed: true                       # loads read each memory's pack, snapshots/SESSION.KEY.pack (made on its first load)
+  knowledge_transfer: true           # snapshots of another camera than the live one: compare what both see (4.5.2)
 
 localizer:
   half_window: *half_window

@@ -345,3 +345,29 @@ def test_an_experience_loads_from_its_pack_bit_for_bit(taught_twice):
         assert same_bits(ep.memory.images, eb.memory.images) and same_bits(ep.memory.poses, eb.memory.poses)
         assert same_bits(ep.memory.stamps, eb.memory.stamps)
     assert np.ptp(bag.core.experiences[0].memory.images) > 0
+
+
+def test_a_pack_keeps_each_snapshots_camera_and_refuses_a_bad_cameras_field(rendered):
+    """The camera infos (knowledge transfer checks them) come back from the pack as the bag has them."""
+    storage, ranges, view, info = rendered
+    spec, idf = PIPELINES["lbp_riu2_p8"]
+    r, _ = loaded(storage, ranges, spec, idf, packed=True)
+    path = packed_memory.pack_path(storage, "m", r.packs.key)
+    pack = packed_memory.read_pack(path, r.packs.key, packed_memory.bag_stamp(storage.bag_path(st.SNAPSHOTS, "m")))
+    records = pack.records("m")
+    assert len(pack.cameras) == 1 and all(rec[2] is not None for rec in records)
+    assert all(rec[2].header.stamp.to_nsec() == rec[0] for rec in records)
+    from rosstuhl_nav.image_aligner import read_snapshots
+    from_bag = read_snapshots(storage.bag_path(st.SNAPSHOTS, "m"))
+    assert [packed_memory.info_fields(rec[2]) for rec in records] == [packed_memory.info_fields(b[2]) for b in from_bag]
+    data = open(path, "rb").read()
+    head, body = data[len(packed_memory.MAGIC):].split(b"\n", 1)
+    header = json.loads(head)
+    for field, value in [("cameras", "one"), ("camera_of", [5] * header["count"]), ("camera_of", [0]),
+                         ("cameras", [{"no_such_field": 1}])]:
+        bad = dict(header, **{field: value})
+        with open(path, "wb") as f:
+            f.write(packed_memory.MAGIC + json.dumps(bad).encode() + b"\n" + body)
+        with pytest.raises(packed_memory.PackError, match="bad header"):
+            packed_memory.read_pack(path, r.packs.key, packed_memory.bag_stamp(storage.bag_path(st.SNAPSHOTS, "m")))
+    os.remove(path)

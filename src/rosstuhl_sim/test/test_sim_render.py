@@ -208,3 +208,24 @@ def test_mipmaps_are_built_even_where_moderngl_refuses_with_invalid_base(world, 
         assert sim_render.build_mipmaps(r._textures) == "libOpenGL"
         fallback = r.render(1.0, 0.5, 0.3)
     np.testing.assert_array_equal(fallback, normal)
+
+
+def test_another_camera_on_the_same_renderer_renders_as_a_renderer_made_for_it(world):
+    """set_model (sim/camera_calibration: a repeat with another camera) gives that camera's image, and its
+    landmarks where its own model puts them; the LoReNav looks down at a mirror: [-90, 15] deg.  The two
+    renderers one after the other: GL calls go to the current context, so two at once would mix."""
+    lorenav = models.load_calibration(os.path.join(CONFIG, "..", "..", "omnicam", "config", "lorenav_640x480.yaml"))
+    with OmniRenderer(world, calibration("sim_fisheye.yaml"), camera_height=HEIGHT, cube_size=256,
+                      appearance=Appearance(sky="city")) as swapped:
+        assert swapped.render(0.3, 0.1, 0.2).shape == (640, 640, 3)
+        swapped.set_model(lorenav)
+        image = swapped.render(0.3, 0.1, 0.2)
+        assert image.shape == (480, 640, 3) and swapped.model is lorenav
+        with pytest.raises(ValueError, match="camera model"):
+            swapped.set_model("lorenav_640x480.yaml")
+    with OmniRenderer(world, lorenav, camera_height=HEIGHT, cube_size=256, appearance=Appearance(sky="city")) as own:
+        assert np.array_equal(image, own.render(0.3, 0.1, 0.2))
+    pano, pm = unwrap.unwrap(image, lorenav.with_vfov(-30.0, 14.0), PANO_W, 88)
+    true_az, true_el = true_direction(LANDMARKS[0][0], 0.3, 0.1, 0.2)
+    az, el, _, _ = find(pano, (0, 0, 255), pm, near=(true_az, true_el))
+    assert abs(az - true_az) < 1.0 and abs(el - true_el) < 1.0

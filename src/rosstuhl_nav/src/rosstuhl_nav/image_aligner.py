@@ -23,6 +23,8 @@ from .stamps import nearest_index, ns_to_time, stamp_ns
 from .localizer import LocalizerParams
 from .errors import NavError
 from .packed_memory import PackError, PackStore
+from .camera_transfer import CameraDiffers, TransferError, TransferSources, camera_view, transfer_note
+from .preprocessing import make_preprocessor
 from .experiences import Comparison, Experience, best_experience, experience_mapping
 from omnicam.image_msg import from_image_msg
 
@@ -68,6 +70,7 @@ class SyntheticMemory:
 # (MAX_SNAPSHOTS 0): a plan is refused when its memory would not fit (plan_bytes).
 MAX_SEGMENTS = 1000
 MAX_SNAPSHOTS = 0
+MAX_CAMERAS = 4          # reads of one load: the configured pipeline, then one more per other camera met
 STAMP_TOLERANCE_NS = 10 * 10 ** 9   # a segment's range may reach this far past its snapshots
 # Bytes per snapshot besides its preprocessed image: the SyntheticMemory's stamp, reverse
 # flag, pose and memory name (8 + 1 + 56 + 8), and what one view against the whole memory
@@ -331,6 +334,7 @@ class ImageAlignerNodeParams:
     global_index_above: int = 20000      # larger memories: whole-memory views coarse to fine; 0: never
     global_candidates: int = 256         # snapshots the exact VCA sees in such a view
     packed: bool = True                  # loads read snapshots/<session>.<key>.pack (made on the first load)
+    knowledge_transfer: bool = True      # another camera's snapshots: compared over what both see (4.5.2)
 
     def check(self):
         if self.threads < 0:
@@ -669,6 +673,13 @@ class ImageAlignerRunner:
         the preprocessed snapshots, the deeper stages' and the pictures, bit
         for bit what the bag gives), making it from the bag on the first
         load.  None: every load reads the bags.
+    pipeline : list or None
+        The definition of ``preprocess`` where packs are off (default: ``pack_pipeline``).
+    knowledge_transfer : bool
+        Snapshots of another camera than the live one (its newest
+        OmniCameraInfo at the load) are compared over the elevations both
+        see (:mod:`rosstuhl_nav.camera_transfer`, 4.5.2); needs the pipeline's
+        definition.  False: every load uses the pipeline as it is.
 
     Each service call may come in its own thread: an unload (or a newer
     load) arriving while a load is in progress makes that load give up at
@@ -678,7 +689,8 @@ class ImageAlignerRunner:
 
     def __init__(self, core, storage, preprocess, publish_result, publish_layout, clock,
                  log=lambda level, text: None, max_snapshots=MAX_SNAPSHOTS, release=release_memory, info_cache=50,
-                 available=available_memory, cascade=None, pictures=None, memory_taus=None, pack_pipeline=None):
+                 available=available_memory, cascade=None, pictures=None, memory_taus=None, pack_pipeline=None,
+                 pipeline=None, knowledge_transfer=False):
         self.core, self.storage, self.preprocess, self.cascade = core, storage, preprocess, cascade
         self.pictures, self.memory_taus = pictures, memory_taus
         self.packs = None if pack_pipeline is None else aligner_pack_store(storage, pack_pipeline, preprocess,
@@ -689,6 +701,12 @@ class ImageAlignerRunner:
         self.lock = threading.Lock()    # the core: one alignment or load install at a time
         self.gate = LoadGate()
         self.infos = InfoCache(info_cache)
+        spec = pack_pipeline if pipeline is None else pipeline
+        self.sources = TransferSources(
+            spec, preprocess, self.packs, make_preprocessor,
+            None if pack_pipeline is None else lambda s, prep: aligner_pack_store(storage, s, prep, cascade, pictures),
+            enabled=knowledge_transfer and spec is not None)
+        self.load_cameras = None   # the cameras the loaded plan's pipeline was made for (None: unchecked)
 
     def start(self):
         self.publish_layout(AlignerLayout())
@@ -704,6 +722,7 @@ class ImageAlignerRunner:
             self.gate.abort("aborted by unload")
             with self.lock:
                 self.core.unload()
+                self.core.preprocess, self.load_cameras = self.preprocess, None
                 if self.cascade is not None:
                     self.cascade.unload()
                 if self.pictures is not None:
@@ -713,21 +732,16 @@ class ImageAlignerRunner:
             return LoadReply(True, "unloaded", 0, [], stamp)
         token = self.gate.begin()
         try:
-            memory, deeper, pictures, how = self._read_plan(ranges, list(places), token)
+            memory, deeper, pictures, how, loaded, src = self._read_all(ranges, list(places), experiences, token)
         except LoadAborted as exc:
             self.log("info", f"load {exc}")
             return LoadReply(False, str(exc), 0, [], stamp)
         except PlanLoadError as exc:
             return LoadReply(False, str(exc), 0, [], stamp)
+        except TransferError as exc:
+            return LoadReply(False, f"knowledge transfer: {exc}", 0, [], stamp)
         except Exception as exc:  # a pipeline failing on a snapshot: say so, keep running
             return LoadReply(False, f"preprocessing the snapshots failed: {type(exc).__name__}: {exc}", 0, [], stamp)
-        try:
-            loaded = self._load_experiences(memory, ranges, experiences, token)
-        except LoadAborted as exc:
-            self.log("info", f"load {exc}")
-            return LoadReply(False, str(exc), 0, [], stamp)
-        except PlanLoadError as exc:
-            return LoadReply(False, str(exc), 0, [], stamp)
         with self.lock:
             if not self.gate.current(token):   # an unload came between the last snapshot and here
                 return LoadReply(False, self.gate.cancelled(token)() or "aborted", 0, [], stamp)
@@ -737,6 +751,7 @@ class ImageAlignerRunner:
                 except NavError as exc:
                     return LoadReply(False, f"runtime cascade: {exc}", 0, [], stamp)
             self.core.load(memory, [e for e, _ in loaded])
+            self.core.preprocess, self.load_cameras = src.preprocess, src.cameras
             if self.pictures is not None:
                 self.pictures.install(pictures, memory.reverse, stamp)
         self.publish_layout(AlignerLayout(stamp, memory.size, memory.places, memory.place_indexes,
@@ -746,29 +761,50 @@ class ImageAlignerRunner:
                                           self._segment_taus([r for _, r in loaded]) if loaded else []))
         also = f" and {len(loaded)} other experiences of them" if loaded else ""
         self.log("info", f"loaded {memory.size} snapshots from {len(ranges)} segments{also}{how}")
+        if src.common is not None:
+            self.log("info", transfer_note(src))
         return LoadReply(True, "", memory.size, memory.place_indexes, stamp)
 
-    def _read_plan(self, ranges, places, token):
+    def _read_all(self, ranges, places, experiences, token):
+        """(memory, deeper, pictures, how, experiences loaded, source) of one load, and the source it used.
+
+        Read with the configured pipeline first; where a snapshot turns out
+        to be of another camera than the live one (knowledge transfer on),
+        read again with the pipeline equalized for every camera met so far
+        (:class:`rosstuhl_nav.camera_transfer.TransferSources`).
+        """
+        src = self.sources.first(self.infos.get(None))
+        for _ in range(MAX_CAMERAS):
+            try:
+                memory, deeper, pictures, how = self._read_plan(ranges, places, token, src)
+                return memory, deeper, pictures, how, self._load_experiences(memory, ranges, experiences, token,
+                                                                             src), src
+            except CameraDiffers as exc:
+                src = self.sources.for_cameras(exc.cameras)
+        raise PlanLoadError(f"the plan's snapshots come from more than {MAX_CAMERAS - 1} cameras")
+
+    def _read_plan(self, ranges, places, token, src):
         """(memory, the deeper stages' snapshots, the pictures, how) of one load: from packs where on, else the bags.
 
+        ``src``: the :class:`rosstuhl_nav.camera_transfer.LoadSource` (pipeline, packs) to read with.
         A plan whose snapshots cannot be packed (a layer of snapshots of
         different sizes) is read from the bags, with a notice.
         """
-        if self.packs is not None:
+        if src.packs is not None:
             notes = []
             try:
-                return self._read_packed(ranges, places, token, notes)
+                return self._read_packed(ranges, places, token, notes, src)
             except PackError as exc:
                 notes.append(f"{exc}; loading from the bags")
             finally:
                 for line in notes:
                     self.log("notice", line)
-        return self._read_bags(ranges, places, token) + ("",)
+        return self._read_bags(ranges, places, token, src) + ("",)
 
-    def _read_bags(self, ranges, places, token):
+    def _read_bags(self, ranges, places, token, src):
         """(memory, deeper, pictures) of a load from the bags."""
         # One pass over the bags: every deeper cascade stage and the pictures see each snapshot as it is decoded.
-        preprocess, deeper, pictures = self.preprocess, None, None
+        preprocess, deeper, pictures = src.checked(src.preprocess), None, None
         if self.cascade is not None:
             preprocess, deeper = self.cascade.collecting(preprocess)
         if self.pictures is not None:
@@ -781,7 +817,7 @@ class ImageAlignerRunner:
                                        extra_bytes=beside)
         return memory, deeper, pictures
 
-    def _read_packed(self, ranges, places, token, notes, beside=True):
+    def _read_packed(self, ranges, places, token, notes, src, beside=True):
         """(memory, deeper, pictures, how) of a load from the memories' packs (each made from its bag if need be).
 
         ``beside`` False: the plain pipeline's layer only (an experience's load; deeper and pictures None).
@@ -795,11 +831,12 @@ class ImageAlignerRunner:
                 raise LoadAborted(why)
 
         def reader(name, path):
-            packs[name], how = self.packs.get(name, check, notes)
+            packs[name], how = src.packs.get(name, check, notes)
             counts[how] += 1
             return packs[name].records(name)
 
         def from_pack(ref, info):
+            src.check(info)
             layers = packs[ref[0]].snapshot(ref[1])
             if beside:
                 collected.append([np.array(a) for a in layers[1:]])   # copies: the memory's layers go after the load
@@ -816,7 +853,7 @@ class ImageAlignerRunner:
         pictures = [c[stages] for c in collected] if self.pictures is not None else None
         return memory, deeper, pictures, how
 
-    def _load_experiences(self, memory, ranges, experiences, token):
+    def _load_experiences(self, memory, ranges, experiences, token, src):
         """(Experience, MemoryRange) of each experience that loads, numbered from 1 in the request's order.
 
         Each is one segment of its own memory, preprocessed by the plain pipeline
@@ -836,7 +873,7 @@ class ImageAlignerRunner:
                                    "other way round from the segment (its views face the other way)")
                 continue
             try:
-                own = self._read_experience(rng, token)
+                own = self._read_experience(rng, token, src)
             except LoadAborted:
                 raise
             except PlanLoadError as exc:
@@ -847,19 +884,20 @@ class ImageAlignerRunner:
             out.append((Experience(len(out) + 1, rng.memory, int(segment), own, lo, hi, mapping), rng))
         return out
 
-    def _read_experience(self, rng, token):
+    def _read_experience(self, rng, token, src):
         """One experience's segment as a memory of its own: from its memory's pack where packs are on
         (the plain pipeline's layer, bit for bit the bag's), else, or where it cannot be packed, from the bag."""
-        if self.packs is not None:
+        if src.packs is not None:
             notes = []
             try:
-                return self._read_packed([rng], [], token, notes, beside=False)[0]
+                return self._read_packed([rng], [], token, notes, src, beside=False)[0]
             except PackError as exc:
                 notes.append(f"{exc}; loading experience {rng.memory!r} from its bag")
             finally:
                 for line in notes:
                     self.log("notice", line)
-        return load_synthetic_memory(self.storage, [rng], [], self.preprocess, cancelled=self.gate.cancelled(token),
+        return load_synthetic_memory(self.storage, [rng], [], src.checked(src.preprocess),
+                                     cancelled=self.gate.cancelled(token),
                                      max_snapshots=self.max_snapshots, available=self.available)
 
     def _segment_taus(self, ranges):
@@ -896,6 +934,10 @@ class ImageAlignerRunner:
     def on_image(self, msg):
         """A sensor_msgs/Image: align it (with the camera info of its stamp) and publish the result."""
         info = self.infos.get(msg.header.stamp.to_nsec())
+        cameras = self.load_cameras
+        if cameras is not None and info is not None and camera_view(info) not in cameras:
+            self.log("warn", f"the camera ({camera_view(info)}) is not the one the plan was loaded for: "
+                             "start the goal again to load it for this camera")
         try:
             image = from_image_msg(msg)
         except ValueError as exc:

@@ -22,7 +22,8 @@ IDF are the ones a load from the bag gives.
 File format, version 1::
 
     ROSSTUHL-PACK\\n
-    {JSON header}\\n            version, key, spec, count, record_bytes, layers (name, codec), bag (size, mtime_ns)
+    {JSON header}\\n            version, key, spec, count, record_bytes, layers (name, codec), bag (size, mtime_ns),
+                              cameras (the distinct OmniCameraInfo fields), camera_of (each snapshot's; -1: none)
     count records of record_bytes each:
         stamp int64 [ns] | pose 7 x float64 (x y z [m], qx qy qz qw; NaN: no odometry)
         | the layers' payloads, in header order | CRC-32 of everything before it in the record
@@ -36,13 +37,14 @@ that may be deleted at will.  :func:`read_pack` says what is wrong in one
 line naming the file (and the snapshot, for a record whose checksum
 fails).  No ROS.
 """
+import copy
 import hashlib
 import json
 import os
 import tempfile
 import zlib
 from dataclasses import dataclass, field
-from typing import List
+from typing import List, Optional
 
 import numpy as np
 
@@ -50,13 +52,14 @@ from omnicam.packing import Codec, CodecError, choose
 
 from . import storage as st
 from .errors import NavError
+from .stamps import ns_to_time
 
 MAGIC = b"ROSSTUHL-PACK\n"
 VERSION = 1
 SUFFIX = ".pack"
 #: Part of every key: raise it when a pipeline element or the pictures change
 #: what they make of an image, so that no pack of the old code is read.
-PRODUCER_REVISION = 1
+PRODUCER_REVISION = 2     # 2: the snapshots' camera infos are packed too (knowledge transfer checks them)
 MAX_HEADER_BYTES = 1 << 20
 _POSE = 7
 
@@ -76,6 +79,8 @@ class PackedMemory:
     poses: np.ndarray                     # (N, 7) float64, NaN rows: no odometry
     layers: List[np.ndarray] = field(default_factory=list)
     names: List[str] = field(default_factory=list)
+    cameras: List[dict] = field(default_factory=list)   # the distinct OmniCameraInfo fields (no header)
+    camera_of: Optional[np.ndarray] = None              # (N,) int: each snapshot's camera; -1 or None: none
 
     @property
     def size(self):
@@ -84,14 +89,35 @@ class PackedMemory:
     def records(self, memory):
         """The snapshots as :func:`rosstuhl_nav.image_aligner.read_snapshots` lists them, each image a reference.
 
-        ``(stamp, (memory, k), None, pose)``: ``k`` indexes :meth:`snapshot`.
+        ``(stamp, (memory, k), info, pose)``: ``k`` indexes :meth:`snapshot`;
+        ``info`` the snapshot's OmniCameraInfo (header stamp: the snapshot's) or None.
         """
-        return [(int(s), (memory, k), None, tuple(float(v) for v in p))
-                for k, (s, p) in enumerate(zip(self.stamps, self.poses))]
+        infos = [info_from_fields(c) for c in self.cameras]
+        of = self.camera_of if self.camera_of is not None else np.full(self.size, -1)
+        out = []
+        for k, (s, p) in enumerate(zip(self.stamps, self.poses)):
+            info = None
+            if of[k] >= 0:
+                info = copy.copy(infos[of[k]])
+                info.header = copy.copy(info.header)
+                info.header.stamp = ns_to_time(int(s))
+            out.append((int(s), (memory, k), info, tuple(float(v) for v in p)))
+        return out
 
     def snapshot(self, k):
         """Snapshot ``k``'s layers, in order."""
         return [layer[k] for layer in self.layers]
+
+
+def info_fields(info):
+    """An OmniCameraInfo's fields but its header, JSON-able (a pack's ``cameras``)."""
+    return {k: list(v) if isinstance(v, (list, tuple)) else v
+            for k, v in ((k, getattr(info, k)) for k in info.__slots__ if k != "header")}
+
+
+def info_from_fields(fields):
+    from omnicam.msg import OmniCameraInfo
+    return OmniCameraInfo(**fields)
 
 
 def pack_key(spec):
@@ -141,7 +167,8 @@ def write_pack(path, memory, key, spec, bag):
     rows = rec.view(np.uint8).reshape(n, rec.dtype.itemsize)
     rec["crc"] = [zlib.crc32(row[:-4]) for row in rows]
     header = {"version": VERSION, "key": key, "spec": spec, "count": n, "record_bytes": rec.dtype.itemsize,
-              "bag": {"size": bag[0], "mtime_ns": bag[1]},
+              "bag": {"size": bag[0], "mtime_ns": bag[1]}, "cameras": memory.cameras,
+              "camera_of": [] if memory.camera_of is None else [int(c) for c in memory.camera_of],
               "layers": [{"name": name, "codec": c.to_dict()} for name, c in zip(memory.names, codecs)]}
     folder = os.path.dirname(path) or "."
     fd, scratch = tempfile.mkstemp(prefix=".pack-", dir=folder)
@@ -224,7 +251,24 @@ def read_pack(path, key, bag):
     for codec in codecs:
         layers.append(codec.decode(rec["payload"][:, start:start + codec.bytes_per_snapshot]))
         start += codec.bytes_per_snapshot
-    return PackedMemory(rec["stamp"].copy(), rec["pose"].copy(), layers, names)
+    cameras, camera_of = _cameras(path, header, count)
+    return PackedMemory(rec["stamp"].copy(), rec["pose"].copy(), layers, names, cameras, camera_of)
+
+
+def _cameras(path, header, count):
+    """(cameras, camera_of) of a header, checked; PackError naming the file."""
+    cameras, of = header.get("cameras", []), header.get("camera_of", [])
+    if not isinstance(cameras, list) or not all(isinstance(c, dict) for c in cameras) or \
+            not isinstance(of, list) or len(of) not in (0, count) or \
+            not all(type(c) is int and -1 <= c < len(cameras) for c in of):
+        raise PackError(f"{path}: bad header (cameras {len(cameras) if isinstance(cameras, list) else cameras!r}, "
+                        f"camera_of of {len(of) if isinstance(of, list) else of!r} for {count} snapshots)")
+    try:
+        for c in cameras:
+            info_from_fields(c)
+    except (TypeError, AttributeError) as exc:
+        raise PackError(f"{path}: bad header (a camera: {exc})") from None
+    return cameras, np.asarray(of, dtype=np.int64) if of else None
 
 
 def build(snapshots, producers, check_cancelled=None):
@@ -243,9 +287,15 @@ def build(snapshots, producers, check_cancelled=None):
     """
     from omnicam.image_msg import from_image_msg
     outputs = [[] for _ in producers]
+    cameras, camera_of = {}, []
     for stamp, msg, info, _ in snapshots:
         if check_cancelled is not None:
             check_cancelled()
+        if info is None:
+            camera_of.append(-1)
+        else:
+            fields = info_fields(info)
+            camera_of.append(cameras.setdefault(json.dumps(fields, sort_keys=True), len(cameras)))
         image = from_image_msg(msg)
         for out, (_, fn) in zip(outputs, producers):
             out.append(np.asarray(fn(image, info)))
@@ -256,7 +306,8 @@ def build(snapshots, producers, check_cancelled=None):
         layers.append(np.stack(out) if out else np.zeros((0, 1, 1), np.uint8))
     stamps = np.asarray([s[0] for s in snapshots], dtype=np.int64)
     poses = np.asarray([s[3] for s in snapshots], dtype=np.float64).reshape(-1, _POSE)
-    return PackedMemory(stamps, poses, layers, [name for name, _ in producers])
+    return PackedMemory(stamps, poses, layers, [name for name, _ in producers],
+                        [json.loads(c) for c in cameras], np.asarray(camera_of, dtype=np.int64))
 
 
 class PackStore:

@@ -107,11 +107,12 @@ class World:
         img = np.where(on_pillar, pillar, img)
         return np.clip(img, 0, 255).astype(np.float32)
 
-    def omni_image(self, x, y, yaw, size=OMNI_SIZE):
-        """Upward omnidirectional view (naive equidistant model of :func:`omni_model`).
+    def omni_image(self, x, y, yaw, size=OMNI_SIZE, fov_deg=OMNI_FOV_DEG):
+        """Upward omnidirectional view (naive equidistant model of :func:`omni_model` with ``fov_deg``).
 
         The zenith is at the pole; elevation falls linearly with the
-        distance from it, reaching -45 deg at the border radius.
+        distance from it, reaching 90 - fov_deg / 2 deg (-45 deg by default;
+        at most 270 deg) at the border radius.
 
         Returns
         -------
@@ -119,19 +120,21 @@ class World:
         """
         import cv2
         pano_w, pano_h, el_max, el_min = 720, 240, 90.0, -45.0
-        if self._omni_maps is None or self._omni_maps[0] != size:
+        if not 0 < fov_deg <= 2 * (el_max - el_min):
+            raise ValueError(f"fov_deg must be in (0, {2 * (el_max - el_min):g}], got {fov_deg}")
+        if self._omni_maps is None or self._omni_maps[0] != (size, fov_deg):
             c = (size - 1) / 2.0
             v, u = np.mgrid[0:size, 0:size].astype(np.float32)
             dx, dy = u - c, v - c                       # image axes: x right, y down
             rho = np.hypot(dx, dy)
-            el = 90.0 - rho / (size / 2.0) * (OMNI_FOV_DEG / 2.0)
+            el = 90.0 - rho / (size / 2.0) * (fov_deg / 2.0)
             # omnicam's layout (models.py): azimuth psi (+ = left) lies at
             # rho * (cos(psi + pi/2), sin(psi + pi/2)) from the pole.
             az = np.mod(np.arctan2(dy, dx) - np.pi / 2, 2 * np.pi)
             map_x = np.mod(pano_w / 2 - az / (2 * np.pi) * pano_w, pano_w).astype(np.float32)
             map_y = ((el_max - el) / (el_max - el_min) * (pano_h - 1)).astype(np.float32)
             map_y[rho > size / 2.0] = -10               # outside the ring: black
-            self._omni_maps = (size, map_x, map_y)
+            self._omni_maps = ((size, fov_deg), map_x, map_y)
         pano = self.panorama(x, y, yaw, width=pano_w, height=pano_h, el_min_deg=el_min, el_max_deg=el_max)
         pano = np.hstack([pano, pano[:, :1]])           # wrap-around for bilinear sampling
         _, map_x, map_y = self._omni_maps
@@ -139,11 +142,11 @@ class World:
         return np.clip(out, 0, 255).astype(np.uint8)
 
 
-def omni_model(size=OMNI_SIZE):
+def omni_model(size=OMNI_SIZE, fov_deg=OMNI_FOV_DEG):
     """Fields of the OmniCameraInfo that describe :meth:`World.omni_image` (naive model)."""
     c = (size - 1) / 2.0
-    return dict(model="ROSStuhl synthetic", version="synthetic-1", optics="fisheye",
-                fov=math.radians(OMNI_FOV_DEG), pole=[c, c], radius=size / 2.0,
+    return dict(model="ROSStuhl synthetic", version="synthetic-1" if fov_deg == OMNI_FOV_DEG else f"synthetic-1-fov{fov_deg:g}", optics="fisheye",
+                fov=math.radians(fov_deg), pole=[c, c], radius=size / 2.0,
                 border_radius=size / 2.0, orientation="upward", projection="naive", width=size, height=size,
                 mount_yaw_deg=180.0)  # omni_image puts the front below the pole
 
@@ -171,7 +174,8 @@ def route(points, step=0.1):
     return np.asarray(out)
 
 
-def write_session(storage, name, world, poses, places, t0=1000.0, rate=10.0, distance=0.5, image_fn=None):
+def write_session(storage, name, world, poses, places, t0=1000.0, rate=10.0, distance=0.5, image_fn=None,
+                  camera=None):
     """Record a demonstration along ``poses`` as the recorder would.
 
     Parameters
@@ -187,6 +191,8 @@ def write_session(storage, name, world, poses, places, t0=1000.0, rate=10.0, dis
         Time of the first pose [s] and poses per second.
     image_fn : callable (x, y, yaw) -> (H, W) uint8, optional
         Instead of ``world.omni_image`` (e.g. tiny images for fast tests).
+    camera : dict, optional
+        The OmniCameraInfo fields written with each image (default :func:`omni_model`).
 
     Returns
     -------
@@ -201,7 +207,7 @@ def write_session(storage, name, world, poses, places, t0=1000.0, rate=10.0, dis
 
     storage.ensure()
     render = image_fn or world.omni_image
-    model = omni_model()
+    model = omni_model() if camera is None else camera
     with rosbag.Bag(storage.bag_path(st.RAW, name), "w") as raw, \
             rosbag.Bag(storage.bag_path(st.PLACES, name), "w") as pl:
         for k, (x, y, yaw) in enumerate(poses):

@@ -15,6 +15,7 @@ and ``test/rostest_closed_loop.py``; the logic without ROS is in
 :mod:`rosstuhl_sim.sim_report`.
 """
 import math
+import os
 import threading
 import time
 
@@ -44,6 +45,7 @@ class SimChairClient:
         from sensor_msgs.msg import Image
         from std_msgs.msg import String
 
+        from omnicam.msg import OmniCameraInfo
         from rosstuhl_nav.msg import FollowRouteAction, Hypothesis, MemoryLayout
         self.rospy, self.Twist, self.Pose2D = rospy, Twist, Pose2D
         self.clock = node_clock(rospy.get_param, rospy.get_time)
@@ -57,9 +59,12 @@ class SimChairClient:
         self.hypotheses = None     # list of (t, index, heading, idf, reverse, experience) while recording them
         self.hypothesis = None
         self.layout = None         # the newest MemoryLayout with a plan loaded (kept after the unload)
+        self.info = None           # the camera's newest OmniCameraInfo
         self.cmd = rospy.Publisher("cmd_vel", Twist, queue_size=1)
         self.set_pose_pub = rospy.Publisher("sim/set_pose", Pose2D, queue_size=1, latch=True)
         self.appearance_pub = rospy.Publisher("sim/appearance", String, queue_size=1, latch=True)
+        self.calibration_pub = rospy.Publisher("sim/camera_calibration", String, queue_size=1, latch=True)
+        rospy.Subscriber("sensors/omnicamera/omni_info", OmniCameraInfo, self.on_info, queue_size=1)
         rospy.Subscriber("sim/ground_truth", Odometry, self.on_truth, queue_size=10)
         rospy.Subscriber("xeno/status", XenoStatus, self.on_status, queue_size=1)
         rospy.Subscriber("sensors/omnicamera/image_raw", Image, self.on_image, queue_size=1, buff_size=2 ** 24)
@@ -81,6 +86,9 @@ class SimChairClient:
 
     def on_image(self, _msg):
         self.images += 1
+
+    def on_info(self, msg):
+        self.info = msg
 
     def on_layout(self, msg):
         if msg.size:
@@ -129,6 +137,19 @@ class SimChairClient:
 
     def put_down(self, x, y, yaw):
         self.set_pose_pub.publish(self.Pose2D(x, y, yaw))
+
+    def switch_camera(self, path, alive):
+        """The simulated camera renders through calibration ``path`` from now on (another camera on the chair);
+        returns once its camera info says so."""
+        from omnicam.models import load_calibration
+        want = load_calibration(path).to_msg()
+        fields = ("model", "version", "width", "height", "orientation")
+
+        def switched():
+            info = self.info
+            return info is not None and all(getattr(info, k) == getattr(want, k) for k in fields)
+        self.calibration_pub.publish(path)
+        self.wait_for(f"the camera of {os.path.basename(path)}", switched, 20, alive)
 
     def standstill(self):
         """The newest ground truth says the chair does not move."""
@@ -219,6 +240,9 @@ def repeat(chair, scenario, teaching, progress, alive):
     tracker = LegTracker(itinerary_legs(Polyline(np.asarray(teaching.taught_xy)), teaching.places_xy,
                                         scenario.itinerary), teaching.places_xy)
     chair.appearance_pub.publish(String(yaml.safe_dump(scenario.appearance, default_flow_style=True)))
+    if scenario.repeat_calibration:   # another camera than the teaching's (knowledge transfer, 4.5.2)
+        chair.switch_camera(scenario.repeat_calibration, alive)
+        progress(chair.clock(), f"[repeat] camera now {os.path.basename(scenario.repeat_calibration)}", force=True)
     x, y, yaw = scenario.start_pose()
     chair.put_down(x, y, yaw)
     chair.wait_for("the chair at the repeat's start",

@@ -93,6 +93,9 @@ def build_parser():
     p.add_argument("--experience", action="append", default=[], metavar="APPEARANCE",
                    help="after the first teaching, teach the route again under this appearance (a YAML mapping, "
                         "e.g. '{sky: sunset, gain: 0.6}'): another experience of the same route; repeatable")
+    p.add_argument("--repeat-calibration", default=None, metavar="CALIBRATION",
+                   help="repeat with another camera (knowledge transfer): a calibration file, or a name in "
+                        "rosstuhl_sim/config or omnicam/config, e.g. lorenav_640x480.yaml")
     p.add_argument("--chair-seed", type=int_in(0, 2 ** 32 - 1), default=0,
                    help="seed of the simulated chair's wheel noise")
     p.add_argument("--timeout", type=float, default=None, help="give the repeat up after this many seconds")
@@ -167,7 +170,8 @@ def appearance_option(text, option):
 
 
 def apply_overrides(scenario: Scenario, args):
-    """The scenario with the command line's --offset, --yaw, --appearance, --teach-appearance, --timeout applied.
+    """The scenario with the command line's --offset, --yaw, --appearance, --teach-appearance, --timeout and
+    --repeat-calibration applied.
 
     Also checks ``args.experience`` and puts their mappings in ``args.experiences``.
     """
@@ -181,6 +185,8 @@ def apply_overrides(scenario: Scenario, args):
         scenario.appearance = appearance_option(args.appearance, "--appearance")
     if getattr(args, "teach_appearance", None) is not None:
         scenario.teach_appearance = appearance_option(args.teach_appearance, "--teach-appearance")
+    if getattr(args, "repeat_calibration", None) is not None:
+        scenario.repeat_calibration = args.repeat_calibration
     args.experiences = [appearance_option(text, "--experience") for text in getattr(args, "experience", [])]
     return scenario
 

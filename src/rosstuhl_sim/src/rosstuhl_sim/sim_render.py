@@ -405,11 +405,8 @@ class OmniRenderer:
         self._cube_depth = ctx.depth_renderbuffer((6 * S, S))
         self._cube_fbo = ctx.framebuffer(color_attachments=[self._cube], depth_attachment=self._cube_depth)
         self._range = None  # the depth passes' textures, made by the first render_depth()
-        lut = lookup_table(model, S)
-        self._lut = ctx.texture((model.width, model.height), 4, lut.tobytes(), dtype="f4")
-        self._lut.filter = (moderngl.NEAREST, moderngl.NEAREST)
-        self._out = ctx.texture((model.width, model.height), 3)
-        self._out_fbo = ctx.framebuffer(color_attachments=[self._out])
+        self._lut = self._out = self._out_fbo = None
+        self._lens_targets(model)
         quad = ctx.buffer(np.array([-1, -1, 3, -1, -1, 3], dtype="f4").tobytes())
         self._lens_vao = ctx.vertex_array(self._lens, [(quad, "2f", "in_xy")])
         self._bases = _face_bases()
@@ -428,6 +425,33 @@ class OmniRenderer:
         self.set_appearance(appearance or Appearance())
 
     # --- state ----------------------------------------------------------------------
+    def _lens_targets(self, model):
+        """The lens pass's lookup table and output image for ``model`` (the camera's own size)."""
+        import moderngl
+        for target in (self._out_fbo, self._out, self._lut):
+            if target is not None:
+                target.release()
+        lut = lookup_table(model, self.cube_size)
+        self._lut = self.ctx.texture((model.width, model.height), 4, lut.tobytes(), dtype="f4")
+        self._lut.filter = (moderngl.NEAREST, moderngl.NEAREST)
+        self._out = self.ctx.texture((model.width, model.height), 3)
+        self._out_fbo = self.ctx.framebuffer(color_attachments=[self._out])
+        self.model = model
+
+    def set_model(self, model):
+        """Render through another camera model from the next frame on (another camera on the same chair:
+        knowledge transfer, 4.5.2); the world, the appearance and the cube pass stay."""
+        if not isinstance(model, CameraModel):
+            raise ValueError(f"set_model needs a camera model, got {type(model).__name__}")
+        self._lens_targets(model)
+        self._frame = 0               # the noise sequence starts again, as for a renderer made for this camera
+        if self._range is not None:   # the depth pass's output has the camera's size too
+            r = self._range
+            r["fbo"].release()
+            r["out"].release()
+            r["out"] = self.ctx.texture((model.width, model.height), 2, dtype="f4")
+            r["fbo"] = self.ctx.framebuffer(color_attachments=[r["out"]])
+
     def set_appearance(self, appearance):
         """Switch sky, exposure, noise and moved / removed objects (geometry re-uploaded only if it changed)."""
         if not isinstance(appearance, Appearance):

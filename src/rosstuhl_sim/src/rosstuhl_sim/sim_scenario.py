@@ -27,7 +27,7 @@ class ScenarioError(SimError, ValueError):
 
 KEYS = {"name", "world_seed", "route", "teach", "repeat", "camera", "teach_appearance"}
 TEACH_KEYS = {"speed", "lookahead"}
-REPEAT_KEYS = {"itinerary", "start_offset", "start_yaw_deg", "appearance", "timeout"}
+REPEAT_KEYS = {"itinerary", "start_offset", "start_yaw_deg", "appearance", "timeout", "calibration"}
 CAMERA_KEYS = {"calibration", "height", "rate"}
 
 
@@ -46,6 +46,7 @@ class Scenario:
     teach_appearance: Dict = field(default_factory=dict)
     timeout: float = 300.0           # [s]
     calibration: str = "sim_fisheye.yaml"
+    repeat_calibration: str = ""     # the repeat's camera where it is another (knowledge transfer); "": the same
     camera_height: float = 1.3       # [m]
     camera_rate: float = 8.0         # [frames/s]
     source: str = "scenario"
@@ -167,6 +168,10 @@ def parse_scenario(data, source="scenario"):
     calibration = camera.get("calibration", "sim_fisheye.yaml")
     if not isinstance(calibration, str) or not calibration or len(calibration) > 4096:
         raise ScenarioError(f"{source}: camera.calibration must be a file name, got {str(calibration)[:MAX_TEXT]!r}")
+    repeat_calibration = repeat.get("calibration", "")
+    if not isinstance(repeat_calibration, str) or len(repeat_calibration) > 4096:
+        raise ScenarioError(f"{source}: repeat.calibration must be a file name, got "
+                            f"{str(repeat_calibration)[:MAX_TEXT]!r}")
     name = data.get("name", os.path.splitext(os.path.basename(source))[0])
     if not isinstance(name, str) or not name or len(name) > MAX_TEXT:
         raise ScenarioError(f"{source}: name must be a string of 1 to {MAX_TEXT} characters, got {short(name)}")
@@ -181,7 +186,7 @@ def parse_scenario(data, source="scenario"):
         appearance=dict(repeat.get("appearance", {}) or {}),
         teach_appearance=dict(data.get("teach_appearance", {}) or {}),
         timeout=_number(repeat, "timeout", 300.0, source, "repeat", positive=True),
-        calibration=calibration,
+        calibration=calibration, repeat_calibration=repeat_calibration,
         camera_height=_number(camera, "height", 1.3, source, "camera", positive=True),
         camera_rate=_number(camera, "rate", 8.0, source, "camera", positive=True),
         source=source)
