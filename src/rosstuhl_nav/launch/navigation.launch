@@ -23,6 +23,7 @@
   <arg name="tau_file" default="" doc="a tau file of `omnicam evaluate calibrate`: one tau for every memory"/>
   <arg name="memory_tau" default="" doc="false: no failure detection unless tau, tau_file or cascade_file is set"/>
   <arg name="cascade_file" default="" doc="a runtime cascade (TVCC, 4.2) of `omnicam evaluate cascade` (aligner and localizer)"/>
+  <arg name="knowledge_transfer" default="" doc="false: snapshots of another camera are compared as the pipeline gives them"/>
   <arg name="failure_time" default="" doc="[s]"/>
   <arg name="relocalize" default=""/>
   <arg name="max_advance_per_m" default="" doc="the hypothesis' advance bound; inf: none"/>
@@ -54,6 +55,7 @@
     <param if="$(eval arg('subcolumn') != '')" name="subcolumn" value="$(arg subcolumn)"/>
     <param if="$(eval arg('off_route') != '')" name="off_route" value="$(arg off_route)"/>
     <param if="$(eval arg('cascade_file') != '')" name="cascade_file" value="$(arg cascade_file)"/>
+    <param if="$(eval arg('knowledge_transfer') != '')" name="knowledge_transfer" value="$(arg knowledge_transfer)"/>
   </node>
   <node pkg="rosstuhl_nav" type="localizer_node" name="localizer" respawn="true">
     <param if="$(eval arg('half_window') != '')" name="half_window" value="$(arg half_window)"/>

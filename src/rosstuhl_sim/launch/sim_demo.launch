@@ -24,6 +24,7 @@
   <arg name="gate" default=""/>
   <arg name="settle_count" default=""/>
   <arg name="tau" default=""/>
+  <arg name="knowledge_transfer" default=""/>
   <arg name="max_linear" default="" doc="route following's top speed [m/s]"/>
 
   <include file="$(find rosstuhl_sim)/launch/sim.launch">
@@ -42,6 +43,7 @@
     <arg name="max_advance_per_m" value="$(arg max_advance_per_m)"/>
     <arg name="gate" value="$(arg gate)"/>
     <arg name="tau" value="$(arg tau)"/>
+    <arg name="knowledge_transfer" value="$(arg knowledge_transfer)"/>
     <arg name="max_linear" value="$(arg max_linear)"/>
     <arg name="settle_count" value="$(arg settle_count)"/>
   </include>

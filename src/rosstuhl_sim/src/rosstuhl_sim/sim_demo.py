@@ -96,6 +96,9 @@ def build_parser():
     p.add_argument("--repeat-calibration", default=None, metavar="CALIBRATION",
                    help="repeat with another camera (knowledge transfer): a calibration file, or a name in "
                         "rosstuhl_sim/config or omnicam/config, e.g. lorenav_640x480.yaml")
+    p.add_argument("--no-knowledge-transfer", action="store_true",
+                   help="the image aligner compares another camera's snapshots as the pipeline gives them "
+                        "(to see what --repeat-calibration does without knowledge transfer)")
     p.add_argument("--chair-seed", type=int_in(0, 2 ** 32 - 1), default=0,
                    help="seed of the simulated chair's wheel noise")
     p.add_argument("--timeout", type=float, default=None, help="give the repeat up after this many seconds")
@@ -486,6 +489,30 @@ def experience_summary(hypotheses, teachings: PlanTeachings):
         out["idf_over_own_tau_p95"] = round(float(np.percentile(ratios, 95)), 3)
         out["idf_over_own_tau_max"] = round(float(np.max(ratios)), 3)
     return out
+
+
+def calibration_path(name, what, load=False):
+    """The path of camera calibration ``name``: as given when absolute, else in rosstuhl_sim/config, else in
+    omnicam/config (the real cameras' shipped calibrations, e.g. lorenav_640x480.yaml).
+
+    DemoError naming ``what`` when there is no such file, or (``load``) when it is no calibration.
+    """
+    import rospkg
+    path = name
+    if not os.path.isabs(name):
+        packs = rospkg.RosPack()
+        found = [p for p in (os.path.join(packs.get_path(k), "config", name) for k in ("rosstuhl_sim", "omnicam"))
+                 if os.path.isfile(p)]
+        path = found[0] if found else name
+    if not os.path.isfile(path):
+        raise DemoError(f"{what} {name}: no such file (nor in rosstuhl_sim/config or omnicam/config)")
+    if load:
+        from omnicam.models import CalibrationError, load_calibration
+        try:
+            load_calibration(path)
+        except CalibrationError as exc:
+            raise DemoError(f"{what}: {exc}") from None
+    return path
 
 
 def shipped_scenarios(folder):
