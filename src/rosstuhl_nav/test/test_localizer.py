@@ -263,6 +263,39 @@ def test_the_gate_is_off_without_travel_distances_or_when_infinite():
         assert result(loc, 0.1, 11, (8, 21)).hypothesis.index == 11
 
 
+@pytest.mark.parametrize("gain, expected", [(1.0, 15), (0.5, 14)])
+def test_a_change_one_snapshot_early_does_not_push_the_true_snapshot_out_of_the_gate(gain, expected):
+    """Lockstep runs of the short scenario (2026-12-24): the hypothesis often changed a whole spacing early;
+    centred on the new snapshot (gain 1) the gate then left out the snapshot the chair was at, and the
+    hypothesis ran ahead change by change until the route ended 2.6 - 3.6 m short."""
+    loc = gated(half_window=6, max_advance_per_m=math.inf, gate_gain=gain)
+    loc.on_odometry(0.0, 0.0)
+    result(loc, 0.0, 14, (8, 21))                  # 14 (7.0 m): odometry's position 7.0 m
+    loc.on_odometry(0.25, 0.0)
+    assert result(loc, 0.1, 15, (9, 22)).hypothesis.index == 15    # one early: 7.5 m; gain 0.5: 7.375 m
+    assert loc.along == pytest.approx(7.5 if gain == 1 else 7.375)
+    loc.on_odometry(0.45, 0.0)                     # 0.2 m on: the gate is 7.7 (gain 1) or 7.575 +- 0.62 m
+    assert result(loc, 0.2, 14, (9, 22)).hypothesis.index == expected   # 14 at 7.0 m: outside / inside
+
+
+@pytest.mark.parametrize("end_m, driven, reached", [
+    (0.3, 3.0, ["A"]),                 # the view matches the last snapshot (4.5 m) at 3 m: odometry disagrees
+    (0.3, 4.0, ["A"]),
+    (0.3, 4.3, ["A", "B"]),            # within 0.3 m of it
+    (math.inf, 3.0, ["A", "B"]),       # off: the hypothesis alone, as before
+])
+def test_the_last_place_waits_for_odometry(end_m, driven, reached):
+    loc = Localizer(LocalizerParams(half_window=10, gate=math.inf, max_advance_per_m=math.inf, end_m=end_m))
+    loc.set_memory(10, ["A", "B"], [0, 9], travel=0.5 * np.arange(10))
+    loc.on_odometry(0.0, 0.0)
+    result(loc, 0.0, 0, (0, 10))
+    loc.on_odometry(3.0, 0.0)
+    u = result(loc, 0.1, 9, (0, 10))
+    assert u.hypothesis.index == 9 and loc.along == pytest.approx(3.0)    # no pull by the last change
+    loc.on_odometry(driven, 0.0)
+    assert result(loc, 0.2, 9, (0, 10)).places_reached == reached
+
+
 def test_when_the_gate_leaves_nothing_in_the_window_the_other_bounds_apply_alone():
     loc = gated(half_window=2, max_advance_per_m=math.inf)
     loc.on_odometry(0.0, 0.0)
@@ -282,7 +315,9 @@ def test_bad_travel_distances_are_refused(travel, message):
         loc.set_memory(3, [], [], travel=travel)
 
 
-@pytest.mark.parametrize("field, value", [("gate", 0.0), ("gate", math.nan), ("gate_per_m", -0.1)])
+@pytest.mark.parametrize("field, value", [("gate", 0.0), ("gate", math.nan), ("gate_per_m", -0.1), ("gate_gain", 0.0),
+                                          ("gate_gain", 1.5), ("gate_gain", math.nan), ("end_m", -0.1),
+                                          ("end_m", math.nan)])
 def test_bad_gate_parameters_are_refused(field, value):
     with pytest.raises(ValueError, match=field):
         LocalizerParams(**{field: value}).check()

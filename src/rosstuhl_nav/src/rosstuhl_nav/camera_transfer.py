@@ -32,11 +32,13 @@ from typing import Callable, FrozenSet, Optional, Tuple
 
 from omnicam.models import from_msg
 
+from .errors import NavError
+
 __all__ = ["CameraDiffers", "CameraView", "LoadSource", "TransferError", "TransferSources", "camera_view",
            "transfer_note", "transfer_pipeline"]
 
 
-class TransferError(ValueError):
+class TransferError(NavError, ValueError):
     """The cameras cannot be equalized for this pipeline (no common elevations, no Unwrap)."""
 
 
@@ -138,7 +140,7 @@ def transfer_pipeline(spec, cameras):
     return out, (lo, hi)
 
 
-class CameraDiffers(Exception):
+class CameraDiffers(NavError):
     """A snapshot of a camera the load's pipeline was not made for: the load starts again for ``cameras``."""
 
     def __init__(self, cameras):
@@ -200,8 +202,8 @@ class TransferSources:
 
     def for_cameras(self, cameras):
         """The source equalized for ``cameras`` (a frozenset of CameraView); TransferError where impossible."""
-        spec, common = transfer_pipeline(self.spec, sorted(cameras, key=lambda c: (c.lo_deg, c.hi_deg,
-                                                                                     c.resolution_deg)))
+        ordered = sorted(cameras, key=lambda c: (c.lo_deg, c.hi_deg, c.resolution_deg))   # one spec per set
+        spec, common = transfer_pipeline(self.spec, ordered)
         key = json.dumps(spec, sort_keys=True)
         if key not in self._parts:
             prep = self.make_preprocessor(spec)

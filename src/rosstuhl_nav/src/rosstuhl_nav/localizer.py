@@ -24,8 +24,16 @@ The odometry gate (``gate``, on by default) is what cures that failure:
 where the memory's travel distances are known (the snapshots' odometry,
 :meth:`SyntheticMemory.travel`), a new hypothesis must lie within
 ``gate + gate_per_m * travel`` metres of where odometry puts the chair
-along the memory (the hypothesis' own distance plus the travel since it
-last changed).  A view that matches a snapshot 1.5 m behind, as in the
+along the memory.  That position (:attr:`Localizer.along`) moves with
+every metre of odometry, and each change of the hypothesis pulls it
+``gate_gain`` of the way towards the new snapshot's distance: a snapshot
+is a match anywhere within about half a spacing of it (in lockstep runs
+the hypothesis changed a whole spacing, 0.5 m, early as often as not),
+so taking the new snapshot's distance as the chair's (``gate_gain`` 1,
+the first gate) put the gate's centre up to a spacing ahead, left the
+true snapshot behind outside a 0.6 m gate and pushed the hypothesis on,
+change by change, until the route ended 2.6 - 3.6 m short (the short
+scenario, 2026-12-24).  A view that matches a snapshot 1.5 m behind, as in the
 turn above, is then no candidate.  The current hypothesis stays a
 candidate too: pushing a lagging hypothesis on by the distance driven (the
 first version did) let a chair that had lost the route in a turn march
@@ -82,6 +90,8 @@ class LocalizerParams:
     max_advance_per_m: float = 4.0   # snapshots per metre of travel the hypothesis may advance (inf: no bound)
     gate: float = 0.6            # [m] odometry gate half-width (inf: off); 1.0 let a view 0.9 m ahead end a route
     gate_per_m: float = 0.1      # [m/m] gate growth per metre of travel since the last change (odometry drift)
+    gate_gain: float = 0.5       # how far a change pulls odometry's position along the memory to the new snapshot
+    end_m: float = 0.3           # [m] the last place counts once odometry's position is this near it (inf: off)
     lost: LostParams = field(default_factory=LostParams)   # slow down, stop, fail (its abort_after: failure_time)
 
     def check(self):
@@ -99,6 +109,11 @@ class LocalizerParams:
             raise ValueError(f"gate must be > 0 m (inf: off), got {self.gate}")
         if not self.gate_per_m >= 0:
             raise ValueError(f"gate_per_m must be >= 0, got {self.gate_per_m}")
+        if not self.end_m >= 0:
+            raise ValueError(f"end_m must be >= 0 m (inf: off), got {self.end_m}")
+        if not 0 < self.gate_gain <= 1:
+            raise ValueError(f"gate_gain must be in (0, 1] (1: odometry's position restarts at each new "
+                             f"hypothesis), got {self.gate_gain}")
         self.detector_params().check()
         return self
 
@@ -126,6 +141,8 @@ class LocalizerNodeParams:
     max_advance_per_m: float = LocalizerParams.max_advance_per_m
     gate: float = LocalizerParams.gate
     gate_per_m: float = LocalizerParams.gate_per_m
+    gate_gain: float = LocalizerParams.gate_gain
+    end_m: float = LocalizerParams.end_m
     # Lost detection (rosstuhl_nav.lost_detector.LostParams; docs/navigation.md, "When the chair is lost").
     lost_contrast: float = LostParams.contrast_lost
     lost_contrast_off: float = LostParams.contrast_off
@@ -148,7 +165,8 @@ class LocalizerNodeParams:
         return LocalizerParams(half_window=self.half_window, min_travel=self.min_travel, tau=tau,
                                failure_time=self.failure_time, relocalize=self.relocalize,
                                max_advance_per_m=self.max_advance_per_m, gate=self.gate,
-                               gate_per_m=self.gate_per_m, lost=lost).check()
+                               gate_per_m=self.gate_per_m, gate_gain=self.gate_gain,
+                               end_m=self.end_m, lost=lost).check()
 
     def check(self):
         if not self.tau > 0:
@@ -256,6 +274,7 @@ class Localizer:
         self.hypothesis = None
         self.reached = 0             # how many places (a prefix) are reached
         self._travel = 0.0           # since the last change
+        self.along = None            # [m] odometry's position along the memory (the gate's centre); None: unknown
         self._last_xy = None
         self._odometry_m = 0.0       # total odometry travel (the stale-view rule)
         self.detector = LostDetector(self.params.detector_params())
@@ -288,7 +307,7 @@ class Localizer:
         """Which ``indexes`` lie within the odometry gate (all of them where it is off)."""
         if not len(self.travel) or not math.isfinite(self.params.gate):
             return np.ones(len(indexes), bool)
-        predicted = self.travel[anchor] + self._travel
+        predicted = self.travel[anchor] + self._travel if self.along is None else self.along
         return np.abs(self.travel[indexes] - predicted) <= self.params.gate + self.params.gate_per_m * self._travel
 
     def initial_window(self):
@@ -303,6 +322,8 @@ class Localizer:
             step = math.hypot(x - self._last_xy[0], y - self._last_xy[1])
             self._travel += step
             self._odometry_m += step
+            if self.along is not None:
+                self.along += step
         self._last_xy = (x, y)
 
     def on_result(self, stamp, indexes, idfs, headings, reverse, offsets=(), stages=(), experiences=()):
@@ -338,6 +359,8 @@ class Localizer:
         self.global_search = self.params.relocalize and above and not self.failed
         update.window = (0, self.size) if self.global_search else self._window_around(self.hypothesis.index)
         while self.reached < len(self.places) and self.hypothesis.index >= self.place_indexes[self.reached]:
+            if self.reached == len(self.places) - 1 and not self._odometry_at_the_end():
+                break
             update.new_places.append(self.places[self.reached])
             self.reached += 1
         update.places_reached = self.places[: self.reached]
@@ -429,9 +452,8 @@ class Localizer:
         round, the leg just driven holds the very snapshots of the reversed leg (the same memory the other
         way), with the same IDFs, at twice the distance driven since the junction; taking the first of two
         equal minima there put the best 1.5 m "off odometry" 0.75 m after every turn round (the default
-        demo's false abort on its leg D -> C, 2026-12-24).  Odometry's position: the current hypothesis'
-        travel plus the travel since it last changed (as the gate's); False without travel distances or a
-        hypothesis, or while searching the whole memory.
+        demo's false abort on its leg D -> C, 2026-12-24).  Odometry's position: the gate's
+        (:attr:`along`); False without travel distances or a hypothesis, or while searching the whole memory.
         """
         if not len(self.travel) or self.hypothesis is None or self.global_search:
             return False
@@ -439,17 +461,45 @@ class Localizer:
         if not here.any():
             return False
         k = int(view.indexes[here][int(np.argmin(view.idfs[here]))])
-        return abs(self.travel[k] - (self.travel[self.hypothesis.index] + self._travel)) > self.params.lost.off_m
+        here_m = self.travel[self.hypothesis.index] + self._travel if self.along is None else self.along
+        return abs(self.travel[k] - here_m) > self.params.lost.off_m
 
     def _advance(self, view, best, above, previous):
         """The new hypothesis: the match once min_travel is driven, else the old index with this view's numbers."""
         candidate = view.hypothesis(best, not above)
-        if previous is None or (self.global_search and not above) or (
-                candidate.index != previous.index and self._travel >= self.params.min_travel):
+        restart = previous is None or (self.global_search and not above)
+        if restart or (candidate.index != previous.index and self._travel >= self.params.min_travel):
             self._travel = 0.0
+            self._pull_along(candidate.index, restart)
             return candidate
         k = view.entry(previous.index)   # keep the index; refresh heading and IDF where it was compared
         return view.hypothesis(k, not above) if k is not None else dataclasses.replace(previous, localized=not above)
+
+    def _odometry_at_the_end(self):
+        """Odometry's position is within ``end_m`` of the last place's snapshot (True where it is not known).
+
+        The last place ends the route: one view that matched its snapshot early (a 3.9 m repeat of
+        sim_remotes.test ended 0.86 m short, 2026-12-24) is not enough while odometry says the chair has
+        metres to go; the hypothesis stays there and steers the chair on until odometry agrees.
+        """
+        if self.along is None or not math.isfinite(self.params.end_m):
+            return True
+        return self.along >= self.travel[self.place_indexes[-1]] - self.params.end_m
+
+    def _pull_along(self, index, restart):
+        """Odometry's position along the memory after a change to snapshot ``index``: that snapshot's distance
+        on a (re)start (the first hypothesis, a global match, a junction), else ``gate_gain`` of the way to it.
+
+        A change to the last place's snapshot does not pull it: that is the change :meth:`_odometry_at_the_end`
+        judges, on odometry alone.
+        """
+        if not len(self.travel):
+            return
+        target = float(self.travel[index])
+        if restart or self.along is None:
+            self.along = target
+        elif not (self.place_indexes and index == self.place_indexes[-1]):
+            self.along += self.params.gate_gain * (target - self.along)
 
     def _junction(self, view, h):
         """At the end of a leg before a reversed one: on to the next segment's first snapshot."""
@@ -457,6 +507,7 @@ class Localizer:
         if turn is None:
             return h
         self._travel = 0.0
+        self._pull_along(turn, True)
         k = view.entry(turn)
         if k is None:   # not in this window: until the next result, the junction's heading
             return Hypothesis(turn, h.heading, h.idf, self.segment_reverse[self._segment_of(turn)], h.localized,

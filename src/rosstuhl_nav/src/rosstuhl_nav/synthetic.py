@@ -145,7 +145,8 @@ class World:
 def omni_model(size=OMNI_SIZE, fov_deg=OMNI_FOV_DEG):
     """Fields of the OmniCameraInfo that describe :meth:`World.omni_image` (naive model)."""
     c = (size - 1) / 2.0
-    return dict(model="ROSStuhl synthetic", version="synthetic-1" if fov_deg == OMNI_FOV_DEG else f"synthetic-1-fov{fov_deg:g}", optics="fisheye",
+    version = "synthetic-1" if fov_deg == OMNI_FOV_DEG else f"synthetic-1-fov{fov_deg:g}"   # another camera
+    return dict(model="ROSStuhl synthetic", version=version, optics="fisheye",
                 fov=math.radians(fov_deg), pole=[c, c], radius=size / 2.0,
                 border_radius=size / 2.0, orientation="upward", projection="naive", width=size, height=size,
                 mount_yaw_deg=180.0)  # omni_image puts the front below the pole
