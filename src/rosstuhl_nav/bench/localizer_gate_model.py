@@ -27,7 +27,8 @@ CONFIGS = [  # (gate [m], gate_gain, end_m [m], what it is)
     (0.6, 1.0, math.inf, "narrowed on the same centre"),
     (0.6, 0.5, math.inf, "odometry's position as the centre"),
     (1.0, 1.0, 0.3, "the first gate with the end rule"),
-    (0.6, 0.5, 0.3, "the defaults"),
+    (0.6, 0.5, 0.3, "end_m 0.3"),
+    (0.6, 0.5, 0.15, "the defaults"),
 ]
 
 

@@ -62,7 +62,7 @@ localizer:
   gate: 0.6                          # [m] .inf: off
   gate_per_m: 0.1                    # [m/m]
   gate_gain: 0.5                     # how far a new hypothesis pulls odometry's position along the memory to it
-  end_m: 0.3                         # [m] the last place counts once odometry's position is this near it; .inf: off
+  end_m: 0.15                        # [m] the last place counts once odometry's position is this near it; .inf: off
   # Lost detection (docs/navigation.md, "When the chair is lost"): slow down, stop, then fail.
   lost_contrast: 0.98                # best / median IDF of the window above this: doubtful; .inf: off
   lost_contrast_off: 0.9             # above this with the best snapshot off odometry: doubtful (.inf: off)

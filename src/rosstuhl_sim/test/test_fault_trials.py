@@ -3,7 +3,7 @@ import math
 
 import pytest
 
-from rosstuhl_sim.fault_trials import FaultResult, path_length, standstill_time
+from rosstuhl_sim.fault_trials import FaultResult, path_length, standstill_time, wait_for_standstill
 
 
 def rows(*segments):
@@ -40,3 +40,26 @@ def test_path_length_and_result_line():
     r = FaultResult("kidnap", 9.0, 1.234, True, "localization failure: x", 0.31)
     assert r.line() == "kidnap after 9.0 m: standstill 1.23 s, aborted (localization failure: x), 0.31 m after"
     assert "standstill never, NOT aborted" in FaultResult("cover", 9.0, math.inf, False, "reached C", 3.0).line()
+
+
+class SimTimeChair:
+    """A chair client on simulated time far from the wall clock: each poll adds a ground-truth row."""
+
+    def __init__(self, segments, start=40.0):
+        self.rows = [(start + t, x, y, yaw, v) for t, x, y, yaw, v in rows(*segments)]
+        self.track, self.now = [], start
+
+    def clock(self):
+        return self.now
+
+    def step(self, _seconds):
+        if self.rows:
+            self.track.append(self.rows.pop(0))
+            self.now = self.track[-1][0]
+
+
+def test_the_standstill_is_timed_on_the_tracks_own_clock():
+    """Under /use_sim_time the rows carry simulated seconds: the injection time must be simulated too."""
+    chair = SimTimeChair([(1.0, 0.5), (2.0, 0.0)])
+    t0, _ = wait_for_standstill(chair, 0, timeout=5.0, hold=1.0, sleep=chair.step)
+    assert t0 == 40.0 and standstill_time(chair.track, t0, hold=1.0) == pytest.approx(1.1)

@@ -91,7 +91,7 @@ class LocalizerParams:
     gate: float = 0.6            # [m] odometry gate half-width (inf: off); 1.0 let a view 0.9 m ahead end a route
     gate_per_m: float = 0.1      # [m/m] gate growth per metre of travel since the last change (odometry drift)
     gate_gain: float = 0.5       # how far a change pulls odometry's position along the memory to the new snapshot
-    end_m: float = 0.3           # [m] the last place counts once odometry's position is this near it (inf: off)
+    end_m: float = 0.15          # [m] the last place counts once odometry's position is this near it (inf: off)
     lost: LostParams = field(default_factory=LostParams)   # slow down, stop, fail (its abort_after: failure_time)
 
     def check(self):

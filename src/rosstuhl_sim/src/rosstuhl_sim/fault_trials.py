@@ -87,6 +87,23 @@ def clear(chair):
         chair.fault_pub.publish(String("none"))
 
 
+def wait_for_standstill(chair, mark, timeout, hold=1.0, alive=lambda: True, sleep=time.sleep):
+    """Wait until the chair's track since row ``mark`` ends in a standstill, or ``timeout`` wall seconds.
+
+    Returns (t0, end): the injection time on the track's own clock (``chair.clock()``: simulated
+    seconds under /use_sim_time, where the rows' times are simulated too; a wall-clock t0 there
+    measured nothing, 2026-12-24) and the wall-clock give-up time (a bound for a system that may not
+    run at all).  Raises SystemDown when ``alive()`` turns false.
+    """
+    from .sim_chair_client import SystemDown
+    t0, end = chair.clock(), time.monotonic() + timeout
+    while time.monotonic() < end and math.isinf(standstill_time(chair.track[mark:], t0, hold)):
+        if not alive():
+            raise SystemDown("the system stopped during the fault repeat")
+        sleep(0.05)
+    return t0, end
+
+
 def fault_repeat(chair, scenario, kind, at_m, alive, distance=5.0, seed=0, hold=1.0, timeout=30.0, log=print):
     """One repeat of ``scenario`` (taught) with ``kind`` injected after ``at_m`` metres; returns a FaultResult.
 
@@ -117,12 +134,7 @@ def fault_repeat(chair, scenario, kind, at_m, alive, distance=5.0, seed=0, hold=
         mark = len(chair.track)
     what = inject(chair, kind, scenario.route.points, distance, np.random.default_rng(seed))
     log(f"[{kind}] {what}")
-    t0 = time.monotonic()
-    end = t0 + timeout
-    while time.monotonic() < end and math.isinf(standstill_time(chair.track[mark:], t0, hold)):
-        if not alive():
-            raise SystemDown("the system stopped during the fault repeat")
-        time.sleep(0.05)
+    t0, end = wait_for_standstill(chair, mark, timeout, hold, alive)
     if not chair.client.wait_for_result(chair.rospy.Duration(max(1.0, end - time.monotonic()))):
         chair.client.cancel_goal()
     with chair.lock:
