@@ -35,7 +35,7 @@ from omnicam.models import from_msg
 from .errors import NavError
 
 __all__ = ["CameraDiffers", "CameraView", "LoadSource", "TransferError", "TransferSources", "camera_view",
-           "transfer_note", "transfer_pipeline"]
+           "info_fields", "transfer_note", "transfer_pipeline"]
 
 
 class TransferError(NavError, ValueError):
@@ -62,8 +62,7 @@ def camera_view(info):
         return None
     if hasattr(info, "valid_elevation_range_deg"):
         return _view_of(info)
-    key = tuple(tuple(v) if isinstance(v, (list, tuple)) else v
-                for v in (getattr(info, k) for k in info.__slots__ if k != "header"))
+    key = json.dumps(info_fields(info), sort_keys=True)
     view = _VIEWS.get(key)
     if view is None:
         if len(_VIEWS) >= 64:
@@ -73,6 +72,12 @@ def camera_view(info):
 
 
 _VIEWS = {}
+
+
+def info_fields(info):
+    """An OmniCameraInfo's fields but its header, JSON-able: what makes one camera (packs keep them too)."""
+    return {k: list(v) if isinstance(v, (list, tuple)) else v
+            for k, v in ((k, getattr(info, k)) for k in info.__slots__ if k != "header")}
 
 
 def _view_of(model):

@@ -303,12 +303,11 @@ class Localizer:
                 return nxt
         return None
 
-    def _in_gate(self, indexes, anchor):
-        """Which ``indexes`` lie within the odometry gate (all of them where it is off)."""
-        if not len(self.travel) or not math.isfinite(self.params.gate):
+    def _in_gate(self, indexes):
+        """Which ``indexes`` lie within the odometry gate around :attr:`along` (all of them where it is off)."""
+        if not len(self.travel) or not math.isfinite(self.params.gate) or self.along is None:
             return np.ones(len(indexes), bool)
-        predicted = self.travel[anchor] + self._travel if self.along is None else self.along
-        return np.abs(self.travel[indexes] - predicted) <= self.params.gate + self.params.gate_per_m * self._travel
+        return np.abs(self.travel[indexes] - self.along) <= self.params.gate + self.params.gate_per_m * self._travel
 
     def initial_window(self):
         return self._window_around(0)
@@ -408,7 +407,7 @@ class Localizer:
         allowed = idx >= self.segment_starts[self._segment_of(previous.index)]
         if math.isfinite(self.params.max_advance_per_m):
             allowed &= idx <= previous.index + 1 + int(self.params.max_advance_per_m * self._travel)
-        gated = allowed & self._in_gate(idx, previous.index)
+        gated = allowed & self._in_gate(idx)
         if gated.any():
             gated |= allowed & (idx == previous.index)
         candidates = np.where(gated if gated.any() else allowed, view.idfs, np.inf)
@@ -455,14 +454,13 @@ class Localizer:
         demo's false abort on its leg D -> C, 2026-12-24).  Odometry's position: the gate's
         (:attr:`along`); False without travel distances or a hypothesis, or while searching the whole memory.
         """
-        if not len(self.travel) or self.hypothesis is None or self.global_search:
+        if not len(self.travel) or self.hypothesis is None or self.along is None or self.global_search:
             return False
         here = view.indexes >= self.segment_starts[self._segment_of(self.hypothesis.index)]
         if not here.any():
             return False
         k = int(view.indexes[here][int(np.argmin(view.idfs[here]))])
-        here_m = self.travel[self.hypothesis.index] + self._travel if self.along is None else self.along
-        return abs(self.travel[k] - here_m) > self.params.lost.off_m
+        return abs(self.travel[k] - self.along) > self.params.lost.off_m
 
     def _advance(self, view, best, above, previous):
         """The new hypothesis: the match once min_travel is driven, else the old index with this view's numbers."""

@@ -51,6 +51,7 @@ import numpy as np
 from omnicam.packing import Codec, CodecError, choose
 
 from . import storage as st
+from .camera_transfer import info_fields
 from .errors import NavError
 from .stamps import ns_to_time
 
@@ -107,12 +108,6 @@ class PackedMemory:
     def snapshot(self, k):
         """Snapshot ``k``'s layers, in order."""
         return [layer[k] for layer in self.layers]
-
-
-def info_fields(info):
-    """An OmniCameraInfo's fields but its header, JSON-able (a pack's ``cameras``)."""
-    return {k: list(v) if isinstance(v, (list, tuple)) else v
-            for k, v in ((k, getattr(info, k)) for k in info.__slots__ if k != "header")}
 
 
 def info_from_fields(fields):
