@@ -7,15 +7,16 @@ the EGL backend on Mesa's llvmpipe (no X server, no GPU).  Each frame:
    world, ``cube_size`` px each) are drawn into one (6 S x S) texture: the
    ground and the paved paths first without depth (nothing lies below the
    ground), then every object with depth;
-2. a lens pass draws the camera image: a lookup texture holds, per image
-   pixel, the viewing direction in the chair's frame computed by the camera
-   model itself (:meth:`omnicam.models.CameraModel.directions`), so the
-   simulator and :func:`omnicam.unwrap.unwrap` share one model; the shader
-   turns it by the chair's yaw, samples the cube map, or the sky
-   photograph where nothing was drawn, applies gain, gamma and sensor noise
-   and writes BGR;
-3. the image is read back: (model.height, model.width, 3) uint8 BGR, black
-   outside the valid ring.
+2. the atlas is read back and the lens pass (:mod:`rosstuhl_sim.lens_pass`,
+   on the CPU with OpenCV) makes the camera image: a lookup table holds,
+   per image pixel, the atlas and sky coordinates of its viewing direction
+   in the chair's frame computed by the camera model itself
+   (:meth:`omnicam.models.CameraModel.directions`), so the simulator and
+   :func:`omnicam.unwrap.unwrap` share one model; the pass samples the cube
+   map, or the sky photograph where nothing was drawn, applies gain, gamma
+   and sensor noise: (model.height, model.width, 3) uint8 BGR, black
+   outside the valid ring.  Cube faces (and parts of faces) the table never
+   samples are not drawn (:func:`rosstuhl_sim.lens_pass.faces_in_use`).
 
 :meth:`OmniRenderer.render_depth` also returns the depth image: the cube
 pass writes, beside each fragment's colour, its Euclidean distance from the
@@ -40,6 +41,7 @@ import os
 import numpy as np
 
 from omnicam.models import CameraModel
+from .lens_pass import LensPass, NoiseBank, Tone, faces_in_use
 from .skies import OUTDOOR_SKIES, SKY_DIR, RendererUnavailable, load_sky, sky_names  # noqa: F401 (this module's API)
 
 __all__ = ["Appearance", "OmniRenderer", "RendererUnavailable", "CONFIG_DIR", "SKY_DIR", "OUTDOOR_SKIES",
@@ -181,43 +183,6 @@ _LENS_VS = """
 #version 330
 in vec2 in_xy;
 void main() { gl_Position = vec4(in_xy, 0.0, 1.0); }
-"""
-
-_LENS_FS = """
-#version 330
-uniform sampler2D lut;       // per pixel: cube-atlas (u, v) (u < 0: outside the valid ring), sky (u, v)
-uniform sampler2D cube;      // 6 faces side by side, turned with the chair
-uniform sampler2D sky;
-uniform float sky_shift;     // (chair yaw - sky yaw) / 2 pi: the sky turns against the chair
-uniform float gain;
-uniform float gamma_;
-uniform float sigma;         // noise [0..1 units]
-uniform float seed;
-out vec4 f_color;
-
-const float PI = 3.14159265358979;
-
-float hash(vec2 p) {
-    vec3 p3 = fract(vec3(p.xyx) * 0.1031 + seed * 0.6180339);
-    p3 += dot(p3, p3.yzx + 33.33);
-    return fract((p3.x + p3.y) * p3.z);
-}
-
-void main() {
-    vec4 l = texelFetch(lut, ivec2(gl_FragCoord.xy), 0);
-    if (l.x < 0.0) { f_color = vec4(0.0, 0.0, 0.0, 1.0); return; }
-    vec4 g = texture(cube, l.xy);
-    vec3 rgb = g.rgb;
-    if (g.a < 0.5) rgb = textureLod(sky, vec2(l.z - sky_shift, l.w), 0.0).rgb;
-    rgb = pow(clamp(rgb * gain, 0.0, 1.0), vec3(gamma_));
-    if (sigma > 0.0) {
-        vec2 q = gl_FragCoord.xy;
-        float u1 = max(hash(q), 1e-7), u2 = hash(q + 17.0), u3 = max(hash(q + 41.0), 1e-7), u4 = hash(q + 73.0);
-        float r1 = sqrt(-2.0 * log(u1)), r2 = sqrt(-2.0 * log(u3));
-        rgb += sigma * vec3(r1 * cos(2.0 * PI * u2), r1 * sin(2.0 * PI * u2), r2 * cos(2.0 * PI * u4));
-    }
-    f_color = vec4(rgb.bgr, 1.0);  // OpenCV's channel order
-}
 """
 
 
@@ -386,10 +351,8 @@ class OmniRenderer:
         self.world, self.model = world, model
         self.camera_height, self.cube_size = float(camera_height), int(cube_size)
         self.near, self.far = float(near), float(far)
-        self._frame = 0
         ctx = self.ctx
         self._geo = ctx.program(vertex_shader=_GEOMETRY_VS, fragment_shader=_GEOMETRY_FS)
-        self._lens = ctx.program(vertex_shader=_LENS_VS, fragment_shader=_LENS_FS)
         tex = world.textures
         self._textures = ctx.texture_array((tex.shape[2], tex.shape[1], tex.shape[0]), 3,
                                            np.ascontiguousarray(tex).tobytes())
@@ -405,14 +368,10 @@ class OmniRenderer:
         self._cube_depth = ctx.depth_renderbuffer((6 * S, S))
         self._cube_fbo = ctx.framebuffer(color_attachments=[self._cube], depth_attachment=self._cube_depth)
         self._range = None  # the depth passes' textures, made by the first render_depth()
-        self._lut = self._out = self._out_fbo = None
+        self._lut = None
+        self._sky_rgb = None  # the sky photograph (RGB), handed to each new lens pass
         self._lens_targets(model)
-        quad = ctx.buffer(np.array([-1, -1, 3, -1, -1, 3], dtype="f4").tobytes())
-        self._lens_vao = ctx.vertex_array(self._lens, [(quad, "2f", "in_xy")])
         self._bases = _face_bases()
-        self._lens["lut"].value = 0
-        self._lens["cube"].value = 1
-        self._lens["sky"].value = 2
         self._geo["textures"].value = 0
         self._proj = _perspective(self.near, self.far)
         self._geometry_key = None
@@ -421,21 +380,22 @@ class OmniRenderer:
         self._people_key = None
         self._time = 0.0      # [s] the time the walkers are drawn at
         self._sky_name = None
-        self._sky = None
         self.set_appearance(appearance or Appearance())
 
     # --- state ----------------------------------------------------------------------
     def _lens_targets(self, model):
-        """The lens pass's lookup table and output image for ``model`` (the camera's own size)."""
+        """The lens pass and the cube faces it samples for ``model`` (the camera's own size); the lookup
+        table also as a texture, for the depth pass."""
         import moderngl
-        for target in (self._out_fbo, self._out, self._lut):
-            if target is not None:
-                target.release()
+        if self._lut is not None:
+            self._lut.release()
         lut = lookup_table(model, self.cube_size)
         self._lut = self.ctx.texture((model.width, model.height), 4, lut.tobytes(), dtype="f4")
         self._lut.filter = (moderngl.NEAREST, moderngl.NEAREST)
-        self._out = self.ctx.texture((model.width, model.height), 3)
-        self._out_fbo = self.ctx.framebuffer(color_attachments=[self._out])
+        self._lens = LensPass(lut, self.cube_size)
+        self._face_boxes = faces_in_use(lut, self.cube_size)
+        if self._sky_rgb is not None:
+            self._lens.set_sky(self._sky_rgb)
         self.model = model
 
     def set_model(self, model):
@@ -444,7 +404,7 @@ class OmniRenderer:
         if not isinstance(model, CameraModel):
             raise ValueError(f"set_model needs a camera model, got {type(model).__name__}")
         self._lens_targets(model)
-        self._frame = 0               # the noise sequence starts again, as for a renderer made for this camera
+        self._noise = self._noise_bank(self.appearance)   # the noise starts again, as for a renderer made for it
         if self._range is not None:   # the depth pass's output has the camera's size too
             r = self._range
             r["fbo"].release()
@@ -456,14 +416,10 @@ class OmniRenderer:
         """Switch sky, exposure, noise and moved / removed objects (geometry re-uploaded only if it changed)."""
         if not isinstance(appearance, Appearance):
             raise ValueError(f"set_appearance needs an Appearance, got {type(appearance).__name__}")
-        import moderngl
         if appearance.sky != self._sky_name:
             sky, sun, sun_rgb, ambient = load_sky(appearance.sky)
-            if self._sky is not None:
-                self._sky.release()
-            self._sky = self.ctx.texture((sky.shape[1], sky.shape[0]), 3, np.ascontiguousarray(sky).tobytes())
-            self._sky.filter = (moderngl.LINEAR, moderngl.LINEAR)
-            self._sky.repeat_x, self._sky.repeat_y = True, False
+            self._sky_rgb = sky
+            self._lens.set_sky(sky)
             self._sun = (sun, sun_rgb, ambient)
             self._sky_name = appearance.sky
         sun, sun_rgb, ambient = self._sun
@@ -471,9 +427,7 @@ class OmniRenderer:
         self._geo["sun"].value = tuple(float(v) for v in (c * sun[0] - s * sun[1], s * sun[0] + c * sun[1], sun[2]))
         self._geo["sun_rgb"].value = tuple(float(v) for v in sun_rgb)
         self._geo["ambient_rgb"].value = tuple(float(v) for v in ambient)
-        self._lens["gain"].value = float(appearance.gain)
-        self._lens["gamma_"].value = float(appearance.gamma)
-        self._lens["sigma"].value = float(appearance.noise_sigma) / 255.0
+        self._tone = Tone(appearance.gain, appearance.gamma)
         key = (appearance.geometry_key(), getattr(self.world, "version", 0))
         if key != self._geometry_key:
             self._upload(self.world.arrays(appearance.moved_fraction, appearance.removed_fraction, appearance.seed,
@@ -482,7 +436,13 @@ class OmniRenderer:
         if appearance.people_key() != self._people_key:
             self._set_people(appearance)
         self.appearance = appearance
-        self._frame = 0
+        self._noise = self._noise_bank(appearance)
+
+    def _noise_bank(self, appearance):
+        """A fresh, seeded noise sequence for ``appearance`` at this camera's size (None without noise)."""
+        if not appearance.noise_sigma:
+            return None
+        return NoiseBank(appearance.noise_sigma, appearance.seed, self.model.width * self.model.height * 3)
 
     def _upload(self, arrays):
         """Vertex buffers of the flat (ground, paths) and object triangles, objects sorted into ground chunks.
@@ -568,7 +528,8 @@ class OmniRenderer:
 
     # --- rendering ------------------------------------------------------------------
     def render_cube(self, x, y, yaw=0.0, z=None):
-        """Draw the six cube faces at (x, y, z) [m] (z defaults to the camera height), turned by ``yaw`` [rad]."""
+        """Draw the cube faces at (x, y, z) [m] (z defaults to the camera height), turned by ``yaw`` [rad]: only
+        the faces, and the part of each, that the camera's lookup table samples (the rest stays clear)."""
         import moderngl
         z = self.camera_height if z is None else float(z)
         S = self.cube_size
@@ -582,12 +543,16 @@ class OmniRenderer:
         if self._people is not None:
             self._draw_people(eye)
         for i, (r, u, f) in enumerate(self._bases):
+            box = self._face_boxes[i]
+            if box is None:
+                continue
             view = np.eye(4)
             view[:3, :3] = np.stack([turn @ r, turn @ u, -(turn @ f)])
             view[:3, 3] = -view[:3, :3] @ eye
             mvp = (self._proj @ view).T.astype("f4")  # column-major for GLSL
             self._geo["mvp"].write(mvp.tobytes())
             ctx.viewport = (i * S, 0, S, S)
+            ctx.scissor = (i * S + box[0], box[1], box[2], box[3])
             self._textures.use(0)
             for (vao, _), chunks, depth in zip(self._vaos, self._chunks, (False, True)):
                 if vao is None:
@@ -605,6 +570,7 @@ class OmniRenderer:
                 self._geo["is_object"].value = 1.0
                 ctx.enable(moderngl.DEPTH_TEST)
                 self._people[2].render(moderngl.TRIANGLES)
+        ctx.scissor = None
         ctx.disable(moderngl.DEPTH_TEST)
 
     def render(self, x, y, yaw, t=0.0):
@@ -624,18 +590,11 @@ class OmniRenderer:
         if getattr(self.world, "version", 0) != self._geometry_key[1]:
             self.set_appearance(self.appearance)  # objects were added to the world: upload again
         self.render_cube(float(x), float(y), float(yaw))
-        self._out_fbo.use()
-        self.ctx.viewport = (0, 0, self.model.width, self.model.height)
-        self._lut.use(0)
-        self._cube.use(1)
-        self._sky.use(2)
-        self._lens["sky_shift"].value = ((yaw - math.radians(self.appearance.sky_yaw_deg)) / (2 * math.pi)) % 1.0
-        self._frame += 1
-        self._lens["seed"].value = float((self.appearance.seed * 7919 + self._frame) % 100003)
-        self._lens_vao.render()
-        data = self._out_fbo.read(components=3, alignment=1)
-        # Framebuffer row 0 is drawn from lookup-table row 0, i.e. image row 0: no flip.
-        return np.frombuffer(data, np.uint8).reshape(self.model.height, self.model.width, 3).copy()
+        S = self.cube_size
+        # Texture row 0 (OpenGL's bottom row) is atlas row 0: the lookup table's v counts from it.
+        atlas = np.frombuffer(self._cube.read(alignment=1), np.uint8).reshape(S, 6 * S, 4)
+        sky_shift = (yaw - math.radians(self.appearance.sky_yaw_deg)) / (2 * math.pi)
+        return self._lens.apply(atlas, sky_shift, self._tone, self._noise)
 
     def _enable_depth(self):
         """Make the range textures and passes (once): afterwards every cube pass also writes ranges."""
