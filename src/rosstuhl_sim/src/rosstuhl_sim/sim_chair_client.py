@@ -42,7 +42,6 @@ class SimChairClient:
         from geometry_msgs.msg import Pose2D, Twist
         from nav_msgs.msg import Odometry
         from rosstuhl_base.msg import XenoStatus
-        from sensor_msgs.msg import Image
         from std_msgs.msg import String
 
         from omnicam.msg import OmniCameraInfo
@@ -54,7 +53,7 @@ class SimChairClient:
         self.truth = None          # (t, x, y, yaw, v): arrival time [s, self.clock], pose, linear speed
         self.angular = 0.0         # [rad/s] of the newest ground truth
         self.status = None
-        self.images = 0
+        self.images = 0            # camera frames seen (their omni_info)
         self.track = None          # list of truth rows while recording one
         self.hypotheses = None     # list of (t, index, heading, idf, reverse, experience) while recording them
         self.hypothesis = None
@@ -67,7 +66,6 @@ class SimChairClient:
         rospy.Subscriber("sensors/omnicamera/omni_info", OmniCameraInfo, self.on_info, queue_size=1)
         rospy.Subscriber("sim/ground_truth", Odometry, self.on_truth, queue_size=10)
         rospy.Subscriber("xeno/status", XenoStatus, self.on_status, queue_size=1)
-        rospy.Subscriber("sensors/omnicamera/image_raw", Image, self.on_image, queue_size=1, buff_size=2 ** 24)
         rospy.Subscriber("visual_navigation/localizer/hypothesis", Hypothesis, self.on_hypothesis, queue_size=10)
         rospy.Subscriber("visual_navigation/aligner/memory", MemoryLayout, self.on_layout, queue_size=1)
         self.client = actionlib.SimpleActionClient("visual_navigation/follow_route", FollowRouteAction)
@@ -84,11 +82,11 @@ class SimChairClient:
     def on_status(self, msg):
         self.status = msg
 
-    def on_image(self, _msg):
-        self.images += 1
-
     def on_info(self, msg):
+        # The camera publishes one info with each image: counting these counts the frames without
+        # taking (and deserializing) 1.2 MB images that nothing here looks at.
         self.info = msg
+        self.images += 1
 
     def on_layout(self, msg):
         if msg.size:
