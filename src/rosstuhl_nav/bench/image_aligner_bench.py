@@ -40,6 +40,7 @@ from omnicam import vca
 from omnicam.off_route import off_route_direction
 from rosstuhl_base.cpu_info import cpu_model
 from rosstuhl_nav import image_aligner, synthetic
+from rosstuhl_nav.image_aligner import ImageAlignerNodeParams
 from rosstuhl_nav.preprocessing import make_preprocessor
 
 
@@ -80,9 +81,9 @@ def align_per_snapshot_loop(al, image, info):
     return idx, headings, np.asarray(D, dtype=float), al.memory.stamps[idx], al.memory.reverse[idx], offsets
 
 
-def global_index(pre, config, mem, view, info, brute, repeat):
+def global_index(pre, config, mem, view, info, brute, repeat, threads):
     """The global view through the relocalization index: wall / CPU ms, and is its best snapshot brute force's."""
-    al = image_aligner.ImageAligner(pre, idf=config["idf"], global_index_above=1)
+    al = image_aligner.ImageAligner(pre, idf=config["idf"], global_index_above=1, threads=threads)
     al.load(mem)
     al.set_window(0, -1)
     t, c = best_of_wall_cpu(lambda: al.align(view, info), repeat)
@@ -98,6 +99,8 @@ def main():
     parser.add_argument("--config", default=os.path.join(here, "..", "config", "pipeline_lbp.yaml"))
     parser.add_argument("--snapshots", type=int, nargs="+", default=[1444, 10000, 50000])
     parser.add_argument("--repeat", type=int, default=5)
+    parser.add_argument("--threads", type=int, default=ImageAlignerNodeParams.threads,
+                        help="VCA threads, as the node's ~threads (default %(default)s: all cores)")
     parser.add_argument("--loop-max", type=int, default=10000,
                         help="largest N whose per-snapshot loop is timed (default 10000)")
     args = parser.parse_args()
@@ -113,13 +116,13 @@ def main():
     snaps = np.stack([pre(im, info) for im in raw])
     # A view 0.3 m beside the route: off-route directions with votes.
     view = world.omni_image(poses[len(poses) // 2][0], poses[len(poses) // 2][1] + 0.3, poses[len(poses) // 2][2])
-    print(json.dumps({"cpu": cpu_model(), "cores": os.cpu_count(), "simd": vca.simd_level(),
+    print(json.dumps({"cpu": cpu_model(), "cores": os.cpu_count(), "threads": args.threads, "simd": vca.simd_level(),
                       "config": os.path.basename(args.config), "panorama": list(snaps.shape[1:])}))
     for n in args.snapshots:
         reps = int(np.ceil(n / len(snaps)))
         memory = np.concatenate([snaps] * reps)[:n]   # content does not change the cost
         mem = image_aligner.SyntheticMemory(memory, np.arange(n, dtype=np.int64), np.zeros(n, bool))
-        al = image_aligner.ImageAligner(pre, idf=config["idf"])
+        al = image_aligner.ImageAligner(pre, idf=config["idf"], threads=args.threads)
         al.load(mem)
         al.set_window(min(100, n - 11), min(111, n))
         t_window, cpu_window = best_of_wall_cpu(lambda: al.align(view, info), args.repeat)
@@ -139,7 +142,7 @@ def main():
             figures.update(global_loop_ms=round(1e3 * t_loop, 1), loop_over_batch=round(t_loop / t_batch, 1),
                            loop_over_batch_cpu=round(cpu_loop / cpu_batch, 1),
                            identical=bool(np.array_equal(old[5], new[5]) and np.array_equal(old[2], new[2])))
-        figures.update(global_index(pre, config, mem, view, info, new, args.repeat))
+        figures.update(global_index(pre, config, mem, view, info, new, args.repeat, args.threads))
         al.off_route = False
         t_off, cpu_off = best_of_wall_cpu(lambda: al.align(view, info), args.repeat)
         per_view_naive = t_window + 11 * t_pre   # re-preprocessing the 11 window snapshots for every view
