@@ -9,6 +9,7 @@ loaded (``visual_navigation/aligner/memory``), and offers ``~pause``.
 import struct
 import threading
 import time
+import warnings
 
 import rospy
 from rosgraph_msgs.msg import Clock
@@ -45,7 +46,14 @@ class LockstepClockNode:
     def __init__(self):
         self.lock = Lockstep(lockstep_params(), start_ns=START_NS)
         self.mutex = threading.Lock()       # the callbacks' threads and the loop share the clock
-        self.clock_pub = rospy.Publisher("/clock", Clock, queue_size=10)
+        # Published without a queue: the loop writes each /clock to every node's socket itself.  With a
+        # queue, rospy wakes one writer thread per subscriber (every node) for each step, and publishing
+        # took 4.3 ms of the loop's wall time per 0.02 s step on 2 cores (1.6 ms without; docs/performance.md).
+        # A /clock message is 12 bytes: a subscriber that stopped reading fills its socket buffer only
+        # after thousands of steps.
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", SyntaxWarning)   # rospy's nudge towards queue_size
+            self.clock_pub = rospy.Publisher("/clock", Clock, queue_size=None)
         rospy.Subscriber("sensors/omnicamera/omni_info", OmniCameraInfo, self.locked(
             lambda m: self.lock.on_frame(m.header.stamp.to_nsec())), queue_size=10)
         rospy.Subscriber(rospy.get_param("~answer_topic", "visual_navigation/localizer/hypothesis"), rospy.AnyMsg,
@@ -54,6 +62,7 @@ class LockstepClockNode:
             lambda m: self.lock.set_expect_answers(m.size > 0)), queue_size=1)
         rospy.Service("~pause", SetBool, self.on_pause)
         self.next_log_ns = START_NS
+        self.loop_s = [0.0, 0.0, 0.0]   # [s wall] publishing /clock, stepping, awaiting the CAN answers
         p = self.lock.params
         rospy.loginfo(f"sim_chair: lockstep simulated time, step {p.step} s, frames at {p.frame_rate:g} fps, "
                       f"answers awaited at frame + {p.answer_latency} s, rate cap {p.rate_cap or 'none'}")
@@ -92,10 +101,16 @@ class LockstepClockNode:
             if reason is not None:
                 sim.receive(0.002)          # the bus is heard while the clock stands
                 continue
+            t0 = time.monotonic()
             self.clock_pub.publish(Clock(clock=self.stamp()))
+            t1 = time.monotonic()
             sent, obeyed = sim.joystick_frames_sent, sim.counters.frames_obeyed
             step(self.now(), frame_due)
+            t2 = time.monotonic()
             self.await_can(sim, sent, obeyed)
+            self.loop_s[0] += t1 - t0
+            self.loop_s[1] += t2 - t1
+            self.loop_s[2] += time.monotonic() - t2
             self.log_stats()
 
     def await_can(self, sim, sent, obeyed):
@@ -117,4 +132,5 @@ class LockstepClockNode:
         rospy.loginfo(f"sim_chair: lockstep at {self.lock.now:.1f} s, {factor or 0:.2f}x real time; held for "
                       f"frames {s.held_camera_s:.1f} s, answers {s.held_answer_s:.1f} s, rate cap "
                       f"{s.held_rate_s:.1f} s, paused {s.held_paused_s:.1f} s wall; missed {s.frames_missed} "
-                      f"frames, {s.answers_missed} answers")
+                      f"frames, {s.answers_missed} answers; publishing /clock {self.loop_s[0]:.1f} s, "
+                      f"stepping {self.loop_s[1]:.1f} s, awaiting CAN answers {self.loop_s[2]:.1f} s")
