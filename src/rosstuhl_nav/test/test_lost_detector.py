@@ -142,8 +142,70 @@ def test_stale_view_table(name):
     ("stop_after", math.inf, "lost_stop_after must be a finite number"),
     ("stop_frames", 0, "must be >= 1"),
     ("abort_after", -1, "failure_time must be >= 0 s"),
+    ("recover_margin", -0.1, "lost_recover_margin must be >= 0"),
+    ("recover_margin", math.nan, "lost_recover_margin must be >= 0"),
+    ("baseline_results", 0, "lost_baseline_results must be >= 1"),
 ])
 def test_params_check(field, value, message):
     with pytest.raises(ValueError, match=message.replace("[", r"\[").replace("]", r"\]").replace("(", r"\(")
                        .replace(")", r"\)")):
         LostParams(**{field: value}).check()
+
+
+# A kidnap by day, as recorded on 2026-12-24 (contrasts 0.4 - 0.72 on the route, 0.92 - 0.98 after): the
+# views' minimum falls within off_m of odometry about every other view, so "off odometry" comes and goes.
+ROUTE = [Evidence(contrast=c) for c in (0.61, 0.65, 0.64, 0.67, 0.43, 0.62, 0.45, 0.68, 0.6, 0.58)]
+KIDNAP = [Evidence(contrast=c, off_odometry=off) for c, off in
+          ((0.97, True), (0.95, True), (0.94, False), (0.95, False), (0.92, True), (0.97, False), (0.98, False),
+           (0.94, True), (0.95, False), (0.94, False), (0.96, False), (0.95, True), (0.96, False), (0.95, False))]
+
+
+def run(detector, evidence, start=0.0, period=0.125):
+    return [detector.on_evidence(start + period * i, e) for i, e in enumerate(evidence)]
+
+
+def test_a_kidnap_by_day_stays_in_doubt_although_off_odometry_comes_and_goes():
+    d = LostDetector()
+    run(d, ROUTE)
+    verdicts = run(d, KIDNAP * 3, start=10.0)
+    states = [v.state for v in verdicts]
+    assert "localized" not in states                     # no view ended the doubt: none looked like the route's
+    stopped = states.index("stopped")
+    assert stopped <= 3 and set(states[stopped:]) <= {"stopped", "failed"}
+    assert states[-1] == "failed" and sum(1 for v in verdicts if v.failure) == 1
+
+
+def test_without_the_margin_the_same_views_end_the_doubt_again_and_again():
+    d = LostDetector(LostParams(recover_margin=math.inf))
+    run(d, ROUTE)
+    states = [v.state for v in run(d, KIDNAP * 3, start=10.0)]
+    assert states.count("localized") >= 3 and "failed" not in states
+
+
+def test_a_doubt_on_the_route_ends_on_views_like_the_routes():
+    d = LostDetector()
+    run(d, ROUTE)
+    blip = run(d, [Evidence(contrast=0.93, off_odometry=True)] * 3 + ROUTE[:3], start=10.0)
+    assert [v.state for v in blip] == ["slowing"] * 4 + ["localized"] * 2
+
+
+def test_at_night_the_baseline_is_high_and_any_good_view_ends_a_doubt():
+    d = LostDetector()
+    night = [Evidence(contrast=c) for c in (0.95, 0.96, 0.94, 0.97, 0.95, 0.96)]
+    run(d, night)
+    states = [v.state for v in run(d, [Evidence(contrast=0.97, off_odometry=True)] * 3 + night[:3], start=10.0)]
+    assert states[-1] == "localized"
+
+
+def test_doubtful_views_never_enter_the_baseline():
+    d = LostDetector(LostParams(baseline_results=4))
+    run(d, ROUTE[:4])
+    run(d, [Evidence(contrast=0.97, off_odometry=True)] * 2 + ROUTE[:2], start=10.0)   # a doubt, ended
+    # Doubtful results were not counted: the baseline is still the route's, so the next doubt needs route-like views.
+    states = [v.state for v in run(d, [Evidence(contrast=0.97, off_odometry=True), Evidence(contrast=0.95),
+                                       Evidence(contrast=0.95), Evidence(contrast=0.95)], start=20.0)]
+    assert "localized" not in states
+
+
+def test_equation_4_2_has_no_margin():
+    assert LostParams.equation_4_2().recover_margin == math.inf

@@ -153,6 +153,8 @@ class LocalizerNodeParams:
     lost_stop_after: float = LostParams.stop_after
     lost_stop_frames: int = LostParams.stop_frames
     lost_recover_frames: int = LostParams.recover_frames
+    lost_recover_margin: float = LostParams.recover_margin
+    lost_baseline_results: int = LostParams.baseline_results
     lost_tau_stops: bool = LostParams.tau_stops
 
     def core(self, tau=math.inf):
@@ -161,7 +163,8 @@ class LocalizerNodeParams:
                           off_m=self.lost_off_m, min_window=self.lost_min_window,
                           stale_travel=self.lost_stale_travel, slow_scale=self.lost_slow_scale,
                           stop_after=self.lost_stop_after, stop_frames=self.lost_stop_frames,
-                          recover_frames=self.lost_recover_frames, tau_stops=self.lost_tau_stops)
+                          recover_frames=self.lost_recover_frames, recover_margin=self.lost_recover_margin,
+                          baseline_results=self.lost_baseline_results, tau_stops=self.lost_tau_stops)
         return LocalizerParams(half_window=self.half_window, min_travel=self.min_travel, tau=tau,
                                failure_time=self.failure_time, relocalize=self.relocalize,
                                max_advance_per_m=self.max_advance_per_m, gate=self.gate,

@@ -42,8 +42,23 @@ in a row end the doubt (before the failure: a failure is final).  A
 result above tau only, with good contrast, scales the speed to
 ``slow_scale`` for that result and nothing more.
 
+Ending a doubt takes more than starting one (hysteresis): a result counts
+towards the end only if it is not doubtful *and* its contrast is at most
+``recover_margin`` above the median contrast of the last
+``baseline_results`` good results before the doubt began, i.e. the view
+looks as distinct as the route's views did before.  Why: by day a
+kidnapped chair's views have a contrast of 0.92 - 0.98 (0.4 - 0.72 on the
+route just before), below ``contrast_lost``, so only "off odometry" marks
+them, and their best snapshot falls anywhere in the window, within
+``off_m`` of odometry's position about every second result: the doubt
+ended and began again six times and the chair drove on for 10.9 s before
+3 s of doubt in a row failed it (2026-12-24).  At night the route's own
+contrast is about as high, so the baseline is too and any non-doubtful
+result ends the doubt, as before.
+
 No clock: every time is the stamp of the view the caller passes in.
 """
+import collections
 import math
 from dataclasses import dataclass
 
@@ -71,13 +86,17 @@ class LostParams:
     stop_frames: int = 2           # ... and at least this many doubtful results in a row
     abort_after: float = 3.0       # [s] doubtful this long: failure, the goal is aborted
     recover_frames: int = 2        # good results in a row that end a doubt
+    # A result ends a doubt only with a contrast at most this above the median of the good results before it
+    # (inf: any good result does, as before 2026-12-24).
+    recover_margin: float = 0.15
+    baseline_results: int = 16     # the good results (before a doubt) whose median contrast is the baseline
     tau_stops: bool = False        # True: above tau is doubtful too (equation 4.2's evidence stops the chair)
 
     @classmethod
     def equation_4_2(cls, **kw):
         """The dissertation's rule alone: above tau stops the chair at once and fails after abort_after."""
         return cls(contrast_lost=math.inf, contrast_off=math.inf, stale_travel=math.inf, tau_stops=True,
-                   stop_after=0.0, stop_frames=1, recover_frames=1, **kw)
+                   stop_after=0.0, stop_frames=1, recover_frames=1, recover_margin=math.inf, **kw)
 
     def check(self):
         if not self.contrast_lost > 0:
@@ -94,6 +113,10 @@ class LostParams:
             raise ValueError(f"lost_slow_scale must be in [0, 1], got {self.slow_scale}")
         if not (math.isfinite(self.stop_after) and self.stop_after >= 0):
             raise ValueError(f"lost_stop_after must be a finite number >= 0 s, got {self.stop_after}")
+        if not self.recover_margin >= 0:
+            raise ValueError(f"lost_recover_margin must be >= 0 (inf: off), got {self.recover_margin}")
+        if int(self.baseline_results) < 1:
+            raise ValueError(f"lost_baseline_results must be >= 1, got {self.baseline_results}")
         if int(self.stop_frames) < 1 or int(self.recover_frames) < 1:
             raise ValueError(f"lost_stop_frames and lost_recover_frames must be >= 1, got "
                              f"{self.stop_frames} and {self.recover_frames}")
@@ -182,6 +205,8 @@ class LostDetector:
         self._doubtful = 0        # doubtful results in a row
         self._good = 0            # good results in a row during a doubt
         self._reason = ""
+        self._recent = collections.deque(maxlen=int(self.params.baseline_results))  # good contrasts, no doubt
+        self._recover_below = math.inf   # a doubt ends only on contrasts up to this
         self.failed = False
         self.state = "localized"
 
@@ -209,16 +234,26 @@ class LostDetector:
             self._reason = why
             if self._since is None:
                 self._since = stamp
+                self._recover_below = self._baseline() + p.recover_margin
         elif self._since is not None:
-            self._good += 1
-            self._doubtful = 0
+            if e.contrast > self._recover_below:
+                self._good = 0           # not doubtful, but not like the route either: the doubt goes on
+            else:
+                self._good += 1
+                self._doubtful = 0
             if self._good >= p.recover_frames:
                 self._since, self._good = None, 0
+        elif math.isfinite(e.contrast):
+            self._recent.append(e.contrast)
         if self._since is None:
             self.state = "localized"
             return Verdict("localized", p.slow_scale if e.above_tau else 1.0,
                            "best IDF above tau" if e.above_tau else "")
         return self._doubting(stamp)
+
+    def _baseline(self):
+        """Median contrast of the good results before this doubt (inf with none: then any good result ends it)."""
+        return float(np.median(self._recent)) if self._recent else math.inf
 
     def _doubt(self, stamp):
         return 0.0 if self._since is None else max(0.0, stamp - self._since)
