@@ -33,6 +33,25 @@ class SystemDown(SimError):
     """The launched system did not come up or died; the message says what is missing."""
 
 
+def master_is_child(uri, parent_pid):
+    """Whether the ROS master at ``uri`` is a child process of ``parent_pid`` (the demo's roslaunch).
+
+    A free port can be taken between choosing it and roslaunch's bind (suites run demos side by side), and
+    any node's XML-RPC server answers the master's online check: the master's parent says whose it is.
+    False when nothing answers, the answer is not a pid, or the process is gone.
+    """
+    import xmlrpc.client
+
+    import rosgraph
+    try:
+        pid = int(rosgraph.Master("/sim_demo", master_uri=uri).getPid())
+        with open(f"/proc/{pid}/stat") as f:
+            parent = int(f.read().rsplit(")", 1)[1].split()[1])   # after "pid (name)": state, ppid
+        return parent == int(parent_pid)
+    except (OSError, ValueError, IndexError, xmlrpc.client.Error, rosgraph.MasterException):
+        return False
+
+
 class SimChairClient:
     """The running system as the demo sees it: ground truth, commands, recorder, action client."""
 
