@@ -74,7 +74,8 @@ localizer:
   lost_stop_frames: 2
   lost_recover_frames: 2             # good results in a row that end a doubt
   lost_recover_margin: 0.15          # ... each with a contrast at most this above the baseline's (.inf: any)
-  lost_baseline_results: 16          # the baseline: median contrast of this many good results before the doubt
+  lost_baseline_results: 32          # the baseline: over this many good results before the doubt (fewer: none)
+  lost_baseline_percentile: 90.0     # ... this percentile of their contrasts
   lost_tau_stops: false              # true: above tau is doubtful too (the dissertation's eq. 4.2 stops)
 
 route_following_controller:

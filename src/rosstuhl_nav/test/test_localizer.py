@@ -281,7 +281,8 @@ def test_a_change_one_snapshot_early_does_not_push_the_true_snapshot_out_of_the_
 @pytest.mark.parametrize("end_m, driven, reached", [
     (0.3, 3.0, ["A"]),                 # the view matches the last snapshot (4.5 m) at 3 m: odometry disagrees
     (0.3, 4.0, ["A"]),
-    (0.3, 4.3, ["A", "B"]),            # within 0.3 m of it
+    (0.3, 4.3, ["A"]),                 # within 0.3 m of it, but odometry's position leads by half a spacing
+    (0.3, 4.45, ["A", "B"]),           # 4.45 - 0.25 m of lead: within 0.3 m of it
     (math.inf, 3.0, ["A", "B"]),       # off: the hypothesis alone, as before
 ])
 def test_the_last_place_waits_for_odometry(end_m, driven, reached):
@@ -294,6 +295,19 @@ def test_the_last_place_waits_for_odometry(end_m, driven, reached):
     assert u.hypothesis.index == 9 and loc.along == pytest.approx(3.0)    # no pull by the last change
     loc.on_odometry(driven, 0.0)
     assert result(loc, 0.2, 9, (0, 10)).places_reached == reached
+
+
+def test_the_lead_is_half_the_typical_spacing_not_the_last_one():
+    # A teaching ends with a snapshot where the chair stopped, a few centimetres after the one before.
+    travel = np.r_[0.5 * np.arange(9), 4.03]
+    loc = Localizer(LocalizerParams(half_window=10, gate=math.inf, max_advance_per_m=math.inf, end_m=0.15))
+    loc.set_memory(10, ["A", "B"], [0, 9], travel=travel)
+    loc.on_odometry(0.0, 0.0)
+    result(loc, 0.0, 0, (0, 10))
+    loc.on_odometry(4.0, 0.0)
+    assert result(loc, 0.1, 9, (0, 10)).places_reached == ["A"]        # 4.0 - 0.25 < 4.03 - 0.15
+    loc.on_odometry(4.2, 0.0)
+    assert result(loc, 0.2, 9, (0, 10)).places_reached == ["A", "B"]   # 4.2 - 0.25 >= 3.88
 
 
 def test_when_the_gate_leaves_nothing_in_the_window_the_other_bounds_apply_alone():

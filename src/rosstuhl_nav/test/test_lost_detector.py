@@ -145,6 +145,7 @@ def test_stale_view_table(name):
     ("recover_margin", -0.1, "lost_recover_margin must be >= 0"),
     ("recover_margin", math.nan, "lost_recover_margin must be >= 0"),
     ("baseline_results", 0, "lost_baseline_results must be >= 1"),
+    ("baseline_percentile", 101, "lost_baseline_percentile must be in"),
 ])
 def test_params_check(field, value, message):
     with pytest.raises(ValueError, match=message.replace("[", r"\[").replace("]", r"\]").replace("(", r"\(")
@@ -166,7 +167,7 @@ def run(detector, evidence, start=0.0, period=0.125):
 
 def test_a_kidnap_by_day_stays_in_doubt_although_off_odometry_comes_and_goes():
     d = LostDetector()
-    run(d, ROUTE)
+    run(d, ROUTE * 4)
     verdicts = run(d, KIDNAP * 3, start=10.0)
     states = [v.state for v in verdicts]
     assert "localized" not in states                     # no view ended the doubt: none looked like the route's
@@ -177,14 +178,14 @@ def test_a_kidnap_by_day_stays_in_doubt_although_off_odometry_comes_and_goes():
 
 def test_without_the_margin_the_same_views_end_the_doubt_again_and_again():
     d = LostDetector(LostParams(recover_margin=math.inf))
-    run(d, ROUTE)
+    run(d, ROUTE * 4)
     states = [v.state for v in run(d, KIDNAP * 3, start=10.0)]
     assert states.count("localized") >= 3 and "failed" not in states
 
 
 def test_a_doubt_on_the_route_ends_on_views_like_the_routes():
     d = LostDetector()
-    run(d, ROUTE)
+    run(d, ROUTE * 4)
     blip = run(d, [Evidence(contrast=0.93, off_odometry=True)] * 3 + ROUTE[:3], start=10.0)
     assert [v.state for v in blip] == ["slowing"] * 4 + ["localized"] * 2
 
@@ -192,7 +193,7 @@ def test_a_doubt_on_the_route_ends_on_views_like_the_routes():
 def test_at_night_the_baseline_is_high_and_any_good_view_ends_a_doubt():
     d = LostDetector()
     night = [Evidence(contrast=c) for c in (0.95, 0.96, 0.94, 0.97, 0.95, 0.96)]
-    run(d, night)
+    run(d, night * 6)
     states = [v.state for v in run(d, [Evidence(contrast=0.97, off_odometry=True)] * 3 + night[:3], start=10.0)]
     assert states[-1] == "localized"
 
@@ -205,6 +206,18 @@ def test_doubtful_views_never_enter_the_baseline():
     states = [v.state for v in run(d, [Evidence(contrast=0.97, off_odometry=True), Evidence(contrast=0.95),
                                        Evidence(contrast=0.95), Evidence(contrast=0.95)], start=20.0)]
     assert "localized" not in states
+
+
+def test_before_the_baseline_is_full_any_good_view_ends_a_doubt():
+    # The first seconds of a route: the chair may still stand at its start, its views all alike.
+    d = LostDetector()
+    run(d, [Evidence(contrast=0.56)] * 12)
+    states = [v.state for v in run(d, KIDNAP[:2] + [Evidence(contrast=0.8)] * 2, start=2.0)]
+    assert states[-1] == "localized"
+    full = LostDetector()
+    run(full, [Evidence(contrast=0.56)] * 32)
+    states = [v.state for v in run(full, KIDNAP[:2] + [Evidence(contrast=0.8)] * 2, start=5.0)]
+    assert states[-1] != "localized"        # 0.8 > 0.56 + 0.15: not like the route's views
 
 
 def test_equation_4_2_has_no_margin():

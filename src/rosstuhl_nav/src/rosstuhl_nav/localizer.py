@@ -155,6 +155,7 @@ class LocalizerNodeParams:
     lost_recover_frames: int = LostParams.recover_frames
     lost_recover_margin: float = LostParams.recover_margin
     lost_baseline_results: int = LostParams.baseline_results
+    lost_baseline_percentile: float = LostParams.baseline_percentile
     lost_tau_stops: bool = LostParams.tau_stops
 
     def core(self, tau=math.inf):
@@ -164,7 +165,8 @@ class LocalizerNodeParams:
                           stale_travel=self.lost_stale_travel, slow_scale=self.lost_slow_scale,
                           stop_after=self.lost_stop_after, stop_frames=self.lost_stop_frames,
                           recover_frames=self.lost_recover_frames, recover_margin=self.lost_recover_margin,
-                          baseline_results=self.lost_baseline_results, tau_stops=self.lost_tau_stops)
+                          baseline_results=self.lost_baseline_results,
+                          baseline_percentile=self.lost_baseline_percentile, tau_stops=self.lost_tau_stops)
         return LocalizerParams(half_window=self.half_window, min_travel=self.min_travel, tau=tau,
                                failure_time=self.failure_time, relocalize=self.relocalize,
                                max_advance_per_m=self.max_advance_per_m, gate=self.gate,
@@ -262,6 +264,12 @@ class Localizer:
         if (np.diff(travel) < 0).any():
             raise ValueError(f"travel decreases: {travel.tolist()} [m]")
         self.travel = travel
+        steps = np.diff(travel)
+        steps = steps[steps > 0]
+        # Half the memory's typical spacing: how far odometry's position leads (_odometry_at_the_end).  The
+        # median, not the last spacing: a teaching ends with a snapshot where the chair stopped, often a few
+        # centimetres after the one before (0.03 m on tight_s_bend).
+        self._lead = 0.5 * float(np.median(steps)) if len(steps) else 0.0
         if segment_taus and (len(segment_taus) != max(1, len(segment_starts)) or
                              any(math.isnan(t) for t in segment_taus)):
             raise ValueError(f"segment_taus: need one number per segment, got {list(segment_taus)}")
@@ -477,15 +485,23 @@ class Localizer:
         return view.hypothesis(k, not above) if k is not None else dataclasses.replace(previous, localized=not above)
 
     def _odometry_at_the_end(self):
-        """Odometry's position is within ``end_m`` of the last place's snapshot (True where it is not known).
+        """Odometry's position, less its lead, is within ``end_m`` of the last place's snapshot (True where it
+        is not known).
 
         The last place ends the route: one view that matched its snapshot early (a 3.9 m repeat of
         sim_remotes.test ended 0.86 m short, 2026-12-24) is not enough while odometry says the chair has
         metres to go; the hypothesis stays there and steers the chair on until odometry agrees.
+
+        The lead: :attr:`along` runs about half a snapshot spacing ahead of the chair.  The hypothesis
+        changes where two snapshots' views match equally well, half way between them, and each change pulls
+        ``along`` towards the new snapshot; whatever ``gate_gain``, that settles at half a spacing ahead
+        (recorded on tight_s_bend, 2026-12-24: along - ground truth median +0.30 m, spacing 0.52 m, while
+        the hypothesis' own snapshot was +0.05 m).  Taken as it is, the lead ended one run in three up to
+        0.45 m short of the last place; so half the memory's median spacing is taken off first.
         """
         if self.along is None or not math.isfinite(self.params.end_m):
             return True
-        return self.along >= self.travel[self.place_indexes[-1]] - self.params.end_m
+        return self.along - self._lead >= self.travel[self.place_indexes[-1]] - self.params.end_m
 
     def _pull_along(self, index, restart):
         """Odometry's position along the memory after a change to snapshot ``index``: that snapshot's distance

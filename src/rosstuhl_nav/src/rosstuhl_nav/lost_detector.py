@@ -44,9 +44,12 @@ result above tau only, with good contrast, scales the speed to
 
 Ending a doubt takes more than starting one (hysteresis): a result counts
 towards the end only if it is not doubtful *and* its contrast is at most
-``recover_margin`` above the median contrast of the last
-``baseline_results`` good results before the doubt began, i.e. the view
-looks as distinct as the route's views did before.  Why: by day a
+``recover_margin`` above the baseline, the ``baseline_percentile``
+(90th) percentile of the contrasts of the last ``baseline_results`` (32)
+good results before the doubt began, i.e. the view looks about as distinct
+as the route's views did before.  Until that many good results have been
+seen (the first 4 s of a route, at 8 views/s, when the chair may still
+be standing at its start) any good result ends a doubt.  Why: by day a
 kidnapped chair's views have a contrast of 0.92 - 0.98 (0.4 - 0.72 on the
 route just before), below ``contrast_lost``, so only "off odometry" marks
 them, and their best snapshot falls anywhere in the window, within
@@ -54,7 +57,12 @@ them, and their best snapshot falls anywhere in the window, within
 ended and began again six times and the chair drove on for 10.9 s before
 3 s of doubt in a row failed it (2026-12-24).  At night the route's own
 contrast is about as high, so the baseline is too and any non-doubtful
-result ends the doubt, as before.
+result ends the doubt, as before.  Why a high percentile of 32 results
+and not the median of 16: on a good repeat with 30 % of the objects moved
+the contrast rose 0.14 above the median of the 16 results before it in 5 %
+of the views (0.36 at most), and a repeat that began with 12 identical
+views of the standing chair (0.56) had a baseline far below its moving
+views; it aborted on a doubt it could no longer end.
 
 No clock: every time is the stamp of the view the caller passes in.
 """
@@ -89,7 +97,8 @@ class LostParams:
     # A result ends a doubt only with a contrast at most this above the median of the good results before it
     # (inf: any good result does, as before 2026-12-24).
     recover_margin: float = 0.15
-    baseline_results: int = 16     # the good results (before a doubt) whose median contrast is the baseline
+    baseline_results: int = 32     # the good results (before a doubt) the baseline is taken over; fewer: no margin
+    baseline_percentile: float = 90.0   # the baseline: this percentile of their contrasts
     tau_stops: bool = False        # True: above tau is doubtful too (equation 4.2's evidence stops the chair)
 
     @classmethod
@@ -117,6 +126,8 @@ class LostParams:
             raise ValueError(f"lost_recover_margin must be >= 0 (inf: off), got {self.recover_margin}")
         if int(self.baseline_results) < 1:
             raise ValueError(f"lost_baseline_results must be >= 1, got {self.baseline_results}")
+        if not 0 <= self.baseline_percentile <= 100:
+            raise ValueError(f"lost_baseline_percentile must be in [0, 100], got {self.baseline_percentile}")
         if int(self.stop_frames) < 1 or int(self.recover_frames) < 1:
             raise ValueError(f"lost_stop_frames and lost_recover_frames must be >= 1, got "
                              f"{self.stop_frames} and {self.recover_frames}")
@@ -252,8 +263,11 @@ class LostDetector:
         return self._doubting(stamp)
 
     def _baseline(self):
-        """Median contrast of the good results before this doubt (inf with none: then any good result ends it)."""
-        return float(np.median(self._recent)) if self._recent else math.inf
+        """The baseline_percentile of the last baseline_results good contrasts before this doubt; inf until that
+        many were seen (then any good result ends it)."""
+        if len(self._recent) < self._recent.maxlen:
+            return math.inf
+        return float(np.percentile(self._recent, self.params.baseline_percentile))
 
     def _doubt(self, stamp):
         return 0.0 if self._since is None else max(0.0, stamp - self._since)
