@@ -267,15 +267,18 @@ def _top_view(ax, fig, result, taught, places_xy, track, tracker):
         ax.plot(x, y, "k^", ms=10)
         ax.annotate(name, (x, y), textcoords="offset points", xytext=(6, 6), fontsize=13, weight="bold")
     visits = {}
+    x0, x1 = float(np.min(taught.points[:, 0])), float(np.max(taught.points[:, 0]))
     for p in result.places:
         if p["x"] is None:
             continue
         visits[p["place"]] = visits.get(p["place"], -1) + 1     # a place visited again: its label below
         ax.plot(p["x"], p["y"], "o" if p["reached"] else "X", ms=9, mfc="none" if p["reached"] else "tab:red",
                 mec="tab:green" if p["reached"] else "tab:red", mew=2)
+        left = p["x"] > x0 + 0.65 * (x1 - x0)    # near the right edge: the label to the left, not off the image
         ax.annotate(f"{p['order']}: {p['place']} {p['t_s']:.0f} s {p['distance_m']:.2f} m"
                     + (" turned round" if p["turn_round"] else ""), (p["x"], p["y"]), textcoords="offset points",
-                    xytext=(8, -14 - 11 * visits[p["place"]]), fontsize=8,
+                    xytext=(-8 if left else 8, -14 - 11 * visits[p["place"]]), fontsize=8,
+                    ha="right" if left else "left",
                     color="tab:orange" if p["turn_round"] else ("tab:green" if p["reached"] else "tab:red"))
     ax.plot([], [], "o", mfc="none", mec="tab:green", mew=2, label="place reached (k: name, time, distance)")
     ax.plot([], [], "X", color="tab:red", label="place missed")
