@@ -94,7 +94,7 @@ class LostParams:
     stop_frames: int = 2           # ... and at least this many doubtful results in a row
     abort_after: float = 3.0       # [s] doubtful this long: failure, the goal is aborted
     recover_frames: int = 2        # good results in a row that end a doubt
-    # A result ends a doubt only with a contrast at most this above the median of the good results before it
+    # A result ends a doubt only with a contrast at most this above the baseline of the good results before it
     # (inf: any good result does, as before 2026-12-24).
     recover_margin: float = 0.15
     baseline_results: int = 32     # the good results (before a doubt) the baseline is taken over; fewer: no margin

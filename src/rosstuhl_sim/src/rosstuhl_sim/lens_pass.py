@@ -46,7 +46,6 @@ class LensPass:
         if lut.ndim != 3 or lut.shape[2] != 4:
             raise ValueError(f"LensPass: the lookup table must be (H, W, 4), got {lut.shape}")
         S = int(cube_size)
-        self.shape = lut.shape[:2]
         self.cube_size = S
         valid = lut[..., 0] >= 0
         self.valid = valid.astype(np.uint8)     # 1 inside the valid ring (a mask for OpenCV)

@@ -368,7 +368,7 @@ class OmniRenderer:
         self._cube_depth = ctx.depth_renderbuffer((6 * S, S))
         self._cube_fbo = ctx.framebuffer(color_attachments=[self._cube], depth_attachment=self._cube_depth)
         self._range = None  # the depth passes' textures, made by the first render_depth()
-        self._lut = None
+        self._lut = None      # the lookup table's texture, for the depth pass (_lut_texture)
         self._sky_rgb = None  # the sky photograph (RGB), handed to each new lens pass
         self._lens_targets(model)
         self._bases = _face_bases()
@@ -384,19 +384,25 @@ class OmniRenderer:
 
     # --- state ----------------------------------------------------------------------
     def _lens_targets(self, model):
-        """The lens pass and the cube faces it samples for ``model`` (the camera's own size); the lookup
-        table also as a texture, for the depth pass."""
-        import moderngl
+        """The lens pass and the cube faces it samples for ``model`` (the camera's own size)."""
         if self._lut is not None:
             self._lut.release()
-        lut = lookup_table(model, self.cube_size)
-        self._lut = self.ctx.texture((model.width, model.height), 4, lut.tobytes(), dtype="f4")
-        self._lut.filter = (moderngl.NEAREST, moderngl.NEAREST)
+            self._lut = None
+        lut = self._lut_table = lookup_table(model, self.cube_size)
         self._lens = LensPass(lut, self.cube_size)
         self._face_boxes = faces_in_use(lut, self.cube_size)
         if self._sky_rgb is not None:
             self._lens.set_sky(self._sky_rgb)
         self.model = model
+
+    def _lut_texture(self):
+        """The lookup table as a texture, made on first use: only the depth pass samples it on the GPU."""
+        if self._lut is None:
+            import moderngl
+            m = self.model
+            self._lut = self.ctx.texture((m.width, m.height), 4, self._lut_table.tobytes(), dtype="f4")
+            self._lut.filter = (moderngl.NEAREST, moderngl.NEAREST)
+        return self._lut
 
     def set_model(self, model):
         """Render through another camera model from the next frame on (another camera on the same chair:
@@ -638,7 +644,7 @@ class OmniRenderer:
         r = self._range
         r["fbo"].use()
         self.ctx.viewport = (0, 0, self.model.width, self.model.height)
-        self._lut.use(0)
+        self._lut_texture().use(0)
         r["cube"].use(1)
         r["vao"].render()
         data = np.frombuffer(r["fbo"].read(components=2, dtype="f4", alignment=1), np.float32)
