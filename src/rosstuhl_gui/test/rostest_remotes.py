@@ -24,6 +24,7 @@ import rostest
 from actionlib_msgs.msg import GoalStatusArray
 from geometry_msgs.msg import PoseStamped
 from nav_msgs.msg import Path
+from rosstuhl_base import proc_stat
 from rosstuhl_base.msg import XenoStatus
 from std_msgs.msg import Bool, String
 
@@ -470,8 +471,7 @@ def proxy_cpu_s():
     import xmlrpc.client
     uri = rosgraph.Master("/remotes_test").lookupNode("/udp_proxy")
     pid = xmlrpc.client.ServerProxy(uri).getPid("/remotes_test")[2]
-    fields = open(f"/proc/{pid}/stat").read().rsplit(")", 1)[1].split()
-    return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
+    return proc_stat.cpu_seconds(pid)
 
 
 if __name__ == "__main__":

@@ -20,6 +20,7 @@ import threading
 import time
 
 import numpy as np
+from rosstuhl_base import proc_stat
 from rosstuhl_base.node_clock import node_clock, uses_sim_time
 from rosstuhl_base.quaternion import yaw_from_quaternion
 
@@ -44,11 +45,8 @@ def master_is_child(uri, parent_pid):
 
     import rosgraph
     try:
-        pid = int(rosgraph.Master("/sim_demo", master_uri=uri).getPid())
-        with open(f"/proc/{pid}/stat") as f:
-            parent = int(f.read().rsplit(")", 1)[1].split()[1])   # after "pid (name)": state, ppid
-        return parent == int(parent_pid)
-    except (OSError, ValueError, IndexError, xmlrpc.client.Error, rosgraph.MasterException):
+        return proc_stat.parent_pid(int(rosgraph.Master("/sim_demo", master_uri=uri).getPid())) == int(parent_pid)
+    except (OSError, ValueError, xmlrpc.client.Error, rosgraph.MasterException):
         return False
 
 
