@@ -80,8 +80,7 @@ class SimChairClient:
         self.set_pose_pub = rospy.Publisher("sim/set_pose", Pose2D, queue_size=1, latch=True)
         self.appearance_pub = rospy.Publisher("sim/appearance", String, queue_size=1, latch=True)
         self.calibration_pub = rospy.Publisher("sim/camera_calibration", String, queue_size=1, latch=True)
-        # A queue deep enough for every frame: this count is the demo's frames-per-second line (with 1, a
-        # busy demo process dropped half of them at 2.9x real time while the camera sent every one).
+        # A queue deep enough for every frame: this count is the demo's frames-per-second line.
         rospy.Subscriber("sensors/omnicamera/omni_info", OmniCameraInfo, self.on_info, queue_size=100)
         rospy.Subscriber("sim/ground_truth", Odometry, self.on_truth, queue_size=10)
         rospy.Subscriber("xeno/status", XenoStatus, self.on_status, queue_size=1)
