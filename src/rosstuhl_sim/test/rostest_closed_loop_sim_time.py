@@ -6,6 +6,10 @@ clock for ``~pause_s`` wall seconds.  No simulated time may pass, no node may
 stop the chair (``global_stop`` stays false, ``xeno/status`` not stopped),
 abort the goal or log a timeout (``/rosout``) in that time, and once the
 clock goes on the repeat completes as the unpaused one did.
+
+Throughout, every camera frame must be stamped on a frame time of the
+camera's rate: the lockstep renders the pose of each frame time, not a later
+one (sim_camera once lost up to half of them to a one-pose queue).
 """
 import re
 import threading
@@ -19,8 +23,10 @@ from rosgraph_msgs.msg import Log
 from std_msgs.msg import Bool
 from std_srvs.srv import SetBool
 
+from omnicam.msg import OmniCameraInfo
 from rosstuhl_base.msg import XenoStatus
 from rostest_closed_loop import CI_TARGETS, ClosedLoopTest, alive
+from rosstuhl_sim.lockstep import frame_index_at_or_after, frame_time_ns
 from rosstuhl_sim.route_geometry import Polyline
 from rosstuhl_sim.sim_chair_client import repeat
 from rosstuhl_sim.sim_report import Track, measure
@@ -50,6 +56,25 @@ class Watch:
             self.recording = on
             if on:
                 self.stops, self.stopped, self.logs = [], [], []
+
+
+class FrameStamps:
+    """Counts the camera's frames (their omni_info) stamped on a frame time of ``rate`` and off one."""
+
+    def __init__(self, rate):
+        self.rate, self.on_time, self.off_time, self.off = rate, 0, 0, []
+        rospy.Subscriber("sensors/omnicamera/omni_info", OmniCameraInfo, self.on_info, queue_size=200)
+
+    def on_info(self, msg):
+        t = msg.header.stamp.to_nsec()
+        if frame_time_ns(frame_index_at_or_after(t, self.rate), self.rate) == t:
+            self.on_time += 1
+        else:
+            self.off_time += 1
+            self.off.append((self.on_time, t / 1e9))
+
+
+FRAMES = None
 
 
 class ClosedLoopSimTimeTest(ClosedLoopTest):
@@ -101,7 +126,14 @@ class ClosedLoopSimTimeTest(ClosedLoopTest):
         rospy.loginfo("closed loop sim time, paused repeat: %s", r.summary())
         self.assertTrue(r.completed, r.summary())
 
+    def test_9_every_frame_is_stamped_on_a_frame_time(self):
+        rospy.loginfo("closed loop sim time: %d frames on frame times, %d off (after how many on, stamp): %s",
+                      FRAMES.on_time, FRAMES.off_time, FRAMES.off[:10])
+        self.assertGreater(FRAMES.on_time, 500)
+        self.assertEqual(FRAMES.off_time, 0, FRAMES.off[:10])
+
 
 if __name__ == "__main__":
     rospy.init_node("closed_loop_sim_time_test")
+    FRAMES = FrameStamps(float(rospy.get_param("/sim_camera/rate", 8.0)))
     rostest.rosrun("rosstuhl_sim", "closed_loop_sim_time", ClosedLoopSimTimeTest)

@@ -65,6 +65,30 @@ def test_a_missing_frame_is_given_up_after_frame_timeout_wall_seconds_and_counte
     assert lock.stats.held_camera_s == pytest.approx(2.0)
 
 
+def test_a_frame_stamped_after_its_frame_time_passes_the_hold_but_is_counted_with_the_skipped_time():
+    lock = Lockstep(LockstepParams(step=0.02, frame_rate=8.0, answer_latency=0.125))
+    lock.on_frame(0)
+    run_until(lock, NS)
+    assert lock.now_ns == 250 * MS and lock.hold(0.0) == "camera"     # frame 125 ms is due at 250 ms
+    lock.on_frame(270 * MS)          # the camera rendered a later pose: 125 and 250 ms get no frame of theirs
+    assert lock.hold(0.0) is None
+    run_until(lock, NS)
+    assert lock.now_ns == 500 * MS and lock.hold(0.0) == "camera"
+    assert (lock.stats.frames_skipped, lock.stats.frames_off_time) == (2, 1)
+    lock.on_frame(375 * MS)          # on time again
+    run_until(lock, NS)
+    assert (lock.stats.frames_skipped, lock.stats.frames_off_time) == (2, 1)
+    assert lock.stats.frames_missed == 0
+
+
+def test_a_frame_given_up_is_missed_not_skipped():
+    lock = Lockstep(LockstepParams(frame_timeout=1.0, answer_latency=0.0))
+    lock.on_frame(0)
+    run_until(lock, NS, wall=10.0)
+    assert lock.hold(11.0) is None
+    assert (lock.stats.frames_missed, lock.stats.frames_skipped) == (1, 0)
+
+
 def test_answers_are_awaited_at_frame_time_plus_latency_only_while_expected():
     lock = Lockstep(LockstepParams(step=0.01, frame_rate=8.0, answer_latency=0.05))
     lock.on_frame(0)
@@ -154,3 +178,9 @@ def test_frame_clock_renders_each_frame_time_once_and_does_not_catch_up():
     assert [frames.due(s) for s in stamps] == [True, False, True, False, False, True, True, True]
     with pytest.raises(LockstepError, match="rate"):
         FrameClock(0)
+
+
+def test_the_camera_s_first_frame_is_the_first_frame_time_after_the_first_pose_heard():
+    frames = FrameClock(8.0)           # started while the clock already ran: its first pose is between frames
+    stamps = [3020 * MS, 3040 * MS, 3125 * MS, 3140 * MS, 3250 * MS]
+    assert [frames.due(s) for s in stamps] == [False, False, True, False, True]

@@ -86,6 +86,8 @@ class LockstepParams:
 class LockstepStats:
     steps: int = 0
     frames_missed: int = 0      # frame holds given up after frame_timeout
+    frames_skipped: int = 0     # frame times passed with no frame stamped on them (a later frame came)
+    frames_off_time: int = 0    # frames whose stamp is no frame time (the camera rendered another pose)
     answers_missed: int = 0     # answer holds given up after answer_timeout
     held_camera_s: float = 0.0  # [s wall] spent waiting for frames
     held_answer_s: float = 0.0  # [s wall] spent waiting for answers
@@ -114,6 +116,7 @@ class Lockstep:
         self.next_frame = frame_index_at_or_after(self.now_ns + 1, params.frame_rate)
         self.pending = collections.deque()  # frame times [ns] reached whose frame and answer are awaited
         self.last_frame_ns = self.last_answer_ns = -1
+        self._heard = set()                 # frame times [ns] the camera published a frame stamped on
         self.camera_seen = False
         self.expect_answers = False
         self.paused = False
@@ -132,7 +135,15 @@ class Lockstep:
     def on_frame(self, stamp_ns):
         """The camera published the frame stamped ``stamp_ns`` (and so passed every earlier frame time)."""
         self.camera_seen = True
-        self.last_frame_ns = max(self.last_frame_ns, int(stamp_ns))
+        stamp_ns = int(stamp_ns)
+        self.last_frame_ns = max(self.last_frame_ns, stamp_ns)
+        # A later frame passes the hold too (a camera that skipped must not stop the clock), but it is
+        # counted: a frame time rendered from another pose breaks the lockstep's promise of exact frames.
+        if stamp_ns == frame_time_ns(frame_index_at_or_after(stamp_ns, self.params.frame_rate),
+                                     self.params.frame_rate):
+            self._heard.add(stamp_ns)
+        else:
+            self.stats.frames_off_time += 1
 
     def on_answer(self, stamp_ns):
         """The chain answered the frame stamped ``stamp_ns`` (and so every earlier one)."""
@@ -154,8 +165,14 @@ class Lockstep:
                 return "camera"
             if self.expect_answers and self.last_answer_ns < t:
                 return "answer"
-            self.pending.popleft()
+            self._drop_pending()
         return None
+
+    def _drop_pending(self, missed=False):
+        t = self.pending.popleft()
+        if self.camera_seen and not missed and t not in self._heard:
+            self.stats.frames_skipped += 1
+        self._heard = {s for s in self._heard if s > t}
 
     def _reason(self, wall):
         if self.paused:
@@ -181,7 +198,7 @@ class Lockstep:
                 self.stats.frames_missed += 1
             else:
                 self.stats.answers_missed += 1
-            self.pending.popleft()
+            self._drop_pending(missed=reason == "camera")
             self._hold_reason = None
             return self.hold(wall)
         return reason
@@ -229,10 +246,12 @@ class FrameClock:
         if isinstance(rate, bool) or not isinstance(rate, (int, float)) or not (math.isfinite(rate) and rate > 0):
             raise LockstepError(f"sim_camera: rate must be > 0 frames/s, got {rate!r}")
         self.rate = float(rate)
-        self.next_frame = 0
+        self.next_frame = None
 
     def due(self, stamp_ns):
         """Whether the pose stamped ``stamp_ns`` is a frame (the first at or after the next frame time)."""
+        if self.next_frame is None:   # the first pose heard: the first frame is the first frame time from it
+            self.next_frame = frame_index_at_or_after(int(stamp_ns), self.rate)
         if stamp_ns < frame_time_ns(self.next_frame, self.rate):
             return False
         # A skipped frame time (the chair gave up waiting) is not caught up: the next one is after this stamp.

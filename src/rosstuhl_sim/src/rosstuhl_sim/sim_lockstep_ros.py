@@ -132,5 +132,6 @@ class LockstepClockNode:
         rospy.loginfo(f"sim_chair: lockstep at {self.lock.now:.1f} s, {factor or 0:.2f}x real time; held for "
                       f"frames {s.held_camera_s:.1f} s, answers {s.held_answer_s:.1f} s, rate cap "
                       f"{s.held_rate_s:.1f} s, paused {s.held_paused_s:.1f} s wall; missed {s.frames_missed} "
-                      f"frames, {s.answers_missed} answers; publishing /clock {self.loop_s[0]:.1f} s, "
+                      f"frames, {s.answers_missed} answers; {s.frames_skipped} frame times skipped, "
+                      f"{s.frames_off_time} frames off time; publishing /clock {self.loop_s[0]:.1f} s, "
                       f"stepping {self.loop_s[1]:.1f} s, awaiting CAN answers {self.loop_s[2]:.1f} s")
