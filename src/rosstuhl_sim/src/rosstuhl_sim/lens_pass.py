@@ -23,6 +23,12 @@ import numpy as np
 NOISE_FRAMES = 4  # the noise bank holds this many frames' worth of values; each frame starts at a random offset
 
 
+def texel(coordinate, size):
+    """The texel [px] a texture coordinate in [0, 1] samples along ``size`` texels: the pixel-centre
+    convention of OpenGL's LINEAR filter (coordinate c samples texel c * size - 0.5)."""
+    return coordinate * size - 0.5
+
+
 def _cv2():
     import cv2
     return cv2
@@ -49,9 +55,8 @@ class LensPass:
         self.cube_size = S
         valid = lut[..., 0] >= 0
         self.valid = valid.astype(np.uint8)     # 1 inside the valid ring (a mask for OpenCV)
-        # Pixel-centre convention: texture coordinate c samples texel c * size - 0.5 (as OpenGL's LINEAR filter).
-        ax = np.where(valid, lut[..., 0] * (6 * S) - 0.5, -8.0).astype(np.float32)
-        ay = np.where(valid, lut[..., 1] * S - 0.5, -8.0).astype(np.float32)
+        ax = np.where(valid, texel(lut[..., 0], 6 * S), -8.0).astype(np.float32)
+        ay = np.where(valid, texel(lut[..., 1], S), -8.0).astype(np.float32)
         # Fixed-point maps: the same bilinear weights at 1/32 texel, and a faster remap than float maps.
         self._atlas_maps = cv2.convertMaps(ax, ay, cv2.CV_16SC2)
         self._sky_u, self._sky_v = lut[..., 2].copy(), lut[..., 3].copy()
@@ -62,9 +67,9 @@ class LensPass:
         sky = np.ascontiguousarray(np.asarray(sky_rgb, dtype=np.uint8)[..., ::-1])   # BGR, the output's order
         h, w = sky.shape[:2]
         self._sky = sky
-        self._sky_x0 = (self._sky_u * w - 0.5).astype(np.float32)
+        self._sky_x0 = texel(self._sky_u, w).astype(np.float32)
         # Clamped rows (OpenGL's CLAMP_TO_EDGE at the zenith and nadir), wrapped columns (REPEAT).
-        self._sky_y = np.clip(self._sky_v * h - 0.5, 0.0, h - 1.0).astype(np.float32)
+        self._sky_y = np.clip(texel(self._sky_v, h), 0.0, h - 1.0).astype(np.float32)
 
     def apply(self, atlas, sky_shift, tone, noise=None):
         """The camera image.
@@ -150,9 +155,9 @@ def faces_in_use(lut, cube_size, margin=2):
     lut = np.asarray(lut)
     valid = lut[..., 0] >= 0
     u = lut[..., 0][valid] * 6.0
-    v = lut[..., 1][valid] * S - 0.5
+    v = texel(lut[..., 1][valid], S)
     face = np.clip(np.floor(u).astype(np.int64), 0, 5)
-    x = (u - face) * S - 0.5
+    x = texel(u - face, S)
     boxes = []
     for f in range(6):
         sel = face == f
