@@ -75,7 +75,9 @@ localizer:
   lost_recover_frames: 2             # good results in a row that end a doubt
   lost_recover_margin: 0.15          # ... each with a contrast at most this above the baseline's (.inf: any)
   lost_baseline_results: 32          # the baseline: over this many good results before the doubt (fewer: none)
-  lost_baseline_percentile: 90.0     # ... this percentile of their contrasts
+  lost_baseline_percentile: 90.0     # ... this percentile of their contrasts (and best IDFs)
+  lost_rise_margin: 0.2              # off odometry is doubtful only with a best IDF over (1 + this) x the baseline's
+  lost_rise_frames: 3                # ... that best IDF the median of the last this many results'
   lost_tau_stops: false              # true: above tau is doubtful too (the dissertation's eq. 4.2 stops)
 
 route_following_controller:

@@ -144,6 +144,8 @@ def test_stale_view_table(name):
     ("abort_after", -1, "failure_time must be >= 0 s"),
     ("recover_margin", -0.1, "lost_recover_margin must be >= 0"),
     ("recover_margin", math.nan, "lost_recover_margin must be >= 0"),
+    ("rise_margin", math.nan, "lost_rise_margin must be >= 0"),
+    ("rise_frames", 0, "lost_rise_frames must be >= 1"),
     ("baseline_results", 0, "lost_baseline_results must be >= 1"),
     ("baseline_percentile", 101, "lost_baseline_percentile must be in"),
 ])
@@ -222,3 +224,56 @@ def test_before_the_baseline_is_full_any_good_view_ends_a_doubt():
 
 def test_equation_4_2_has_no_margin():
     assert LostParams.equation_4_2().recover_margin == math.inf
+
+
+# The figure-eight's good repeat that aborted (2026-12-24): on its circles the far sky dominates the views, so
+# the window's curve is flat (contrast 0.93 - 0.95) and its minimum lands over 1.5 m from odometry, but the
+# best IDF stays as low as on the route before (40 against 16 - 52).  A kidnapped chair's best IDF rose:
+# the median of three results 1.68 - 1.76 x the route's 90th percentile by day, 1.24 - 1.33 x at night with
+# 30 % of the objects moved (against <= 1.16 x on nine recorded good repeats and three routes before a kidnap).
+CIRCLE = [Evidence(contrast=c, best_idf=b) for c, b in
+          ((0.64, 41.0), (0.5, 24.3), (0.82, 42.8), (0.72, 45.8), (0.4, 16.5), (0.84, 43.2), (0.49, 22.1),
+           (0.81, 36.5), (0.45, 31.6), (0.83, 44.7), (0.77, 45.9), (0.53, 36.3), (0.87, 47.0), (0.65, 31.0),
+           (0.69, 44.7), (0.54, 51.7))]
+FLAT_BUT_MATCHED = [Evidence(contrast=c, off_odometry=True, best_idf=b) for c, b in
+                    ((0.93, 40.2), (0.95, 38.0), (0.94, 44.1), (0.95, 40.2), (0.93, 36.0), (0.95, 41.5))]
+
+
+def test_off_odometry_on_a_flat_curve_is_no_doubt_while_the_best_idf_has_not_risen():
+    d = LostDetector()
+    run(d, CIRCLE * 2)
+    verdicts = run(d, FLAT_BUT_MATCHED * 6, start=10.0)    # 4.5 s of it
+    assert {v.state for v in verdicts} == {"localized"}
+
+
+def test_off_odometry_with_a_risen_best_idf_is_doubtful_and_the_doubt_holds_while_it_stays_risen():
+    d = LostDetector()
+    run(d, CIRCLE * 2)                                     # 90th percentile of the best IDFs: 47.0
+    kidnap = [Evidence(contrast=c, off_odometry=off, best_idf=b) for c, off, b in
+              ((0.9, True, 59.0), (0.96, True, 60.1), (0.91, False, 61.0), (0.95, True, 62.0), (0.93, False, 61.5),
+               (0.94, False, 60.7), (0.92, True, 62.3))]
+    states = [v.state for v in run(d, kidnap * 4, start=10.0)]
+    # The first result: the median of three best IDFs has not risen yet; from the second on, it has.
+    assert states[0] == "localized" and states[1] == "slowing"
+    assert "localized" not in states[1:]     # the off-odometry-free views are risen too: no end of the doubt
+    assert states[-1] == "failed"
+
+
+def test_a_view_that_is_not_risen_can_end_a_doubt_again():
+    d = LostDetector()
+    run(d, CIRCLE * 2)
+    states = [v.state for v in run(d, [Evidence(contrast=0.95, off_odometry=True, best_idf=70.0)] * 3
+                                   + CIRCLE[:4], start=10.0)]
+    assert states[1] != "localized" and states[-1] == "localized"
+
+
+def test_before_the_idf_baseline_is_known_off_odometry_is_doubtful_as_before():
+    d = LostDetector()
+    run(d, CIRCLE[:10])                                    # fewer than baseline_results good results
+    assert run(d, FLAT_BUT_MATCHED[:2], start=10.0)[-1].state == "slowing"
+
+
+def test_without_the_rise_margin_a_flat_curve_off_odometry_is_doubtful():
+    d = LostDetector(LostParams(rise_margin=math.inf))
+    run(d, CIRCLE * 2)
+    assert run(d, FLAT_BUT_MATCHED[:2], start=10.0)[-1].state == "slowing"

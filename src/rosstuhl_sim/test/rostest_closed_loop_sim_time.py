@@ -8,8 +8,9 @@ abort the goal or log a timeout (``/rosout``) in that time, and once the
 clock goes on the repeat completes as the unpaused one did.
 
 Throughout, every camera frame must be stamped on a frame time of the
-camera's rate: the lockstep renders the pose of each frame time, not a later
-one (sim_camera once lost up to half of them to a one-pose queue).
+camera's rate and none skipped: the lockstep renders the pose of each frame
+time, not a later one (sim_camera once lost up to half of them to a
+one-pose queue).
 """
 import re
 import threading
@@ -63,12 +64,17 @@ class FrameStamps:
 
     def __init__(self, rate):
         self.rate, self.on_time, self.off_time, self.off = rate, 0, 0, []
+        self.last, self.skipped = None, []    # the last frame time heard (index); frame times passed without a frame
         rospy.Subscriber("sensors/omnicamera/omni_info", OmniCameraInfo, self.on_info, queue_size=200)
 
     def on_info(self, msg):
         t = msg.header.stamp.to_nsec()
-        if frame_time_ns(frame_index_at_or_after(t, self.rate), self.rate) == t:
+        k = frame_index_at_or_after(t, self.rate)
+        if frame_time_ns(k, self.rate) == t:
             self.on_time += 1
+            if self.last is not None and k > self.last + 1:
+                self.skipped.append((t / 1e9, k - self.last - 1))
+            self.last = k
         else:
             self.off_time += 1
             self.off.append((self.on_time, t / 1e9))
@@ -97,8 +103,11 @@ class ClosedLoopSimTimeTest(ClosedLoopTest):
             c.wait_for("the chair driving", lambda: c.truth is not None and c.truth[4] > 0.2, 120, alive)
             c.sleep(3.0)
             watch.record(True)
-            result["before"] = rospy.get_time()
             pause(True)
+            # After the call returned: the clock stands from here (it ran on while the call travelled, 0.06
+            # simulated s once on a busy machine, and that is no failure of the pause).
+            time.sleep(0.1)
+            result["before"] = rospy.get_time()
             time.sleep(pause_s)      # wall seconds: the point of the test
             result["during"] = rospy.get_time() - result["before"]
             result["state"] = c.client.get_state()
@@ -127,10 +136,12 @@ class ClosedLoopSimTimeTest(ClosedLoopTest):
         self.assertTrue(r.completed, r.summary())
 
     def test_9_every_frame_is_stamped_on_a_frame_time(self):
-        rospy.loginfo("closed loop sim time: %d frames on frame times, %d off (after how many on, stamp): %s",
-                      FRAMES.on_time, FRAMES.off_time, FRAMES.off[:10])
+        rospy.loginfo("closed loop sim time: %d frames on frame times, %d off (after how many on, stamp): %s; "
+                      "frame times skipped (stamp after, how many): %s", FRAMES.on_time, FRAMES.off_time,
+                      FRAMES.off[:10], FRAMES.skipped[:10])
         self.assertGreater(FRAMES.on_time, 500)
         self.assertEqual(FRAMES.off_time, 0, FRAMES.off[:10])
+        self.assertEqual(FRAMES.skipped, [])
 
 
 if __name__ == "__main__":

@@ -156,6 +156,8 @@ class LocalizerNodeParams:
     lost_recover_margin: float = LostParams.recover_margin
     lost_baseline_results: int = LostParams.baseline_results
     lost_baseline_percentile: float = LostParams.baseline_percentile
+    lost_rise_margin: float = LostParams.rise_margin
+    lost_rise_frames: int = LostParams.rise_frames
     lost_tau_stops: bool = LostParams.tau_stops
 
     def core(self, tau=math.inf):
@@ -166,7 +168,8 @@ class LocalizerNodeParams:
                           stop_after=self.lost_stop_after, stop_frames=self.lost_stop_frames,
                           recover_frames=self.lost_recover_frames, recover_margin=self.lost_recover_margin,
                           baseline_results=self.lost_baseline_results,
-                          baseline_percentile=self.lost_baseline_percentile, tau_stops=self.lost_tau_stops)
+                          baseline_percentile=self.lost_baseline_percentile, rise_margin=self.lost_rise_margin,
+                          rise_frames=self.lost_rise_frames, tau_stops=self.lost_tau_stops)
         return LocalizerParams(half_window=self.half_window, min_travel=self.min_travel, tau=tau,
                                failure_time=self.failure_time, relocalize=self.relocalize,
                                max_advance_per_m=self.max_advance_per_m, gate=self.gate,
@@ -446,7 +449,8 @@ class Localizer:
         """The lost detector's verdict on this result (:mod:`rosstuhl_nav.lost_detector`); a failure is said once."""
         evidence = Evidence(contrast=contrast(view.idfs, self.params.lost.min_window),
                             stale=self.stale.on_result(view.indexes, view.idfs, self._odometry_m), above_tau=above,
-                            off_odometry=self._off_odometry(view))
+                            off_odometry=self._off_odometry(view),
+                            best_idf=float(view.idfs.min()) if len(view.idfs) else math.nan)
         verdict = update.verdict = self.detector.on_evidence(stamp, evidence)
         if verdict.failure:
             self.failed = True

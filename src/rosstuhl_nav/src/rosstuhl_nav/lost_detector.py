@@ -98,14 +98,20 @@ class LostParams:
     # (inf: any good result does, as before 2026-12-24).
     recover_margin: float = 0.15
     baseline_results: int = 32     # the good results (before a doubt) the baseline is taken over; fewer: no margin
-    baseline_percentile: float = 90.0   # the baseline: this percentile of their contrasts
+    baseline_percentile: float = 90.0   # the baseline: this percentile of their contrasts (and best IDFs)
+    # Off odometry is doubtful only where the window's best IDF also rose over (1 + this) x the baseline of the
+    # good results' best IDFs (once known), and a doubt ends only on a result below that (inf: off, as before
+    # 2026-12-24).  The best IDF is the median over the last rise_frames results: one view can spike.
+    rise_margin: float = 0.2
+    rise_frames: int = 3
     tau_stops: bool = False        # True: above tau is doubtful too (equation 4.2's evidence stops the chair)
 
     @classmethod
     def equation_4_2(cls, **kw):
         """The dissertation's rule alone: above tau stops the chair at once and fails after abort_after."""
         return cls(contrast_lost=math.inf, contrast_off=math.inf, stale_travel=math.inf, tau_stops=True,
-                   stop_after=0.0, stop_frames=1, recover_frames=1, recover_margin=math.inf, **kw)
+                   stop_after=0.0, stop_frames=1, recover_frames=1, recover_margin=math.inf,
+                   rise_margin=math.inf, **kw)
 
     def check(self):
         if not self.contrast_lost > 0:
@@ -124,6 +130,10 @@ class LostParams:
             raise ValueError(f"lost_stop_after must be a finite number >= 0 s, got {self.stop_after}")
         if not self.recover_margin >= 0:
             raise ValueError(f"lost_recover_margin must be >= 0 (inf: off), got {self.recover_margin}")
+        if not self.rise_margin >= 0:
+            raise ValueError(f"lost_rise_margin must be >= 0 (inf: off), got {self.rise_margin}")
+        if int(self.rise_frames) < 1:
+            raise ValueError(f"lost_rise_frames must be >= 1, got {self.rise_frames}")
         if int(self.baseline_results) < 1:
             raise ValueError(f"lost_baseline_results must be >= 1, got {self.baseline_results}")
         if not 0 <= self.baseline_percentile <= 100:
@@ -144,6 +154,7 @@ class Evidence:
     stale: bool = False            # identical to the previous result while the chair moved
     above_tau: bool = False        # the best IDF is above the memory's tau
     off_odometry: bool = False     # the window's best snapshot is more than off_m from odometry's
+    best_idf: float = math.nan     # the window's best IDF (NaN: not known; then it never counts as risen)
 
 
 @dataclass(frozen=True)
@@ -218,6 +229,10 @@ class LostDetector:
         self._reason = ""
         self._recent = collections.deque(maxlen=int(self.params.baseline_results))  # good contrasts, no doubt
         self._recover_below = math.inf   # a doubt ends only on contrasts up to this
+        self._best_idfs = collections.deque(maxlen=int(self.params.baseline_results))  # their best IDFs
+        self._risen_above = math.inf     # best IDFs above this have risen over the route's (inf: not known yet)
+        self._last_best = collections.deque(maxlen=int(self.params.rise_frames))   # the last results' best IDFs
+        self._best = math.nan            # their median: this result's best IDF as the rise rule sees it
         self.failed = False
         self.state = "localized"
 
@@ -227,9 +242,11 @@ class LostDetector:
             return "the camera's view does not change while the chair moves"
         if math.isfinite(e.contrast) and e.contrast > p.contrast_lost:
             return f"no snapshot stands out: contrast {e.contrast:.2f} > {p.contrast_lost:g}"
-        if e.off_odometry and math.isfinite(e.contrast) and e.contrast > p.contrast_off:
+        risen = not self._known_idf_baseline() or self._risen(e)
+        if e.off_odometry and math.isfinite(e.contrast) and e.contrast > p.contrast_off and risen:
             return (f"the best snapshot is off odometry by over {p.off_m:g} m, contrast {e.contrast:.2f} > "
-                    f"{p.contrast_off:g}")
+                    f"{p.contrast_off:g}" + (f", best IDF {self._best:.4g} > {self._risen_above:.4g}"
+                                             if self._known_idf_baseline() else ""))
         if e.above_tau and p.tau_stops:
             return "best IDF above tau"
         return ""
@@ -238,6 +255,11 @@ class LostDetector:
         p = self.params
         if self.failed:
             return Verdict("failed", 0.0, self._reason, self._doubt(stamp))
+        if self._since is None:   # the route's best IDFs before any doubt: what "risen" is measured against
+            self._risen_above = self._idf_baseline() * (1.0 + p.rise_margin)
+        if math.isfinite(e.best_idf):
+            self._last_best.append(e.best_idf)
+        self._best = float(np.median(self._last_best)) if self._last_best else math.nan
         why = self._why(e)
         if why:
             self._doubtful += 1
@@ -247,15 +269,18 @@ class LostDetector:
                 self._since = stamp
                 self._recover_below = self._baseline() + p.recover_margin
         elif self._since is not None:
-            if e.contrast > self._recover_below:
+            if e.contrast > self._recover_below or self._risen(e):
                 self._good = 0           # not doubtful, but not like the route either: the doubt goes on
             else:
                 self._good += 1
                 self._doubtful = 0
             if self._good >= p.recover_frames:
                 self._since, self._good = None, 0
-        elif math.isfinite(e.contrast):
-            self._recent.append(e.contrast)
+        else:
+            if math.isfinite(e.contrast):
+                self._recent.append(e.contrast)
+            if math.isfinite(e.best_idf):
+                self._best_idfs.append(e.best_idf)
         if self._since is None:
             self.state = "localized"
             return Verdict("localized", p.slow_scale if e.above_tau else 1.0,
@@ -268,6 +293,20 @@ class LostDetector:
         if len(self._recent) < self._recent.maxlen:
             return math.inf
         return float(np.percentile(self._recent, self.params.baseline_percentile))
+
+    def _idf_baseline(self):
+        """The baseline_percentile of the last baseline_results good best IDFs; inf until that many were seen."""
+        if len(self._best_idfs) < self._best_idfs.maxlen:
+            return math.inf
+        return float(np.percentile(self._best_idfs, self.params.baseline_percentile))
+
+    def _known_idf_baseline(self):
+        return math.isfinite(self._risen_above)
+
+    def _risen(self, e):
+        """The window's best IDF (median of the last rise_frames) rose over (1 + rise_margin) x the route's before
+        (False while not known)."""
+        return math.isfinite(e.best_idf) and self._best > self._risen_above
 
     def _doubt(self, stamp):
         return 0.0 if self._since is None else max(0.0, stamp - self._since)
