@@ -18,14 +18,22 @@ import sys
 
 import numpy as np
 
+from rosstuhl_nav.lost_detector import LostParams
+
+D = LostParams()   # the detector's defaults: the analysis asks what the shipped rule saw
+
 
 def parse_args(argv):
     p = argparse.ArgumentParser(prog="lost_rise.py", description=__doc__.splitlines()[0])
     p.add_argument("bags", nargs="+", help="rosbag files of demo repeats")
-    p.add_argument("--frames", type=int, default=3, help="results the best IDF is a median over (3)")
-    p.add_argument("--baseline", type=int, default=32, help="good results the baseline is taken over (32)")
-    p.add_argument("--percentile", type=float, default=90.0, help="the baseline's percentile (90)")
-    p.add_argument("--threshold", type=float, default=1.2, help="ratio counted as risen (1.2)")
+    p.add_argument("--frames", type=int, default=D.rise_frames,
+                   help=f"results the best IDF is a median over ({D.rise_frames})")
+    p.add_argument("--baseline", type=int, default=D.baseline_results,
+                   help=f"good results the baseline is taken over ({D.baseline_results})")
+    p.add_argument("--percentile", type=float, default=D.baseline_percentile,
+                   help=f"the baseline's percentile ({D.baseline_percentile:g})")
+    p.add_argument("--threshold", type=float, default=1.0 + D.rise_margin,
+                   help=f"ratio counted as risen ({1.0 + D.rise_margin:g})")
     p.add_argument("--show", type=int, default=20, help="ratios printed after a kidnap (20)")
     return p.parse_args(argv)
 
@@ -61,12 +69,12 @@ def rows(path, args):
     recent, last = collections.deque(maxlen=args.baseline), collections.deque(maxlen=args.frames)
     out = []
     for t, idx, idfs in results:
-        if len(idfs) < 4 or t not in hyps:
+        if len(idfs) < D.min_window or t not in hyps:
             continue
         last.append(idfs.min())
         if len(recent) == recent.maxlen:
             ratio = float(np.median(last)) / np.percentile(recent, args.percentile)
-            off = abs(travel[idx[np.argmin(idfs)]] - travel[hyps[t]]) > 1.5
+            off = abs(travel[idx[np.argmin(idfs)]] - travel[hyps[t]]) > D.off_m
             out.append((t, idfs.min() / np.median(idfs), ratio, off, t >= tk))
         if t < tk:
             recent.append(idfs.min())
@@ -82,10 +90,10 @@ def main(argv):
             print(f"lost_rise.py: {exc}", file=sys.stderr)
             return 1
         route, after = r[r[:, 4] == 0], r[r[:, 4] == 1]
-        off = (route[:, 1] > 0.9) & (route[:, 3] > 0)
+        off = (route[:, 1] > D.contrast_off) & (route[:, 3] > 0)
         p50, p99, top = np.percentile(route[:, 2], [50, 99, 100])
         print(f"{path}: {len(route)} route results, ratio p50 {p50:.2f} / p99 {p99:.2f} / max {top:.2f}; "
-              f"off odometry with contrast > 0.9: {int(off.sum())}, of them risen: "
+              f"off odometry with contrast > {D.contrast_off:g}: {int(off.sum())}, of them risen: "
               f"{int((off & (route[:, 2] > args.threshold)).sum())}")
         if len(after):
             print(f"  after the kidnap: ratio {np.round(after[:args.show, 2], 2).tolist()}, "

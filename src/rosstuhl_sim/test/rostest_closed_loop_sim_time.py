@@ -27,7 +27,7 @@ from std_srvs.srv import SetBool
 from omnicam.msg import OmniCameraInfo
 from rosstuhl_base.msg import XenoStatus
 from rostest_closed_loop import CI_TARGETS, ClosedLoopTest, alive
-from rosstuhl_sim.lockstep import frame_index_at_or_after, frame_time_ns
+from rosstuhl_sim.lockstep import frame_index_at_or_after, is_frame_time
 from rosstuhl_sim.route_geometry import Polyline
 from rosstuhl_sim.sim_chair_client import repeat
 from rosstuhl_sim.sim_report import Track, measure
@@ -69,8 +69,8 @@ class FrameStamps:
 
     def on_info(self, msg):
         t = msg.header.stamp.to_nsec()
-        k = frame_index_at_or_after(t, self.rate)
-        if frame_time_ns(k, self.rate) == t:
+        if is_frame_time(t, self.rate):
+            k = frame_index_at_or_after(t, self.rate)
             self.on_time += 1
             if self.last is not None and k > self.last + 1:
                 self.skipped.append((t / 1e9, k - self.last - 1))

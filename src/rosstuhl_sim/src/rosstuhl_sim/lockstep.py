@@ -57,6 +57,11 @@ def frame_index_at_or_after(t_ns, rate):
     return k
 
 
+def is_frame_time(t_ns, rate):
+    """Whether ``t_ns`` [ns] is exactly one of the frame times of a camera at ``rate`` fps."""
+    return frame_time_ns(frame_index_at_or_after(t_ns, rate), rate) == t_ns
+
+
 @dataclass(frozen=True)
 class LockstepParams:
     step: float = 0.02              # [s simulated] kinematics and /clock step (the joystick's rhythm)
@@ -139,8 +144,7 @@ class Lockstep:
         self.last_frame_ns = max(self.last_frame_ns, stamp_ns)
         # A later frame passes the hold too (a camera that skipped must not stop the clock), but it is
         # counted: a frame time rendered from another pose breaks the lockstep's promise of exact frames.
-        if stamp_ns == frame_time_ns(frame_index_at_or_after(stamp_ns, self.params.frame_rate),
-                                     self.params.frame_rate):
+        if is_frame_time(stamp_ns, self.params.frame_rate):
             self._heard.add(stamp_ns)
         else:
             self.stats.frames_off_time += 1
