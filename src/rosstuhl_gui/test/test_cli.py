@@ -94,6 +94,30 @@ def test_follow_counts_the_itinerary_places_only():
     assert "bench" not in re.sub(r"plan.*\n", "", out.split("reached", 1)[1])
 
 
+class ResultOnlyRemote(FakeRemote):
+    """Ends the goal on its last place without a feedback naming it, as the server may (CI, 2026-12-24:
+    "reached cli1 (1/2)" then "done: reached cli3" with no line for cli3)."""
+
+    def step(self):
+        on_progress = self.on_progress
+        with self.lock:
+            last = self.box is not None and self.index + 1 == self.per_place * (len(self.preview.places) - 1)
+        if last:
+            self.on_progress = None
+        try:
+            super().step()
+        finally:
+            self.on_progress = on_progress
+
+
+def test_follow_prints_the_last_place_when_only_the_result_names_it():
+    code, out, err, _ = run(["follow", "door", "pond"], ResultOnlyRemote(auto_step=0.15))   # slower than the CLI's 0.1 s poll
+    assert code == 0, err
+    lines = [ln for ln in out.splitlines() if ln.startswith("reached ")]
+    assert lines == ["reached door (1/2)", "reached pond (2/2)"], out
+    assert out.index("reached pond (2/2)") < out.index("done: reached pond")
+
+
 def test_follow_refused_while_a_preflight_check_fails():
     from rosstuhl_gui.preflight_gate import preflight_from_statuses
     remote = FakeRemote(auto_step=0.001)

@@ -201,11 +201,18 @@ class _Progress:
         self.reached = n
 
     def close(self, result=None):
+        # The server may end the goal on its last place before a feedback names it: the result's list
+        # of places completes the counter, so every place reached gets its line before "done".
+        reached = itinerary_reached(result.places_reached, self.places) if result is not None else []
         if self.bar is not None:
             if result is not None and result.success:
-                self.bar.update(len(itinerary_reached(result.places_reached, self.places)) - self.bar.n)
+                self.bar.update(len(reached) - self.bar.n)
             self.bar.close()
             self.bar = None
+        elif len(reached) > self.reached:
+            print(f"reached {', '.join(reached[self.reached:])} ({len(reached)}/{len(self.places)})",
+                  file=self.out, flush=True)
+            self.reached = len(reached)
 
 
 class Shell(cmd.Cmd):
