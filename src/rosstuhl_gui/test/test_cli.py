@@ -111,7 +111,8 @@ class ResultOnlyRemote(FakeRemote):
 
 
 def test_follow_prints_the_last_place_when_only_the_result_names_it():
-    code, out, err, _ = run(["follow", "door", "pond"], ResultOnlyRemote(auto_step=0.15))   # slower than the CLI's 0.1 s poll
+    # A step slower than the CLI's poll (0.1 s), so that each feedback gets its own line.
+    code, out, err, _ = run(["follow", "door", "pond"], ResultOnlyRemote(auto_step=0.15))
     assert code == 0, err
     lines = [ln for ln in out.splitlines() if ln.startswith("reached ")]
     assert lines == ["reached door (1/2)", "reached pond (2/2)"], out
