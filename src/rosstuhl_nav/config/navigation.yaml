@@ -91,6 +91,8 @@ route_following_controller:
   law: feedforward                   # feedforward, converging or heading (the dissertation's)
   max_correction_deg: 20.0
   offset_scale: 1.0
+  join_correction_deg: 40.0          # feedforward law: the correction's bound while joining the route
+  join_snapshots: 6                  # ... which ends when Tx changes side or this many snapshots on
   lookahead_m: 0.5                   # [m] feedforward law: taught path ahead whose curvature it uses
   max_curvature: 2.0                 # [rad/m]
   curvature_deadband: 0.1            # [rad/m] taken off |curvature| (odometry's yaw drift)

@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 from rosstuhl_nav.route_following_controller import (RouteFollowingController, RouteFollowingControllerParams,
-                                                     end_speed_limit, path_curvature, path_left, path_yaws,
+                                                     correction, end_speed_limit, path_curvature, path_left, path_yaws,
                                                      steering_heading, velocity, wrap_angle)
 
 P = RouteFollowingControllerParams()
@@ -276,3 +276,89 @@ def test_the_localizers_speed_scale_scales_linear_and_angular_alike(scale, expec
     assert c.command(0.1) == (0.0, 0.0)
     c.on_hypothesis(0.0, 0.1, False)
     assert c.command(0.1) == pytest.approx(full)   # reset: full speed again
+
+
+# --- joining the route (feedforward law) ---------------------------------------------------------------
+
+@pytest.mark.parametrize("field, value, match", [
+    ("join_correction_deg", 90.0, "below 90"), ("join_correction_deg", 0.0, "join_correction"),
+    ("join_snapshots", -1, "join_snapshots"), ("join_snapshots", 2.5, "join_snapshots"),
+    ("join_snapshots", True, "join_snapshots")])
+def test_bad_join_parameters_are_refused(field, value, match):
+    with pytest.raises(ValueError, match=match):
+        RouteFollowingControllerParams(**{field: value}).check()
+
+
+@pytest.mark.parametrize("steps, joining", [
+    ([], True),                                             # a memory loaded, nothing heard yet
+    ([(3, 2.0, False), (4, 1.5, False)], True),             # right of the route all along
+    ([(3, 2.0, False), (4, -0.3, False)], False),           # Tx changed side: the chair crossed the route
+    ([(3, 2.0, False), (4, math.nan, False), (5, 0.0, False), (6, 1.0, False)], True),   # no side: no crossing
+    ([(3, 2.0, True), (4, 2.0, False)], False),             # reversed: the snapshot's right is the chair's left
+    ([(3, 2.0, False), (8, 2.0, False)], True),             # 5 snapshots on
+    ([(3, 2.0, False), (9, 2.0, False)], False),            # 6 snapshots on: joined, whatever Tx says
+    ([(9, 2.0, False), (3, 2.0, False)], False),            # backwards too (a reversed segment's indexes)
+])
+def test_the_join_phase_ends_at_the_first_crossing_or_after_join_snapshots(steps, joining):
+    c = RouteFollowingController()
+    assert not c.joining                                    # no memory: nothing to join
+    c.on_layout(20, [0], np.zeros((20, 7)))
+    for index, offset, reverse in steps:
+        c.on_hypothesis(0.0, 0.0, reverse, True, index, offset)
+    assert c.joining == joining
+
+
+def test_a_new_memory_starts_joining_again_and_an_empty_one_ends_it():
+    c = RouteFollowingController()
+    c.on_layout(20, [0], np.zeros((20, 7)))
+    c.on_hypothesis(0.0, 0.0, False, True, 3, 2.0)
+    c.on_hypothesis(0.1, 0.0, False, True, 4, -2.0)
+    assert not c.joining
+    c.on_layout(20, [0], np.zeros((20, 7)))
+    assert c.joining
+    c.on_layout(0, [], np.zeros((0, 7)))
+    assert not c.joining
+
+
+def test_unlocalized_hypotheses_do_not_end_the_join_phase():
+    c = RouteFollowingController()
+    c.on_layout(20, [0], np.zeros((20, 7)))
+    c.on_hypothesis(0.0, 0.0, False, True, 3, 2.0)
+    c.on_hypothesis(0.1, 0.0, False, False, 3, -2.0)       # lost: its Tx says nothing
+    assert c.joining
+
+
+def test_while_joining_the_feedforward_law_corrects_up_to_join_correction():
+    ff, conv = RouteFollowingControllerParams(), RouteFollowingControllerParams(law="converging")
+    tx = 3.0
+    assert correction(tx, False, ff, joining=True) == pytest.approx(ff.join_correction * math.tanh(tx))
+    assert correction(tx, False, ff) == pytest.approx(ff.max_correction * math.tanh(tx))
+    assert correction(tx, False, conv, joining=True) == correction(tx, False, conv)   # the converging law: never
+    # The chair 40 deg towards the route (its heading to the snapshot is +40 deg, the route on its right,
+    # Tx < 0): while joining it holds that angle (angular ~0) at full speed, beyond rotate_threshold;
+    # joined, that heading turns it on the spot.
+    h = ff.join_correction
+    assert h > ff.rotate_threshold
+    linear, angular = velocity(h, False, ff, -10.0, math.nan, math.nan, joining=True)
+    assert angular == pytest.approx(0.0, abs=1e-6) and linear == ff.max_linear
+    assert velocity(h, False, ff, -10.0, math.nan, math.nan) == (0.0, ff.rotate_speed)
+    assert velocity(h, False, conv, -10.0, math.nan, math.nan, joining=True) == (0.0, conv.rotate_speed)
+
+
+@pytest.mark.parametrize("heading_deg, tx, expected", [
+    (30.0, -10.0, "full"),      # 30 deg towards the route, 10 deg short of the correction's 40: full speed
+    (20.0, -10.0, "half"),      # 20 deg short of it: what it steers by slows it
+    (20.0, 10.0, "rotate"),     # the correction adds to the heading: 60 deg to steer, beyond 30: on the spot
+    (20.0, math.nan, "half"),   # no Tx: the heading alone, as joined
+    (-35.0, 10.0, "full"),      # the mirror: 35 deg the other way, route on the left
+])
+def test_joining_the_speed_and_the_turn_on_the_spot_follow_what_the_chair_steers_by(heading_deg, tx, expected):
+    ff = RouteFollowingControllerParams()
+    linear, angular = velocity(math.radians(heading_deg), False, ff, tx, math.nan, math.nan, joining=True)
+    if expected == "rotate":
+        assert linear == 0.0 and angular == ff.rotate_speed
+    else:
+        assert linear == pytest.approx(ff.max_linear * (1.0 if expected == "full" else 0.5))
+    # Joined, the speed follows the heading alone: a correction towards the route does not speed it up.
+    if abs(heading_deg) < ff.rotate_threshold_deg:
+        assert velocity(math.radians(heading_deg), False, ff, tx)[0] == pytest.approx(ff.max_linear * 0.5)

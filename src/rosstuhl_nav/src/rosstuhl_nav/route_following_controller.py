@@ -28,7 +28,14 @@ outside of the curve and the off-route correction pulls it back after the
 curve.  The synthetic memory holds a reversed segment's snapshots in
 travel order, so the same sum of yaw steps is the chair's turn there too.
 Without poses (no layout, NaN rows, a snapshot at a segment's end) the
-feedforward law is the converging law.
+feedforward law is the converging law.  Two more rules of the feedforward
+law, while the chair joins the route after a memory is loaded (until Tx
+first changes side, or ``join_snapshots`` on): the correction goes up to
+``join_correction_deg``, the angle it joins at (Tx saturates, so the
+correction's bound is that angle), and a heading the correction holds on
+purpose is no reason to slow down or to turn on the spot: the speed
+follows the smaller of the heading and what the chair steers by, the
+turn on the spot what it steers by.
 
 The localizer's lost detector scales the speed down while it doubts
 (:meth:`RouteFollowingController.on_speed_scale`, topic
@@ -62,6 +69,13 @@ class RouteFollowingControllerParams:
     law: str = "feedforward"                      # "feedforward", "converging" or "heading" (the dissertation's)
     max_correction_deg: float = 20.0              # [deg] largest steering correction towards the route
     offset_scale: float = 1.0                     # Tx giving tanh(1) = 76 % of max_correction
+    # Feedforward law, joining the route: after a memory is loaded, until Tx first changes side (the chair
+    # crossed the route) or join_snapshots snapshots on, the correction goes up to join_correction_deg.
+    # Tx is nearly a sign (it saturates), so max_correction is also the angle the chair joins the route
+    # at: put down 0.6 m beside it, the chair drove 1.0 - 1.1 m at 20 deg before it was within 0.25 m
+    # (0.9 - 1.0 m at 27 deg).
+    join_correction_deg: float = 40.0
+    join_snapshots: int = 6
     # [m] of taught path ahead of the hypothesis' snapshot whose mean curvature the feedforward law uses.
     # 0.5 m: the next snapshot.  1 m reached up to 1.6 m ahead where the snapshots came 0.5-1 m apart on a
     # loaded machine, and the chair cut into the next curve from the straight before it.
@@ -89,12 +103,16 @@ class RouteFollowingControllerParams:
     def max_correction(self):
         return math.radians(self.max_correction_deg)
 
+    @property
+    def join_correction(self):
+        return math.radians(self.join_correction_deg)
+
     def check(self):
         if self.law not in LAWS:
             raise ValueError(f"controller parameter law must be one of {', '.join(LAWS)}, got {short(self.law)}")
         for name in ("rotate_threshold_deg", "max_linear", "full_speed_heading_deg", "angular_gain", "max_angular",
                      "rotate_speed", "timeout", "max_correction_deg", "offset_scale", "lookahead_m", "max_curvature",
-                     "end_gain", "end_speed", "rate"):
+                     "end_gain", "end_speed", "rate", "join_correction_deg"):
             value = getattr(self, name)
             if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0):
                 raise ValueError(f"controller parameter {name} must be a positive number, got {value!r}")
@@ -103,6 +121,12 @@ class RouteFollowingControllerParams:
             raise ValueError(f"controller parameter curvature_deadband must be a number >= 0, got {d!r}")
         if self.full_speed_heading_deg > self.rotate_threshold_deg:
             raise ValueError("full_speed_heading_deg must not exceed rotate_threshold_deg")
+        if self.join_correction_deg >= 90.0:
+            raise ValueError(f"controller parameter join_correction_deg must be below 90, got "
+                             f"{self.join_correction_deg!r} (the chair would drive away from the route)")
+        n = self.join_snapshots
+        if isinstance(n, bool) or not isinstance(n, int) or n < 0:
+            raise ValueError(f"controller parameter join_snapshots must be an integer >= 0, got {n!r}")
         return self
 
 
@@ -119,16 +143,50 @@ def steering_heading(heading, reverse):
     return wrap_angle(heading + math.pi) if reverse else wrap_angle(heading)
 
 
-def correction(offset, reverse, params):
+def correction(offset, reverse, params, joining=False):
     """Steering correction [rad, + = left] towards the route for an off-route direction Tx.
 
     Tx > 0 means the chair is right of the route as the snapshot was taken;
     on a reversed segment the chair travels the other way, so that is its left.
+    ``joining``: the chair is joining the route (:class:`JoinPhase`); the
+    feedforward law then corrects by up to ``join_correction``.
     """
     if params.law not in ("converging", "feedforward") or not math.isfinite(offset):
         return 0.0
     towards = -offset if reverse else offset
-    return params.max_correction * math.tanh(towards / params.offset_scale)
+    limit = params.join_correction if joining and params.law == "feedforward" else params.max_correction
+    return limit * math.tanh(towards / params.offset_scale)
+
+
+class JoinPhase:
+    """Whether the chair is still joining the route it was given (ROS-free, no clock).
+
+    From :meth:`start` (a memory loaded) until the off-route direction first
+    changes side (the chair crossed the route) or the hypotheses have moved
+    ``snapshots`` snapshots from the first one heard; :attr:`joining` says which.
+    """
+
+    def __init__(self, snapshots):
+        self.snapshots = int(snapshots)
+        self.joining = False
+        self._first = self._side = None
+
+    def start(self):
+        self.joining, self._first, self._side = self.snapshots > 0, None, None
+
+    def stop(self):
+        self.joining = False
+
+    def on_hypothesis(self, index, offset, reverse):
+        if not self.joining:
+            return
+        self._first = index if self._first is None else self._first
+        side = 0 if not math.isfinite(offset) or offset == 0 else math.copysign(1, -offset if reverse else offset)
+        crossed = side != 0 and self._side is not None and side != self._side
+        if crossed or abs(index - self._first) >= self.snapshots:
+            self.joining = False
+        elif side != 0:
+            self._side = side
 
 
 def path_yaws(poses):
@@ -195,13 +253,14 @@ def feedforward_curvature(curvature, params):
 
 
 def velocity(heading, reverse=False, params=RouteFollowingControllerParams(), offset=math.nan, curvature=math.nan,
-             left=math.nan):
+             left=math.nan, joining=False):
     """(linear [m/s], angular [rad/s]) for a relative heading [rad, + = left].
 
     ``offset`` is the off-route direction Tx of the same snapshot (NaN: none);
     ``curvature`` the taught path's ahead in travel order (:func:`path_curvature`,
     rad/m, + = left; NaN: none) and ``left`` the path [m] to the route's end
-    (:func:`path_left`; NaN: unknown), used by the feedforward law only.
+    (:func:`path_left`; NaN: unknown), used by the feedforward law only;
+    ``joining``: the chair is joining the route (:func:`correction`).
 
     Examples
     --------
@@ -209,12 +268,17 @@ def velocity(heading, reverse=False, params=RouteFollowingControllerParams(), of
     (0.5, 0.0)
     """
     h = steering_heading(heading, reverse)
-    if abs(h) > params.rotate_threshold:
-        return 0.0, math.copysign(params.rotate_speed, h)
+    joining = joining and params.law == "feedforward"
+    steer = h + correction(offset, reverse, params, joining)
+    # Joining the route, a heading the correction holds on purpose (the chair driving towards the route at
+    # an angle) is no reason to turn on the spot or to slow down: what the chair steers by is.
+    turn = steer if joining else h
+    if abs(turn) > params.rotate_threshold:
+        return 0.0, math.copysign(params.rotate_speed, turn)
     # The speed follows the heading error (and the route's end) only: a correction towards the route is no
     # reason to slow down.
-    linear = end_speed_limit(left, params) * min(1.0, params.full_speed_heading / max(abs(h), 1e-9))
-    steer = h + correction(offset, reverse, params)
+    error = min(abs(h), abs(steer)) if joining else abs(h)
+    linear = end_speed_limit(left, params) * min(1.0, params.full_speed_heading / max(error, 1e-9))
     feedforward = linear * feedforward_curvature(curvature, params)
     angular = max(-params.max_angular, min(params.max_angular, params.angular_gain * steer + feedforward))
     return linear, angular
@@ -235,6 +299,7 @@ class RouteFollowingController:
         self._gate = CommandGate()
         self._path = np.zeros((0, 3))   # (N, 3) x y yaw of the loaded memory's snapshots
         self._starts = []
+        self._join = JoinPhase(self.params.join_snapshots)
 
     def on_layout(self, size, segment_starts, poses):
         """A loaded memory (aligner layout): ``size`` snapshots, (size, 7) odometry ``poses``
@@ -243,6 +308,10 @@ class RouteFollowingController:
         ok = size > 0 and p.size == 7 * size
         self._path = path_yaws(p) if ok else np.zeros((0, 3))
         self._starts = [int(s) for s in segment_starts]
+        if size > 0:
+            self._join.start()       # a new route: the chair may have been put down beside it
+        else:
+            self._join.stop()
 
     def curvature(self, index):
         """The loaded path's curvature ahead of snapshot ``index`` (:func:`path_curvature`; NaN: none)."""
@@ -263,6 +332,13 @@ class RouteFollowingController:
             self._last = None
             return
         self._last = (now, heading, reverse, localized, offset, index)
+        if localized:
+            self._join.on_hypothesis(index, offset, reverse)
+
+    @property
+    def joining(self):
+        """Whether the chair is still joining the route (:class:`JoinPhase`)."""
+        return self._join.joining
 
     def reset(self):
         self._last = None
@@ -280,7 +356,8 @@ class RouteFollowingController:
         t, heading, reverse, localized, offset, index = self._last
         if not localized or now - t > self.params.timeout:
             return 0.0, 0.0
-        linear, angular = velocity(heading, reverse, self.params, offset, self.curvature(index), self.left(index))
+        linear, angular = velocity(heading, reverse, self.params, offset, self.curvature(index), self.left(index),
+                                   self._join.joining)
         return linear * self._scale, angular * self._scale
 
 
