@@ -215,8 +215,9 @@ def strict_json(value):
 
 def write_report(folder, result: RepeatResult, taught: Polyline, places_xy, track: Track, hypotheses=None,
                  title="ROSStuhl teach and repeat in simulation", tau=None):
-    """Write ``result.json`` (strict JSON: a figure that is not finite is null), ``result.png`` and
-    ``ground_truth.csv`` (the track measured) into ``folder``; returns the paths of the first two.
+    """Write ``result.json`` (strict JSON: a figure that is not finite is null), ``result.png``,
+    ``ground_truth.csv`` (the track measured) and ``hypotheses.csv`` into ``folder``; returns the paths
+    of the first two.
 
     ``hypotheses``: rows (t [s], snapshot index, heading [rad], idf, reverse 0/1), may be empty; ``tau``:
     the failure threshold drawn on the IDF plot (default: ``result.extra["tau"]`` where there is one).
@@ -232,6 +233,10 @@ def write_report(folder, result: RepeatResult, taught: Polyline, places_xy, trac
     np.savetxt(os.path.join(folder, "ground_truth.csv"), np.stack([track.t, track.x, track.y, track.yaw, track.v],
                                                                   axis=1).reshape(-1, 5),
                delimiter=",", fmt="%.4f", header="t,x,y,yaw,v", comments="")
+    # And the localizer's hypotheses beside it: where the chair thought it was (why a route ended where it did).
+    rows = np.asarray(list(hypotheses or []), dtype=float).reshape(-1, 5)
+    np.savetxt(os.path.join(folder, "hypotheses.csv"), rows, delimiter=",", fmt=["%.4f", "%d", "%.4f", "%.3f", "%d"],
+               header="t,snapshot,heading,idf,reverse", comments="")
     png_path = os.path.join(folder, "result.png")
     tau = result.extra.get("tau") if tau is None else tau
     tracker = follow_legs(taught, places_xy, track, result.itinerary) if len(track) else None
