@@ -186,9 +186,13 @@ def test_measure_on_a_known_track(tmp_path):
     assert measure(taught, places, again, ["A", "B"], True, "reached B", ["A", "B"]).cross_track_mean_m == \
         pytest.approx(0.05)
     hyps = np.loadtxt(str(tmp_path / "hypotheses.csv"), delimiter=",", skiprows=1)
-    assert hyps.tolist() == [[100.0, 1, 0.1, 5.0, 0.0], [101.0, 2, -0.1, 6.0, 1.0]]
-    write_report(str(tmp_path), r, taught, places, straight_track(offset=0.05))   # no hypotheses: a header only
-    assert open(tmp_path / "hypotheses.csv").read() == "t,snapshot,heading,idf,reverse\n"
+    assert hyps.tolist() == [[100.0, 1, 0.1, 5.0, 0.0, 0], [101.0, 2, -0.1, 6.0, 1.0, 0]]
+    # The demo's rows carry the experience too (sim_chair_client); no hypotheses: a header only.
+    write_report(str(tmp_path), r, taught, places, straight_track(offset=0.05), [(100.0, 1, 0.1, 5.0, 0.0, 2)])
+    assert np.loadtxt(str(tmp_path / "hypotheses.csv"), delimiter=",", skiprows=1).tolist() == \
+        [100.0, 1, 0.1, 5.0, 0.0, 2]
+    write_report(str(tmp_path), r, taught, places, straight_track(offset=0.05))
+    assert open(tmp_path / "hypotheses.csv").read() == "t,snapshot,heading,idf,reverse,experience\n"
 
 
 def test_the_start_offset_is_the_cross_track_max_allowed_where_it_is_larger():

@@ -219,7 +219,8 @@ def write_report(folder, result: RepeatResult, taught: Polyline, places_xy, trac
     ``ground_truth.csv`` (the track measured) and ``hypotheses.csv`` into ``folder``; returns the paths
     of the first two.
 
-    ``hypotheses``: rows (t [s], snapshot index, heading [rad], idf, reverse 0/1), may be empty; ``tau``:
+    ``hypotheses``: rows (t [s], snapshot index, heading [rad], idf, reverse 0/1[, experience]), may be
+    empty; ``tau``:
     the failure threshold drawn on the IDF plot (default: ``result.extra["tau"]`` where there is one).
     """
     import os
@@ -234,9 +235,11 @@ def write_report(folder, result: RepeatResult, taught: Polyline, places_xy, trac
                                                                   axis=1).reshape(-1, 5),
                delimiter=",", fmt="%.4f", header="t,x,y,yaw,v", comments="")
     # And the localizer's hypotheses beside it: where the chair thought it was (why a route ended where it did).
-    rows = np.asarray(list(hypotheses or []), dtype=float).reshape(-1, 5)
-    np.savetxt(os.path.join(folder, "hypotheses.csv"), rows, delimiter=",", fmt=["%.4f", "%d", "%.4f", "%.3f", "%d"],
-               header="t,snapshot,heading,idf,reverse", comments="")
+    # Rows (t, index, heading, idf, reverse[, experience]): the experience is 0 where a row has none.
+    rows = np.asarray([tuple(r[:6]) + (0,) * (6 - len(r[:6])) for r in hypotheses or []], dtype=float).reshape(-1, 6)
+    np.savetxt(os.path.join(folder, "hypotheses.csv"), rows, delimiter=",",
+               fmt=["%.4f", "%d", "%.4f", "%.3f", "%d", "%d"], header="t,snapshot,heading,idf,reverse,experience",
+               comments="")
     png_path = os.path.join(folder, "result.png")
     tau = result.extra.get("tau") if tau is None else tau
     tracker = follow_legs(taught, places_xy, track, result.itinerary) if len(track) else None
