@@ -27,7 +27,6 @@ from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from rosstuhl_base.topic_probe import Latest
 
 UP_S = 90.0          # the whole stack up from a cold start on a busy machine
-RECORD_MINUTES = 5   # the storage check's room in minutes of raw bags here (preflight_sim.test sets the node's)
 
 
 def preflight(*args, timeout=60.0):
@@ -48,9 +47,9 @@ class PreflightSimTest(unittest.TestCase):
         cls.serial = rospy.get_param("~serial_overrides")
         start, cls.first = time.monotonic(), None
         while time.monotonic() - start < UP_S:
-            # 5 min of raw bags, not 30: the CI host's free disk must not decide "all ok" (with 27 GiB free,
-            # 48 min of the simulated chair's raw bags, storage warned "free space soon": 2026-12-24).
-            rc, lines = preflight(f"record_minutes:={RECORD_MINUTES}")
+            # The node's room for raw bags (5 min, preflight_sim.test), not 30: the CI host's free disk must not
+            # decide "all ok" (27 GiB free, 48 min of raw bags, warned "free space soon": 2026-12-24).
+            rc, lines = preflight(f"record_minutes:={rospy.get_param('/preflight/record_minutes')}")
             cls.first = (rc, lines)
             if rc == 0 and not lines_of(lines, "warn"):
                 break

@@ -196,9 +196,13 @@ class _Progress:
             self.bar.set_postfix_str(f"-> {p.current_place or '-'}, snapshot {p.snapshot_index}, "
                                      f"heading {math.degrees(p.heading):+.0f} deg, IDF {p.idf:.1f}")
         elif n != self.reached:
-            print(f"reached {', '.join(p.places_reached[self.reached:])} ({n}/{len(self.places)})",
-                  file=self.out, flush=True)
+            self._say_reached(p.places_reached)
         self.reached = n
+
+    def _say_reached(self, reached):
+        """The plain line for the places of ``reached`` (the itinerary's, in order) not yet printed."""
+        print(f"reached {', '.join(reached[self.reached:])} ({len(reached)}/{len(self.places)})",
+              file=self.out, flush=True)
 
     def close(self, result=None):
         # The server may end the goal on its last place before a feedback names it: the result's list
@@ -210,8 +214,7 @@ class _Progress:
             self.bar.close()
             self.bar = None
         elif len(reached) > self.reached:
-            print(f"reached {', '.join(reached[self.reached:])} ({len(reached)}/{len(self.places)})",
-                  file=self.out, flush=True)
+            self._say_reached(reached)
             self.reached = len(reached)
 
 
