@@ -106,6 +106,7 @@ route_following_server:
   max_turn_in_place_deg: 360.0
   min_travel_m: 1.0                  # [m]
   settle_count: 3
+  settle_m: 0.15                     # [m] snapshots this close (travel) before the last count as the last
   require_autonomous_mode: true
   stop_after_s: 1.0                  # [s]
   stop_rate: 20.0                    # [Hz]

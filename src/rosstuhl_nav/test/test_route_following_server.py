@@ -83,6 +83,41 @@ def test_success_waits_for_the_hypothesis_to_settle_on_the_last_snapshot():
     assert out.success and out.reason == "reached B"
 
 
+@pytest.mark.parametrize("travel, hypotheses, settled", [
+    # the last two snapshots 3 cm apart: alternating between them settles
+    ([0.0, 0.5, 1.0, 1.5, 1.53], [4, 3, 4], True),
+    ([0.0, 0.5, 1.0, 1.5, 1.53], [3, 3, 3], True),
+    # 0.5 m before the last is not the end
+    ([0.0, 0.5, 1.0, 1.5, 2.0], [4, 3, 4], False),
+    # exactly settle_m before the last counts
+    ([0.0, 0.5, 1.0, 1.85, 2.0], [3, 4, 3], True),
+    # no layout, or one of another size: only the last snapshot counts
+    ([], [4, 3, 4], False),
+    ([0.0, 0.5, 1.0, 1.53], [4, 3, 4], False),
+])
+def test_snapshots_just_before_the_last_count_as_the_end(travel, hypotheses, settled):
+    rf = loaded(size=5, settle=3)
+    rf.on_layout(5, travel)
+    rf.on_places_reached(5, ["A", "B"])
+    for k, index in enumerate(hypotheses):
+        out = rf.on_hypothesis(index, 0.0, 1.0, now=1.0 + 0.1 * k)
+    assert (out is not None and out.success) == settled
+
+
+def test_a_layout_heard_before_the_load_answer_is_kept_and_another_loads_is_ignored():
+    rf = RouteFollowing(["A", "B"], watchdog=WatchdogParams(settle_count=2))
+    rf.on_plan(True, "", ["A", "B"])
+    rf.on_layout(5, [0.0, 1.0, 1.1])    # before the answer
+    rf.on_layout(4, [0.0, 0.1, 0.2])    # an earlier load's
+    rf.on_loaded(True, "", 5, size=3, now=0.0)
+    assert rf.travel == [0.0, 1.0, 1.1]
+    rf.on_layout(6, [0.0, 0.05, 0.1])   # not this goal's load
+    assert rf.travel == [0.0, 1.0, 1.1]
+    rf.on_places_reached(5, ["A", "B"])
+    assert rf.on_hypothesis(1, 0.0, 1.0, now=1.0) is None
+    assert rf.on_hypothesis(2, 0.0, 1.0, now=1.1).success
+
+
 @pytest.mark.parametrize("events, expected", [
     # (time, index) hypotheses then a tick: no advance for 30 s ends the goal
     ([(10.0, 0), (20.0, 0)], None),
@@ -117,7 +152,8 @@ def test_turning_on_the_spot_ends_the_goal_but_turning_while_driving_does_not():
 
 
 def test_bad_watchdog_parameters_are_refused():
-    for bad in ({"no_progress_s": 0.0}, {"max_turn_in_place_deg": float("nan")}, {"settle_count": 0}):
+    for bad in ({"no_progress_s": 0.0}, {"max_turn_in_place_deg": float("nan")}, {"settle_count": 0},
+                {"settle_m": -0.1}, {"settle_m": float("inf")}):
         with pytest.raises(ValueError, match=next(iter(bad))):
             WatchdogParams(**bad).check()
 

@@ -8,7 +8,8 @@ watches the goal: no progress along the memory for ``no_progress_s`` or a
 chair that turns on the spot (``max_turn_in_place`` of turning with less
 than ``min_travel_m`` of travel) ends it, and success needs the hypothesis
 to have settled on the last snapshot (``settle_count`` hypotheses in a
-row), not only the last place to have been passed once.
+row on it, or on one within ``settle_m`` of travel before it), not only
+the last place to have been passed once.
 
 :class:`FollowRouteRunner` runs goals one after the other with the calls
 it is given (plan, load, unload, feedback, clock, sleep): it plans and
@@ -59,6 +60,10 @@ class WatchdogParams:
     max_turn_in_place_deg: float = 360.0   # [deg] of turning ...
     min_travel_m: float = 1.0              # [m] ... with less travel than this since the last progress
     settle_count: int = 3                  # hypotheses in a row on the last snapshot before success
+    # [m] a snapshot this close before the last (odometry travel) counts as the last: the recorder's final
+    # snapshot, taken where the driver stopped, can lie a few cm after the one before it, and the
+    # hypotheses then alternate between the two while the chair drives on at the end speed.
+    settle_m: float = 0.15
 
     def check(self):
         for name in ("no_progress_s", "max_turn_in_place_deg", "min_travel_m"):
@@ -67,6 +72,9 @@ class WatchdogParams:
                 raise ValueError(f"route following watchdog parameter {name} must be > 0, got {value!r}")
         if not (isinstance(self.settle_count, int) and self.settle_count >= 1):
             raise ValueError(f"settle_count must be an integer >= 1, got {self.settle_count!r}")
+        if not (isinstance(self.settle_m, (int, float)) and 0 <= self.settle_m < math.inf):
+            raise ValueError(f"route following watchdog parameter settle_m must be >= 0 and finite, "
+                             f"got {self.settle_m!r}")
         return self
 
     @property
@@ -83,13 +91,15 @@ class RouteFollowingServerNodeParams:
     max_turn_in_place_deg: float = WatchdogParams.max_turn_in_place_deg
     min_travel_m: float = WatchdogParams.min_travel_m
     settle_count: int = WatchdogParams.settle_count
+    settle_m: float = WatchdogParams.settle_m
     require_autonomous_mode: bool = True   # refuse goals while the chair's autonomous mode is off
     stop_after_s: float = 1.0          # [s] stop/route_following stays true this long after a goal
     stop_rate: float = 20.0            # [Hz] of stop/route_following (a silent source is a stop)
 
     def watchdog(self):
         return WatchdogParams(no_progress_s=self.no_progress_s, max_turn_in_place_deg=self.max_turn_in_place_deg,
-                              min_travel_m=self.min_travel_m, settle_count=self.settle_count).check()
+                              min_travel_m=self.min_travel_m, settle_count=self.settle_count,
+                              settle_m=self.settle_m).check()
 
     def check(self):
         for name in ("service_timeout", "stop_rate"):
@@ -125,6 +135,8 @@ class RouteFollowing:
         self.hypothesis = None    # (index, heading, idf)
         self._outcome = None
         self._early = {}          # load stamp -> places, heard before the load's answer came back
+        self._layouts = {}        # load stamp -> travel [m] to each snapshot, heard before the load's answer
+        self.travel = []          # [m] odometry travel to each snapshot of this goal's memory (empty: unknown)
         self._settled = 0         # hypotheses in a row on the last snapshot
         self._progress = None     # (time, best index) of the last advance
         self._turn = 0.0          # |turning| [rad] since the last advance
@@ -153,6 +165,8 @@ class RouteFollowing:
         self.memory_size = int(size)
         if now is not None:
             self._progress = (now, -1)
+        if stamp in self._layouts:
+            self.travel = self._layouts.pop(stamp)
         if stamp in self._early:
             return self.on_places_reached(stamp, self._early.pop(stamp))
         return None
@@ -181,9 +195,31 @@ class RouteFollowing:
         self.reached = list(places)
         return self._check_success()
 
+    def on_layout(self, stamp, travel):
+        """The aligner's MemoryLayout: ``travel`` [m] along the memory to each snapshot.
+
+        Kept for this goal's load only; like the places, a layout may be
+        heard before the load's answer.
+        """
+        if self.load_stamp is None and not self._outcome:
+            self._layouts[stamp] = list(travel)
+        elif stamp == self.load_stamp:
+            self.travel = list(travel)
+
+    def _at_end(self, index):
+        """Whether snapshot ``index`` counts as the last for settling (see WatchdogParams.settle_m)."""
+        last = self.memory_size - 1
+        if self.memory_size <= 0 or index < 0 or index > last:
+            return False
+        if index == last:
+            return True
+        if len(self.travel) != self.memory_size:
+            return False
+        return self.travel[last] - self.travel[index] <= self.watchdog.settle_m
+
     def on_hypothesis(self, index, heading, idf, now=None):
         self.hypothesis = (index, heading, idf)
-        if self.memory_size > 0 and index == self.memory_size - 1:
+        if self._at_end(index):
             self._settled += 1
         else:
             self._settled = 0
@@ -307,6 +343,9 @@ class FollowRouteRunner:
 
     def on_places_reached(self, stamp, places):
         self._with_goal(lambda g: g.on_places_reached(stamp, list(places)))
+
+    def on_layout(self, stamp, travel):
+        self._with_goal(lambda g: g.on_layout(stamp, list(travel)))
 
     def on_hypothesis(self, index, heading, idf):
         now = self.clock()
