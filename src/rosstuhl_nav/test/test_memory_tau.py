@@ -69,6 +69,51 @@ def test_a_route_that_passes_its_start_again_gets_a_tau(tmp_path):
     assert not calibrate_taught(D, memory_tau.EPSILON).possible        # what the old rule said
 
 
+def drifting_odometry(poses, deg_per_m):
+    """The odometry of a chair whose wheels turn its heading ``deg_per_m`` to the left per metre driven:
+    each true step turned by the error gathered half way along it."""
+    travel = np.r_[0.0, np.cumsum(np.hypot(*np.diff(poses[:, :2], axis=0).T))]
+    error = np.radians(deg_per_m) * travel
+    mid = (error[1:] + error[:-1]) / 2
+    d = np.diff(poses[:, :2], axis=0)
+    dxy = np.c_[np.cos(mid) * d[:, 0] - np.sin(mid) * d[:, 1], np.sin(mid) * d[:, 0] + np.cos(mid) * d[:, 1]]
+    return np.c_[np.vstack([poses[:1, :2], poses[0, :2] + np.cumsum(dxy, axis=0)]), poses[:, 2] + error]
+
+
+def test_a_loop_taught_with_drifting_wheels_gets_a_tau_from_the_imus_heading(tmp_path):
+    # A 48 m loop, its odometry turned 1.2 deg per metre by unequal wheels (the simulated chair's seed 0
+    # differs by 2.3 % in radius): the second pass lies 5.8 m from the first in odometry, beyond
+    # 1 m + 5 % of the 48 m between.  Turned by the IMU's heading, the steps put it back beside the first.
+    loop = [(0, 0), (12, 0), (12, 12), (0, 12), (0, 0.2), (4, 0.2)]
+    world = synthetic.World(9, avoid=synthetic.route(loop)[:, :2])
+    poses = synthetic.route(loop, step=0.1)
+    odometry = drifting_odometry(poses, 1.2)
+    places = {0: "A", len(poses) - 1: "B"}
+    wheels, with_imu = Storage(str(tmp_path / "wheels")), Storage(str(tmp_path / "imu"))
+    synthetic.write_session(wheels, "loop", world, poses, places, image_fn=pano(world), odometry=odometry)
+    synthetic.write_session(with_imu, "loop", world, poses, places, image_fn=pano(world), odometry=odometry,
+                            imu_yaw=poses[:, 2] + 0.7)   # the IMU's heading has its own zero
+    with pytest.raises(memory_tau.MemoryTauError, match="no tau gives precision 1"):
+        memory_tau.calibrate_session(wheels, "loop", PIPELINE, "sad", margin=1.0)
+    _, content = memory_tau.calibrate_session(with_imu, "loop", PIPELINE, "sad", margin=1.0)
+    assert content["tau"] > 0 and content["cases"]["fp"] == 0
+
+
+def test_imu_corrected_positions_keep_each_step_and_take_the_imus_turns():
+    poses = synthetic.route([(0, 0), (4, 0), (4, 4), (0, 4), (0, 0)], step=0.5)
+    odometry = drifting_odometry(poses, 3.0)
+    quat = np.array([synthetic.quaternion_from_yaw(y) for y in odometry[:, 2]])
+    odom_poses = np.c_[odometry[:, :2], np.zeros(len(poses)), quat]
+    fixed = memory_tau.imu_corrected(odom_poses, poses[:, 2] - 1.0)
+    assert np.abs(fixed - poses[:, :2]).max() < 1e-9 and np.abs(odometry[:, :2] - poses[:, :2]).max() > 1.5
+    # No IMU (or a gap in it), or an unknown pose: the odometry as it is.
+    for imu in (np.full(len(poses), np.nan), np.r_[poses[:-1, 2], np.nan]):
+        assert np.array_equal(memory_tau.imu_corrected(odom_poses, imu), odometry[:, :2])
+    nan_pose = odom_poses.copy()
+    nan_pose[3] = np.nan
+    assert np.array_equal(memory_tau.imu_corrected(nan_pose, poses[:, 2]), nan_pose[:, :2], equal_nan=True)
+
+
 def test_same_place_is_odometry_within_the_radius():
     xy = np.array([[0, 0], [0.9, 0], [5, 5], [np.nan, np.nan]])
     near = memory_tau.same_place(xy, per_m=0.0)

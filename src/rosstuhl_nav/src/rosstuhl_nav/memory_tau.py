@@ -8,7 +8,12 @@ best match is a neighbour 0.5 m or 15 deg away (correct when within
 ``epsilon`` snapshots), the same place passed again (correct: the
 snapshots' odometry positions lie within ``SAME_PLACE_M`` plus the drift
 ``SAME_PLACE_PER_M`` per metre driven in between; a loop's entry matches
-its exit) or an aliased place (incorrect).  Identical snapshots (IDF 0)
+its exit) or an aliased place (incorrect).  Where the snapshots bag holds
+the IMU's orientation (the recorder records ``imu/data``), those positions
+are the odometry's steps turned by the IMU's heading instead of the wheels'
+(:func:`imu_corrected`): a chair whose wheels differ by 2 % in radius turns
+its odometry by about 1 deg per metre, 8 m off after a 44 m loop, and the
+loop's exit was then counted as an aliased place.  Identical snapshots (IDF 0)
 are one snapshot, and a tau that is not positive is refused.  tau is the r@p1
 threshold of these matches (precision 1, recall maximal;
 :func:`omnicam.evaluation.calibrate.calibrate_taught`) times ``margin``.
@@ -24,10 +29,13 @@ import os
 
 import numpy as np
 
+from . import bag_io
 from . import storage as st
 from .errors import NavError
+from .stamps import stamp_ns
 
 TAU_SUFFIX = ".tau.yaml"
+IMU_TOPIC = "imu/data"     # the recorder's IMU topic (recorder.DEFAULT_TOPICS)
 #: tau = MARGIN * the taught views' r@p1 threshold.  The threshold is the
 #: worst IDF of a correct neighbour match 0.5 m away; a repeat sees its
 #: nearest snapshot from up to 0.25 m along the route and a few decimetres
@@ -118,7 +126,8 @@ def calibrate_session(storage, session, pipeline, idf, margin=MARGIN, epsilon=EP
     bag = storage.bag_path(st.SNAPSHOTS, session)
     if not os.path.exists(bag):
         raise MemoryTauError(f"session {session!r}: no snapshots bag {bag}")
-    views, positions = taught_views(storage, session, pipeline)
+    views, poses, stamps = taught_views(storage, session, pipeline, with_stamps=True)
+    positions = imu_corrected(poses, imu_yaw_at(bag, stamps))
     if len(views) <= epsilon + 1:
         raise MemoryTauError(f"session {session!r}: {len(views)} snapshots, too few to calibrate tau")
     D, _ = vca.localize_matrix(views, views, idf, threads=threads)
@@ -141,8 +150,9 @@ def calibrate_session(storage, session, pipeline, idf, margin=MARGIN, epsilon=EP
     return path, content
 
 
-def taught_views(storage, session, pipeline):
-    """(views (N, H, W), odometry positions (N, 2) [m]) of a session's snapshots through the navigation pipeline.
+def taught_views(storage, session, pipeline, with_stamps=False):
+    """(views (N, H, W), odometry positions (N, 2) [m]) of a session's snapshots through the navigation pipeline;
+    with ``with_stamps``, (views, odometry poses (N, 7): x, y, z [m], qx, qy, qz, qw, stamps (N,) ns).
 
     Read through the image aligner's pack for its default configuration
     (pictures of the default width, no cascade; :mod:`rosstuhl_nav.packed_memory`),
@@ -161,11 +171,71 @@ def taught_views(storage, session, pipeline):
                                SnapshotPictures(ImageAlignerNodeParams.picture_width))
     try:
         packed, _ = store.get(session)
-        return packed.layers[0], packed.poses[:, :2]
+        views, poses, stamps = packed.layers[0], np.asarray(packed.poses, dtype=float), np.asarray(packed.stamps)
     except PackError:
         snaps = read_snapshots(storage.bag_path(st.SNAPSHOTS, session), odom_topic=st.ODOM_TOPIC)
         views = [np.asarray(preprocess(from_image_msg(img), info)) for _, img, info, _ in snaps]
-        return np.stack(views) if views else np.zeros((0, 1, 1)), np.array([p[:2] for *_, p in snaps]).reshape(-1, 2)
+        views = np.stack(views) if views else np.zeros((0, 1, 1))
+        poses = np.array([p for *_, p in snaps], dtype=float).reshape(-1, 7)
+        stamps = np.array([s for s, *_ in snaps], dtype=np.int64)
+    return (views, poses, stamps) if with_stamps else (views, poses[:, :2])
+
+
+def _yaw(qx, qy, qz, qw):
+    return np.arctan2(2 * (qw * qz + qx * qy), 1 - 2 * (qy * qy + qz * qz))
+
+
+def imu_yaw_at(bag, stamps, max_gap_s=1.0):
+    """(N,) [rad] the IMU's heading at each of ``stamps`` (ns) from the bag's ``imu/data``, NaN where unknown.
+
+    Interpolated (unwrapped) between the two nearest messages; NaN where the
+    nearest message is over ``max_gap_s`` away, or where the bag has no IMU
+    orientation (none recorded, or an IMU that reports none: covariance[0] = -1).
+    """
+    stamps = np.asarray(stamps, dtype=np.int64)
+    rows = []
+    for _, msg, t in bag_io.read_all(bag, topics=[IMU_TOPIC]):
+        q = msg.orientation
+        if msg.orientation_covariance[0] == -1 or not any((q.x, q.y, q.z, q.w)):
+            continue
+        rows.append((stamp_ns(msg, t), float(_yaw(q.x, q.y, q.z, q.w))))
+    if len(rows) < 2:
+        return np.full(len(stamps), np.nan)
+    rows.sort()
+    t_imu = np.array([r[0] for r in rows], dtype=np.int64)
+    yaw = np.unwrap([r[1] for r in rows])
+    out = np.interp(stamps.astype(float), t_imu.astype(float), yaw)
+    after = np.clip(np.searchsorted(t_imu, stamps), 0, len(t_imu) - 1)
+    before = np.clip(after - 1, 0, len(t_imu) - 1)
+    gap = np.minimum(np.abs(t_imu[after] - stamps), np.abs(t_imu[before] - stamps))
+    out[gap > max_gap_s * 1e9] = np.nan
+    return out
+
+
+def imu_corrected(poses, imu_yaw):
+    """(N, 2) [m] snapshot positions: the odometry's steps between snapshots turned by the IMU's heading.
+
+    ``poses`` (N, 7) odometry poses (x, y, z, qx, qy, qz, qw) in taught order;
+    ``imu_yaw`` (N,) [rad] the IMU's heading at each.  Each step from one
+    snapshot to the next keeps its length and its direction relative to the
+    chair, but the chair's heading change since the first snapshot is the
+    IMU's, not the wheels' (over a 0.5 m step the two differ by little; over a
+    loop the wheels' error adds up).  The odometry positions as they are
+    where any heading is unknown (no IMU recorded) or a pose is NaN.
+    """
+    poses = np.asarray(poses, dtype=float).reshape(-1, 7)
+    xy = poses[:, :2].copy()
+    imu_yaw = np.asarray(imu_yaw, dtype=float)
+    if len(xy) < 2 or len(imu_yaw) != len(xy) or not np.isfinite(imu_yaw).all() or not np.isfinite(poses).all():
+        return xy
+    odom_yaw = np.unwrap(_yaw(*poses[:, 3:7].T))
+    correction = np.unwrap(imu_yaw - odom_yaw)
+    correction -= correction[0]
+    turn = (correction[1:] + correction[:-1]) / 2
+    step = np.diff(xy, axis=0)
+    c, s = np.cos(turn), np.sin(turn)
+    turned = np.c_[c * step[:, 0] - s * step[:, 1], s * step[:, 0] + c * step[:, 1]]
+    return np.vstack([xy[:1], xy[0] + np.cumsum(turned, axis=0)])
 
 
 def same_place(xy, radius=SAME_PLACE_M, per_m=SAME_PLACE_PER_M):

@@ -176,7 +176,7 @@ def route(points, step=0.1):
 
 
 def write_session(storage, name, world, poses, places, t0=1000.0, rate=10.0, distance=0.5, image_fn=None,
-                  camera=None):
+                  camera=None, odometry=None, imu_yaw=None):
     """Record a demonstration along ``poses`` as the recorder would.
 
     Parameters
@@ -194,6 +194,11 @@ def write_session(storage, name, world, poses, places, t0=1000.0, rate=10.0, dis
         Instead of ``world.omni_image`` (e.g. tiny images for fast tests).
     camera : dict, optional
         The OmniCameraInfo fields written with each image (default :func:`omni_model`).
+    odometry : (M, 3) array, optional
+        The odometry's x, y, yaw at each pose (default: ``poses``, a perfect odometry); the
+        images are rendered at ``poses``, so a drifting odometry can be recorded.
+    imu_yaw : (M,) array, optional
+        [rad] an ``imu/data`` orientation with this heading at each pose (default: no IMU).
 
     Returns
     -------
@@ -206,9 +211,12 @@ def write_session(storage, name, world, poses, places, t0=1000.0, rate=10.0, dis
     from omnicam.msg import OmniCameraInfo
     from omnicam.image_msg import to_image_msg
 
+    from sensor_msgs.msg import Imu
+
     storage.ensure()
     render = image_fn or world.omni_image
     model = omni_model() if camera is None else camera
+    odometry = poses if odometry is None else odometry
     with rosbag.Bag(storage.bag_path(st.RAW, name), "w") as raw, \
             rosbag.Bag(storage.bag_path(st.PLACES, name), "w") as pl:
         for k, (x, y, yaw) in enumerate(poses):
@@ -216,10 +224,17 @@ def write_session(storage, name, world, poses, places, t0=1000.0, rate=10.0, dis
             odom = Odometry()
             odom.header.stamp = t
             odom.header.frame_id = "odom"
-            odom.pose.pose.position.x, odom.pose.pose.position.y = float(x), float(y)
+            ox, oy, oyaw = odometry[k]
+            odom.pose.pose.position.x, odom.pose.pose.position.y = float(ox), float(oy)
             q = odom.pose.pose.orientation
-            q.x, q.y, q.z, q.w = quaternion_from_yaw(yaw)
+            q.x, q.y, q.z, q.w = quaternion_from_yaw(oyaw)
             raw.write(st.ODOM_TOPIC, odom, t)
+            if imu_yaw is not None:
+                imu = Imu()
+                imu.header.stamp = t
+                q = imu.orientation
+                q.x, q.y, q.z, q.w = quaternion_from_yaw(float(imu_yaw[k]))
+                raw.write("imu/data", imu, t)
             img = to_image_msg(render(x, y, yaw), msg_class=Image)
             img.header.stamp = t
             raw.write(st.IMAGE_TOPIC, img, t)
