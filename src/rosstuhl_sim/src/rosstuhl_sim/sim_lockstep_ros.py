@@ -21,7 +21,14 @@ from rosstuhl_sim.lockstep import NS, Lockstep, LockstepParams
 
 # The clock starts at 1 s: ROS time 0 means "no clock yet" to every rospy node.
 START_NS = NS
-CAN_ANSWER_WAIT = 0.05     # [s wall] longest wait for the xeno interface's answer to one joystick frame
+# [s wall] longest wait for the xeno interface's answer to one joystick frame.  It answers in about a
+# millisecond; 0.05 s was too short on a loaded machine (load 6 on 2 cores): simulated time ran on
+# without the chain's commands, the power module braked and the velocity controller's disagreement
+# stop held the chair (families suite, 2026-12-24).
+CAN_ANSWER_WAIT = 0.5
+# After this many unanswered frames in a row the interface counts as gone (killed in a stop trial, or
+# not started): no wait until it answers again, so a dead link does not slow the simulation 25-fold.
+CAN_DEAD_AFTER = 3
 
 
 def header_stamp_ns(buff):
@@ -63,6 +70,8 @@ class LockstepClockNode:
         rospy.Service("~pause", SetBool, self.on_pause)
         self.next_log_ns = START_NS
         self.loop_s = [0.0, 0.0, 0.0]   # [s wall] publishing /clock, stepping, awaiting the CAN answers
+        self.can_missed = 0             # joystick frames the interface did not answer within CAN_ANSWER_WAIT
+        self.can_unanswered = 0         # ... in a row (CAN_DEAD_AFTER: no more waiting)
         p = self.lock.params
         rospy.loginfo(f"sim_chair: lockstep simulated time, step {p.step} s, frames at {p.frame_rate:g} fps, "
                       f"answers awaited at frame + {p.answer_latency} s, rate cap {p.rate_cap or 'none'}")
@@ -119,9 +128,16 @@ class LockstepClockNode:
         if not (redirected and sim.joystick_frames_sent > sent):
             sim.receive(0.0)
             return
-        end = time.monotonic() + CAN_ANSWER_WAIT
+        wait = CAN_ANSWER_WAIT if self.can_unanswered < CAN_DEAD_AFTER else 0.0
+        end = time.monotonic() + wait
+        sim.receive(0.0)
         while sim.counters.frames_obeyed == obeyed and time.monotonic() < end and not rospy.is_shutdown():
             sim.receive(0.002)
+        if sim.counters.frames_obeyed != obeyed:
+            self.can_unanswered = 0
+        else:
+            self.can_unanswered += 1
+            self.can_missed += wait > 0
 
     def log_stats(self):
         """One line every 60 simulated seconds: the factor so far and where the wall time went."""
@@ -133,5 +149,6 @@ class LockstepClockNode:
                       f"frames {s.held_camera_s:.1f} s, answers {s.held_answer_s:.1f} s, rate cap "
                       f"{s.held_rate_s:.1f} s, paused {s.held_paused_s:.1f} s wall; missed {s.frames_missed} "
                       f"frames, {s.answers_missed} answers; {s.frames_skipped} frame times skipped, "
-                      f"{s.frames_off_time} frames off time; publishing /clock {self.loop_s[0]:.1f} s, "
+                      f"{s.frames_off_time} frames off time, {self.can_missed} CAN answers; "
+                      f"publishing /clock {self.loop_s[0]:.1f} s, "
                       f"stepping {self.loop_s[1]:.1f} s, awaiting CAN answers {self.loop_s[2]:.1f} s")
