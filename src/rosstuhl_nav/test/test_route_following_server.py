@@ -151,6 +151,16 @@ def test_turning_on_the_spot_ends_the_goal_but_turning_while_driving_does_not():
     assert rf._turn == 0.0 and rf._travel == 0.0
 
 
+def test_a_velocity_controller_fault_ends_the_goal_with_its_reason():
+    rf = loaded()
+    assert rf.on_drive_fault("ok") is None and rf.on_drive_fault("") is None and rf.outcome() is None
+    out = rf.on_drive_fault("odometry disagrees with the command for 1.0 s: ...")
+    assert not out.success and out.reason == ("the velocity controller stopped the chair: odometry disagrees "
+                                              "with the command for 1.0 s: ...")
+    rf.on_drive_fault("ok")
+    assert rf.outcome() is out     # the first outcome stays
+
+
 def test_bad_watchdog_parameters_are_refused():
     for bad in ({"no_progress_s": 0.0}, {"max_turn_in_place_deg": float("nan")}, {"settle_count": 0},
                 {"settle_m": -0.1}, {"settle_m": float("inf")}):

@@ -2,7 +2,7 @@
 
 :class:`RouteFollowing` is one goal as a state machine: it is fed what
 happens (plan answer, memory loaded, places reached, hypotheses, odometry,
-chair status, localization failure, cancel) and :meth:`RouteFollowing.outcome`
+chair status, the velocity controller's faults, localization failure, cancel) and :meth:`RouteFollowing.outcome`
 is asked after each event; the first outcome ends the goal.  It also
 watches the goal: no progress along the memory for ``no_progress_s`` or a
 chair that turns on the spot (``max_turn_in_place`` of turning with less
@@ -261,6 +261,17 @@ class RouteFollowing:
             return self._end(False, "the chair left autonomous mode")
         return None
 
+    def on_drive_fault(self, status):
+        """The velocity controller's status (``ok`` or the fault that stopped the chair).
+
+        Its faults hold the chair until the command is zero, which a followed
+        route never sends: without this the goal stood until ``no_progress_s``
+        and then blamed the route.
+        """
+        if status and status != "ok":
+            return self._end(False, f"the velocity controller stopped the chair: {status}")
+        return None
+
     def on_failure(self, reason):
         if self.load_stamp is None:
             return None
@@ -356,6 +367,9 @@ class FollowRouteRunner:
 
     def on_status(self, autonomous_mode_enabled):
         self._with_goal(lambda g: g.on_status(autonomous_mode_enabled))
+
+    def on_drive_status(self, status):
+        self._with_goal(lambda g: g.on_drive_fault(status))
 
     def on_odometry(self, x, y, yaw):
         self._with_goal(lambda g: g.on_odometry(x, y, yaw))
