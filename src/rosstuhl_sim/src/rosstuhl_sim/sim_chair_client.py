@@ -143,7 +143,7 @@ class SimChairClient:
             if not alive():
                 raise SystemDown(f"the system stopped while waiting for {what}")
             if time.monotonic() > end:
-                raise SystemDown(f"no {what} after {timeout:.0f} s")
+                raise SystemDown(f"gave up after {timeout:.0f} s waiting for {what}")
             time.sleep(0.05)
 
     def drive(self, linear, angular):
