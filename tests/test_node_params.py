@@ -121,3 +121,25 @@ def test_which_tau_the_localizer_runs_with():
     assert failure_threshold(LocalizerNodeParams(cascade_file="c.yaml"), cascade_taus=(7.0, 9.0)).tau == 7.0
     off = failure_threshold(LocalizerNodeParams(memory_tau=False))
     assert off.tau is None and not off.per_memory and "off" in off.line
+
+
+def launched_params(launch, args):
+    """{param name: value} as roslaunch's own loader sets them from ``launch`` with ``args`` (no master)."""
+    import roslaunch.config
+    config = roslaunch.config.load_config_default([(str(launch), list(args))], None, verbose=False)
+    return {name: p.value for name, p in config.params.items()}
+
+
+@pytest.mark.parametrize("law", ["feedforward", "converging", "dissertation"])
+def test_every_steering_preset_launches_parameters_the_nodes_accept(law):
+    # The presets pass "inf" and "false" as launch arguments: a <param> without a type made "inf" a
+    # string, the recorder refused it and --law dissertation never taught a route (2026-12-24).
+    from rosstuhl_sim.sim_demo import STEERING_PRESETS
+    preset = STEERING_PRESETS[law]
+    params = launched_params(NAV / "launch" / "navigation.launch", [f"{k}:={v}" for k, v in preset.items()])
+    for node, cls in NODES.items():
+        values = read_params(cls, lambda name, default: params.get(f"/{node}/{name[1:]}", default))
+        for key, text in preset.items():
+            if key in param_names(cls):
+                assert str(getattr(values, key)).lower() == text.lower() or getattr(values, key) == float(text), (
+                    node, key, getattr(values, key), text)

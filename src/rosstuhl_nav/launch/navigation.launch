@@ -39,10 +39,10 @@
 
   <node pkg="rosstuhl_nav" type="recorder_node" name="recorder" respawn="true">
     <param if="$(eval arg('storage_root') != '')" name="storage_root" value="$(arg storage_root)"/>
-    <param if="$(eval arg('snapshot_distance') != '')" name="snapshot_distance" value="$(arg snapshot_distance)"/>
-    <param if="$(eval arg('snapshot_turn_deg') != '')" name="snapshot_turn_deg" value="$(arg snapshot_turn_deg)"/>
+    <param if="$(eval arg('snapshot_distance') != '')" name="snapshot_distance" type="double" value="$(arg snapshot_distance)"/>
+    <param if="$(eval arg('snapshot_turn_deg') != '')" name="snapshot_turn_deg" type="double" value="$(arg snapshot_turn_deg)"/>
     <param if="$(eval arg('calibrate_tau') != '')" name="calibrate_tau" value="$(arg calibrate_tau)"/>
-    <param if="$(eval arg('tau_margin') != '')" name="tau_margin" value="$(arg tau_margin)"/>
+    <param if="$(eval arg('tau_margin') != '')" name="tau_margin" type="double" value="$(arg tau_margin)"/>
   </node>
   <node pkg="rosstuhl_nav" type="indexer_node" name="indexer" respawn="true">
     <param if="$(eval arg('storage_root') != '')" name="storage_root" value="$(arg storage_root)"/>
@@ -59,20 +59,20 @@
   </node>
   <node pkg="rosstuhl_nav" type="localizer_node" name="localizer" respawn="true">
     <param if="$(eval arg('half_window') != '')" name="half_window" value="$(arg half_window)"/>
-    <param if="$(eval arg('min_travel') != '')" name="min_travel" value="$(arg min_travel)"/>
-    <param if="$(eval arg('tau') != '')" name="tau" value="$(arg tau)"/>
+    <param if="$(eval arg('min_travel') != '')" name="min_travel" type="double" value="$(arg min_travel)"/>
+    <param if="$(eval arg('tau') != '')" name="tau" type="double" value="$(arg tau)"/>
     <param if="$(eval arg('tau_file') != '')" name="tau_file" value="$(arg tau_file)"/>
     <param if="$(eval arg('memory_tau') != '')" name="memory_tau" value="$(arg memory_tau)"/>
     <param if="$(eval arg('cascade_file') != '')" name="cascade_file" value="$(arg cascade_file)"/>
-    <param if="$(eval arg('failure_time') != '')" name="failure_time" value="$(arg failure_time)"/>
+    <param if="$(eval arg('failure_time') != '')" name="failure_time" type="double" value="$(arg failure_time)"/>
     <param if="$(eval arg('relocalize') != '')" name="relocalize" value="$(arg relocalize)"/>
-    <param if="$(eval arg('max_advance_per_m') != '')" name="max_advance_per_m" value="$(arg max_advance_per_m)"/>
-    <param if="$(eval arg('gate') != '')" name="gate" value="$(arg gate)"/>
-    <param if="$(eval arg('gate_per_m') != '')" name="gate_per_m" value="$(arg gate_per_m)"/>
+    <param if="$(eval arg('max_advance_per_m') != '')" name="max_advance_per_m" type="double" value="$(arg max_advance_per_m)"/>
+    <param if="$(eval arg('gate') != '')" name="gate" type="double" value="$(arg gate)"/>
+    <param if="$(eval arg('gate_per_m') != '')" name="gate_per_m" type="double" value="$(arg gate_per_m)"/>
   </node>
   <node pkg="rosstuhl_nav" type="route_following_controller_node" name="route_following_controller" respawn="true">
     <param if="$(eval arg('law') != '')" name="law" value="$(arg law)"/>
-    <param if="$(eval arg('max_linear') != '')" name="max_linear" value="$(arg max_linear)"/>
+    <param if="$(eval arg('max_linear') != '')" name="max_linear" type="double" value="$(arg max_linear)"/>
   </node>
   <node pkg="rosstuhl_nav" type="route_following_server_node" name="route_following_server" respawn="true">
     <param if="$(eval arg('require_autonomous_mode') != '')" name="require_autonomous_mode" value="$(arg require_autonomous_mode)"/>
