@@ -58,7 +58,7 @@ class BringupSimTest(SimRemotesTest):
                       "gps/fix": Rate("gps/fix", NavSatFix)}
         cls.chair = c = SimChairClient()
         c.wait_for("ground truth", lambda: c.truth is not None, 60, alive)
-        c.wait_for("autonomous mode", lambda: c.status is not None and c.status.autonomous_mode_enabled, 60, alive)
+        c.wait_autonomous(60, alive)
         c.wait_for("camera images", lambda: c.images > 3, 60, alive)
         c.wait_for("wheel odometry", lambda: cls.topics["odom"].count > 10, 60, alive)
         cls.remote = RosRemote(timeout=30.0)

@@ -51,7 +51,7 @@ class TaughtScenario(unittest.TestCase):
         cls.progress = DemoProgress(out=lambda text: rospy.loginfo(text), period=5.0)
         c = cls.chair
         c.wait_for("ground truth", lambda: c.truth is not None, 60, alive)
-        c.wait_for("autonomous mode", lambda: c.status is not None and c.status.autonomous_mode_enabled, 60, alive)
+        c.wait_autonomous(60, alive)
         c.wait_for("camera images", lambda: c.images > 3, 60, alive)
         cls.teaching = teach(c, cls.scenario, cls.progress, alive)
         cls.taught = Polyline(np.asarray(cls.teaching.taught_xy))

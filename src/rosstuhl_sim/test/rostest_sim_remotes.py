@@ -171,7 +171,7 @@ class SimRemotesTest(unittest.TestCase):
             cls.gui = Gui(os.path.join(os.environ.get("ROSSTUHL_TEST_SCRATCH", tempfile.gettempdir()), "gui_sim"))
         cls.chair = c = SimChairClient()
         c.wait_for("ground truth", lambda: c.truth is not None, 60, alive)
-        c.wait_for("autonomous mode", lambda: c.status is not None and c.status.autonomous_mode_enabled, 60, alive)
+        c.wait_autonomous(60, alive)
         c.wait_for("camera images", lambda: c.images > 3, 60, alive)
         c.wait_for("the recorder", lambda: _has_service("visual_navigation/recorder/start"), 60, alive)
         c.wait_for("the udp proxy", lambda: rospy.has_param("udp_proxy/bound_port"), 60, alive)

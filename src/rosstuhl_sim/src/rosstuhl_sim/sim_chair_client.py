@@ -146,6 +146,32 @@ class SimChairClient:
                 raise SystemDown(f"gave up after {timeout:.0f} s waiting for {what}")
             time.sleep(0.05)
 
+    def wait_autonomous(self, timeout, alive, retry_s=5.0):
+        """Wait for XenoStatus to say autonomous mode, pressing the horn again as a rider would.
+
+        sim_chair presses the horn once at start (``autonomous_at_start``); a press is a toggle, and a
+        xeno interface whose clock jumps while it reads the press can take it for two (in a suite, 1 of
+        about 40 starts came up in user mode).  So while the status says user mode for ``retry_s``
+        wall seconds after the last press, the horn is pressed again.  Wall time, like :meth:`wait_for`.
+        """
+        from std_srvs.srv import Trigger
+        press = self.rospy.ServiceProxy("sim_chair/press_horn", Trigger)
+        end = last_press = time.monotonic()
+        end += timeout
+        while not (self.status is not None and self.status.autonomous_mode_enabled):
+            if not alive():
+                raise SystemDown("the system stopped while waiting for autonomous mode on xeno/status")
+            now = time.monotonic()
+            if now > end:
+                raise SystemDown(f"gave up after {timeout:.0f} s waiting for autonomous mode on xeno/status")
+            if self.status is not None and now - last_press > retry_s:
+                try:
+                    press()
+                except (self.rospy.ServiceException, self.rospy.ROSException):
+                    pass    # sim_chair not up yet: the next turn tries again
+                last_press = now
+            time.sleep(0.05)
+
     def drive(self, linear, angular):
         t = self.Twist()
         t.linear.x, t.angular.z = linear, angular
