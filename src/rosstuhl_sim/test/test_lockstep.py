@@ -184,3 +184,25 @@ def test_the_camera_s_first_frame_is_the_first_frame_time_after_the_first_pose_h
     frames = FrameClock(8.0)           # started while the clock already ran: its first pose is between frames
     stamps = [3020 * MS, 3040 * MS, 3125 * MS, 3140 * MS, 3250 * MS]
     assert [frames.due(s) for s in stamps] == [False, False, True, False, True]
+
+
+def test_a_live_input_holds_the_clock_until_it_is_fresh_and_gives_up_when_it_died():
+    from rosstuhl_sim.lockstep import LiveInput
+    live = LiveInput(lag_ns=40 * 10**6, wait_s=0.5, dead_after=3)
+    assert not live.holds(5 * NS, 0.0)                      # never heard: never waited for
+    live.heard(5 * NS)
+    assert not live.holds(5 * NS + 40 * 10**6, 0.0)         # within the lag
+    now = 5 * NS + 60 * 10**6
+    assert live.holds(now, 1.0) and live.holds(now, 1.4)    # older than the lag: held ...
+    live.heard(now - 20 * 10**6)
+    assert not live.holds(now, 1.45)                        # ... until a fresh one came
+    # A node that died: each step waits wait_s once, and after dead_after give-ups no more.
+    wall, t = 2.0, now
+    for k in range(3):
+        t += 60 * 10**6
+        assert live.holds(t, wall)
+        wall += 0.5
+        assert not live.holds(t, wall)
+    assert live.missed == 3 and not live.holds(t + 20 * 10**6, wall + 0.1)
+    live.heard(t + 20 * 10**6)                               # heard again: waited for again
+    assert live.gave_up == 0 and live.holds(t + 100 * 10**6, wall + 0.2)

@@ -261,3 +261,48 @@ class FrameClock:
         # A skipped frame time (the chair gave up waiting) is not caught up: the next one is after this stamp.
         self.next_frame = frame_index_at_or_after(int(stamp_ns) + 1, self.rate)
         return True
+
+
+class LiveInput:
+    """A periodic input the clock waits for, such as the velocity controller's 50 Hz joystick command.
+
+    The camera and the localizer are awaited at frame times; a command
+    published on a node's own timer is not, and on a loaded machine the
+    clock ran on while that node was starved: the xeno interface's command
+    went older than its 0.1 s timeout, the chair braked and the velocity
+    controller's disagreement stop held it (a lost-suite run, 2026-12-24).
+    Once heard, :meth:`holds` keeps the clock at ``now_ns`` until a message
+    stamped at least ``now_ns - lag_ns`` came, for at most ``wait_s`` wall
+    seconds; after ``dead_after`` such give-ups in a row the input counts as
+    gone (a node killed in a stop trial) and is not waited for until it is
+    heard again.  Never heard: never waited for.
+    """
+
+    def __init__(self, lag_ns, wait_s=0.5, dead_after=3):
+        if not (lag_ns >= 0 and wait_s > 0 and dead_after >= 1):
+            raise LockstepError(f"live input: lag {lag_ns!r} ns, wait {wait_s!r} s, dead after {dead_after!r}")
+        self.lag_ns, self.wait_s, self.dead_after = int(lag_ns), float(wait_s), int(dead_after)
+        self.last_ns = None          # newest stamp heard [ns]
+        self.gave_up = 0             # give-ups in a row
+        self.missed = 0              # give-ups in all
+        self._since = None           # (now_ns, wall) of the current hold
+
+    def heard(self, stamp_ns):
+        stamp_ns = int(stamp_ns)
+        self.last_ns = stamp_ns if self.last_ns is None else max(self.last_ns, stamp_ns)
+        if self._since is None or stamp_ns >= self._since[0] - self.lag_ns:
+            self.gave_up = 0
+
+    def holds(self, now_ns, wall):
+        """Whether the clock must stay at ``now_ns`` [ns] at wall time ``wall`` [s]."""
+        if self.last_ns is None or self.last_ns >= now_ns - self.lag_ns or self.gave_up >= self.dead_after:
+            self._since = None
+            return False
+        if self._since is None or self._since[0] != now_ns:
+            self._since = (now_ns, wall)
+        if wall - self._since[1] < self.wait_s:
+            return True
+        self.gave_up += 1
+        self.missed += 1
+        self._since = None
+        return False

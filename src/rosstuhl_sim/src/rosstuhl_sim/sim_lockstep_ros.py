@@ -2,7 +2,8 @@
 
 sim_chair_node builds one when ``~lockstep`` is set: it publishes ``/clock``,
 hears the camera's frames (``sensors/omnicamera/omni_info``, small, sent
-after each image), the chain's answers (``~answer_topic``: any message
+after each image), the velocity controller's commands (``xeno/joy``,
+:class:`rosstuhl_sim.lockstep.LiveInput`), the chain's answers (``~answer_topic``: any message
 type with a Header first, only its stamp is read) and whether a memory is
 loaded (``visual_navigation/aligner/memory``), and offers ``~pause``.
 """
@@ -13,11 +14,12 @@ import warnings
 
 import rospy
 from rosgraph_msgs.msg import Clock
+from sensor_msgs.msg import Joy
 from std_srvs.srv import SetBool, SetBoolResponse
 
 from omnicam.msg import OmniCameraInfo
 from rosstuhl_nav.msg import MemoryLayout
-from rosstuhl_sim.lockstep import NS, Lockstep, LockstepParams
+from rosstuhl_sim.lockstep import NS, LiveInput, Lockstep, LockstepParams
 
 # The clock starts at 1 s: ROS time 0 means "no clock yet" to every rospy node.
 START_NS = NS
@@ -29,6 +31,9 @@ CAN_ANSWER_WAIT = 0.5
 # After this many unanswered frames in a row the interface counts as gone (killed in a stop trial, or
 # not started): no wait until it answers again, so a dead link does not slow the simulation 25-fold.
 CAN_DEAD_AFTER = 3
+# The velocity controller's xeno/joy (50 Hz on its own timer): the clock does not run more than this ahead of
+# the newest one heard (at most CAN_ANSWER_WAIT per step; the xeno interface drops a command older than 0.1 s).
+COMMAND_LAG = 0.04
 
 
 def header_stamp_ns(buff):
@@ -67,6 +72,9 @@ class LockstepClockNode:
                          self.locked(lambda m: self.lock.on_answer(header_stamp_ns(m._buff))), queue_size=10)
         rospy.Subscriber("visual_navigation/aligner/memory", MemoryLayout, self.locked(
             lambda m: self.lock.set_expect_answers(m.size > 0)), queue_size=1)
+        self.command = LiveInput(int(COMMAND_LAG * NS), wait_s=CAN_ANSWER_WAIT, dead_after=CAN_DEAD_AFTER)
+        rospy.Subscriber("xeno/joy", Joy, self.locked(lambda m: self.command.heard(m.header.stamp.to_nsec())),
+                         queue_size=10)
         rospy.Service("~pause", SetBool, self.on_pause)
         self.next_log_ns = START_NS
         self.loop_s = [0.0, 0.0, 0.0]   # [s wall] publishing /clock, stepping, awaiting the CAN answers
@@ -104,6 +112,8 @@ class LockstepClockNode:
         while not rospy.is_shutdown():
             with self.mutex:
                 reason = self.lock.hold(time.monotonic())
+                if reason is None and self.command.holds(self.lock.now_ns, time.monotonic()):
+                    reason = "command"
                 if reason is None:
                     self.lock.advance(time.monotonic())
                 frame_due = self.lock.frame_due
@@ -149,6 +159,7 @@ class LockstepClockNode:
                       f"frames {s.held_camera_s:.1f} s, answers {s.held_answer_s:.1f} s, rate cap "
                       f"{s.held_rate_s:.1f} s, paused {s.held_paused_s:.1f} s wall; missed {s.frames_missed} "
                       f"frames, {s.answers_missed} answers; {s.frames_skipped} frame times skipped, "
-                      f"{s.frames_off_time} frames off time, {self.can_missed} CAN answers; "
+                      f"{s.frames_off_time} frames off time, {self.can_missed} CAN answers, "
+                      f"{self.command.missed} commands; "
                       f"publishing /clock {self.loop_s[0]:.1f} s, "
                       f"stepping {self.loop_s[1]:.1f} s, awaiting CAN answers {self.loop_s[2]:.1f} s")
