@@ -74,13 +74,44 @@ def place_arc_lengths(taught: Polyline, places_xy: Dict[str, tuple], tolerance=0
     return out
 
 
-def itinerary_legs(taught: Polyline, places_xy: Dict[str, tuple], itinerary: List[str]):
-    """The :class:`Leg` list of ``itinerary`` (>= 2 places of ``places_xy``) on the taught path."""
+def itinerary_legs(taught: Polyline, places_xy: Dict[str, tuple], itinerary: List[str], others=()):
+    """The :class:`Leg` list of ``itinerary`` (>= 2 places of ``places_xy``) on the taught path.
+
+    ``others``: the taught paths of a network's further routes, (Polyline, places_xy) each: then each
+    leg lies on the first taught path where its two places were marked one after the other (a network
+    scenario's itinerary with every place on the way, :meth:`rosstuhl_sim.sim_scenario.Scenario.steps`).
+    """
+    if others:
+        return _network_legs([(taught, places_xy)] + list(others), itinerary)
     s = place_arc_lengths(taught, places_xy)
     missing = [p for p in itinerary if p not in s]
     if missing:
         raise KeyError(f"itinerary place(s) {', '.join(missing)} not among the taught places {', '.join(s)}")
     return [Leg(a, b, s[a], s[b], taught.section(s[a], s[b])) for a, b in zip(itinerary, itinerary[1:])]
+
+
+def _network_legs(paths, itinerary):
+    arcs = [place_arc_lengths(taught, places) for taught, places in paths]
+    legs = []
+    for a, b in zip(itinerary, itinerary[1:]):
+        for (taught, places), s in zip(paths, arcs):
+            names = list(places)
+            if a in s and b in s and abs(names.index(a) - names.index(b)) == 1:
+                legs.append(Leg(a, b, s[a], s[b], taught.section(s[a], s[b])))
+                break
+        else:
+            raise KeyError(f"no taught route has places {a} and {b} one after the other")
+    return legs
+
+
+def network_places(places_xy: Dict[str, tuple], others=()):
+    """Every place of a network: ``places_xy`` then the further routes' new ones (a junction's position is
+    where the first route marked it)."""
+    merged = dict(places_xy)
+    for _, places in others:
+        for name, xy in places.items():
+            merged.setdefault(name, xy)
+    return merged
 
 
 @dataclass(frozen=True)
@@ -174,6 +205,14 @@ class LegTracker:
     @property
     def itinerary(self):
         return [self.legs[0].start] + [leg.end for leg in self.legs]
+
+    def progress_m(self):
+        """Distance [m] along the itinerary so far: the legs decided (their places reached or missed) and the
+        progress along the leg being driven, within its length (what the chair drove of what was asked)."""
+        done = sum(leg.length for leg in self.legs[:self.leg])
+        if self.done:
+            return done + self.legs[-1].length
+        return done + min(max(self._progress, 0.0), self.legs[self.leg].length) if self.t else 0.0
 
     def reached(self):
         """Names of the places reached so far, in itinerary order (a missed one is left out)."""

@@ -24,7 +24,7 @@ from rosstuhl_base import proc_stat
 from rosstuhl_base.node_clock import node_clock, uses_sim_time
 from rosstuhl_base.quaternion import yaw_from_quaternion
 
-from .leg_tracking import LegTracker, itinerary_legs
+from .leg_tracking import LegTracker, itinerary_legs, network_places
 from .route_geometry import Polyline
 from .sim_demo import Teaching, event_line, repeat_line, teach_line
 from .errors import SimError
@@ -176,12 +176,13 @@ class SimChairClient:
         return self.rospy.ServiceProxy(name, srv_type)
 
 
-def teach(chair, scenario, progress, alive, key=""):
+def teach(chair, scenario, progress, alive, key="", route=None, name=None):
     """Drive the route with the scripted driver while the recorder records; returns the Teaching (``key``
-    identifies what it depends on, see :meth:`Scenario.teach_key`)."""
+    identifies what it depends on, see :meth:`Scenario.teach_key`).  ``route`` (a Polyline) and ``name``
+    (the session's prefix): one of a network's further routes instead of the scenario's own."""
     from rosstuhl_sim.demonstrator import Demonstrator, DemonstratorParams
     from rosstuhl_nav.srv import MarkPlace, StartRecording, StopRecording
-    route = scenario.route
+    route = scenario.route if route is None else route
     start = chair.service("visual_navigation/recorder/start", StartRecording)
     mark = chair.service("visual_navigation/recorder/mark_place", MarkPlace)
     stop = chair.service("visual_navigation/recorder/stop", StopRecording)
@@ -190,7 +191,7 @@ def teach(chair, scenario, progress, alive, key=""):
     chair.wait_for("the chair at the route's start",
                    lambda: chair.truth and math.hypot(chair.truth[1] - x0, chair.truth[2] - y0) < 0.05, 10, alive)
     chair.sleep(1.0)   # a few camera frames of the start before recording
-    answer = start(scenario.name)
+    answer = start(name or scenario.name)
     if not answer.success:
         raise SystemDown(f"the recorder refused to start: {answer.message}")
     with chair.lock:
@@ -253,8 +254,9 @@ def repeat(chair, scenario, teaching, progress, alive):
     from std_msgs.msg import String
 
     from rosstuhl_nav.msg import FollowRouteGoal
+    others = teaching.others()
     tracker = LegTracker(itinerary_legs(Polyline(np.asarray(teaching.taught_xy)), teaching.places_xy,
-                                        scenario.itinerary), teaching.places_xy)
+                                        scenario.steps(), others), network_places(teaching.places_xy, others))
     chair.appearance_pub.publish(String(yaml.safe_dump(scenario.appearance, default_flow_style=True)))
     if scenario.repeat_calibration:   # another camera than the teaching's (knowledge transfer, 4.5.2)
         chair.switch_camera(scenario.repeat_calibration, alive)
@@ -290,7 +292,7 @@ def repeat(chair, scenario, teaching, progress, alive):
         chair.track = chair.hypotheses = None
     events = [e for row in track[len(tracker.t):] for e in tracker.add(row[0], row[1], row[2])]
     for event in events + tracker.close():
-        progress(ended, event_line(event, len(scenario.itinerary), t0), force=True)
+        progress(ended, event_line(event, len(tracker.itinerary), t0), force=True)
     return chair.client.get_state(), chair.client.get_result(), track, hyps, ended
 
 

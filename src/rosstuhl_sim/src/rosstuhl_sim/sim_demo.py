@@ -191,6 +191,12 @@ def apply_overrides(scenario: Scenario, args):
     if getattr(args, "repeat_calibration", None) is not None:
         scenario.repeat_calibration = args.repeat_calibration
     args.experiences = [appearance_option(text, "--experience") for text in getattr(args, "experience", [])]
+    # Another experience teaches the scenario's own route again, a fault is placed on it: of a network they
+    # would cover one route of several.
+    for option, used in (("--experience", args.experiences), ("--fault", getattr(args, "fault", None))):
+        if used and scenario.routes:
+            raise DemoError(f"{option} takes a single-route scenario; {scenario.source} has "
+                            f"{len(scenario.routes) + 1} routes (routes:)")
     return scenario
 
 
@@ -224,6 +230,16 @@ def _check_teaching(t, path):
             isinstance(e, dict) and isinstance(e.get("session"), str) and isinstance(e.get("appearance"), dict)
             for e in t.experiences):
         raise DemoError(f"{path}: experiences: must be a list of {{session: name, appearance: mapping, ...}}")
+    if not isinstance(t.routes, list):
+        raise DemoError(f"{path}: routes: must be a list of {{name, session, snapshots, taught_xy, places_xy}}")
+    for k, r in enumerate(t.routes):
+        ok = isinstance(r, dict) and isinstance(r.get("name"), str) and isinstance(r.get("session"), str) \
+            and isinstance(r.get("taught_xy"), list) and len(r["taught_xy"]) >= 2 \
+            and all(_is_xy(p) for p in r["taught_xy"]) and isinstance(r.get("places_xy"), dict) \
+            and all(_is_xy(p) for p in r["places_xy"].values())
+        if not ok:
+            raise DemoError(f"{path}: routes[{k}]: must be {{name, session, snapshots, taught_xy: [[x, y], ...], "
+                            f"places_xy: {{place: [x, y]}}}}, got {short(r)}")
 
 
 @dataclass
@@ -238,6 +254,16 @@ class Teaching:
     created: str = ""
     # Other experiences of the route (--experience): {session, snapshots, appearance} each, in teaching order
     experiences: List[dict] = field(default_factory=list)
+    # A network's further routes (the scenario's ``routes:``), each a memory of its own, in teaching order:
+    # {name, session, snapshots, taught_xy, places_xy} each
+    routes: List[dict] = field(default_factory=list)
+
+    def others(self):
+        """The further routes' taught paths as the report takes them: [(Polyline, places_xy)]."""
+        import numpy as np
+        from .route_geometry import Polyline
+        return [(Polyline(np.asarray(r["taught_xy"], dtype=float)), {k: tuple(v) for k, v in r["places_xy"].items()})
+                for r in self.routes]
 
     def save(self, path):
         tmp = path + ".part"
@@ -295,14 +321,21 @@ def layout_for(out_dir, scenario: Scenario, law="feedforward", experiences=()):
     return Layout(os.path.join(out_dir, f"{scenario.name}-{key}"))
 
 
-def camera_params(scenario: Scenario, appearance=None, spacing=0.25):
-    """sim_camera's params for a scenario: world seed, the route as the world's path, camera rate/height."""
-    pts = scenario.route.points
-    step = max(1, int(round(spacing / max(scenario.route.length / max(len(pts) - 1, 1), 1e-9))))
+def _world_path(route, spacing):
+    """A route's points about ``spacing`` [m] apart, its last point included, rounded to mm."""
+    pts = route.points
+    step = max(1, int(round(spacing / max(route.length / max(len(pts) - 1, 1), 1e-9))))
     path = [[round(float(x), 3), round(float(y), 3)] for x, y in pts[::step]]
     if path[-1] != [round(float(pts[-1][0]), 3), round(float(pts[-1][1]), 3)]:
         path.append([round(float(pts[-1][0]), 3), round(float(pts[-1][1]), 3)])
-    return {"world_seed": scenario.world_seed, "paths": [path], "rate": scenario.camera_rate,
+    return path
+
+
+def camera_params(scenario: Scenario, appearance=None, spacing=0.25):
+    """sim_camera's params for a scenario: world seed, every route as one of the world's paths (the world
+    is generated around all of them), camera rate/height."""
+    paths = [_world_path(r.route, spacing) for r in scenario.all_routes()]
+    return {"world_seed": scenario.world_seed, "paths": paths, "rate": scenario.camera_rate,
             "camera_height": scenario.camera_height,
             "appearance": dict(scenario.teach_appearance if appearance is None else appearance)}
 

@@ -25,7 +25,7 @@ from typing import Dict, List, Optional
 
 import numpy as np
 
-from .leg_tracking import itinerary_legs, place_visits, track_legs
+from .leg_tracking import itinerary_legs, network_places, place_visits, track_legs
 from .route_geometry import Polyline, path_length
 
 
@@ -93,6 +93,10 @@ class RepeatResult:
     heading_error_max_deg: Optional[float]
     final_distance_m: Optional[float]  # from the chair's true position at the end to the last place
     start_offset_m: Optional[float] = None   # cross-track error at the first sample
+    # The itinerary's length on the taught paths [m] and how much of it the chair drove before the goal ended
+    # (ground truth, :meth:`LegTracker.progress_m`): a long haul's autonomy rate is their ratio over its runs
+    asked_m: float = 0.0
+    driven_m: float = 0.0
     places: List[Dict] = field(default_factory=list)
     server_places_reached: List[str] = field(default_factory=list)
     legs: List[Dict] = field(default_factory=list)
@@ -123,10 +127,11 @@ def _moving_samples(track, step=0.05):
     return np.asarray(keep, dtype=int)
 
 
-def follow_legs(taught: Polyline, places_xy, track: Track, itinerary, reach_m=TARGETS.reach_m):
-    """The closed :class:`~rosstuhl_sim.leg_tracking.LegTracker` of a recorded track."""
-    legs = itinerary_legs(taught, places_xy, itinerary)
-    return track_legs(legs, places_xy, track.t, track.x, track.y, reach_m=reach_m)
+def follow_legs(taught: Polyline, places_xy, track: Track, itinerary, reach_m=TARGETS.reach_m, others=()):
+    """The closed :class:`~rosstuhl_sim.leg_tracking.LegTracker` of a recorded track (``others``: a network's
+    further taught routes, see :func:`rosstuhl_sim.leg_tracking.itinerary_legs`)."""
+    legs = itinerary_legs(taught, places_xy, itinerary, others)
+    return track_legs(legs, network_places(places_xy, others), track.t, track.x, track.y, reach_m=reach_m)
 
 
 def heading_errors(track: Track, direction, min_speed=0.1):
@@ -162,16 +167,19 @@ def _judge(r: RepeatResult, targets: Targets):
 
 
 def measure(taught: Polyline, places_xy: Dict[str, tuple], track: Track, itinerary, success, reason,
-            places_reached, extra=None, end_time=None, targets: Targets = TARGETS):
+            places_reached, extra=None, end_time=None, targets: Targets = TARGETS, others=()):
     """The :class:`RepeatResult` of one repeat (see the module docstring).
 
     ``places_xy``: each place's taught position, in the order they were marked; ``places_reached``:
     what the server said (kept as ``server_places_reached``).  ``end_time`` [s, the track's clock]: when
     the server reported the end; the final distance is the chair's there (default: the track's last
     sample).  Completed: every itinerary place reached in order and every one of ``targets`` holds.
+    ``others``: a network's further taught routes ((Polyline, places_xy) each); ``itinerary`` then names
+    every place on the way (:meth:`rosstuhl_sim.sim_scenario.Scenario.steps`).
     """
     targets.check()
-    tracker = follow_legs(taught, places_xy, track, itinerary, targets.reach_m) if len(track) else None
+    tracker = follow_legs(taught, places_xy, track, itinerary, targets.reach_m, others) if len(track) else None
+    legs = itinerary_legs(taught, places_xy, itinerary, others)
     lateral = np.abs(np.asarray(tracker.lateral if tracker else [], dtype=float))
     mean, p95, xmax = _stats(lateral[_moving_samples(track)] if len(track) else [])
     he = np.degrees(heading_errors(track, tracker.direction)) if tracker else []
@@ -179,7 +187,7 @@ def measure(taught: Polyline, places_xy: Dict[str, tuple], track: Track, itinera
     final = None
     if len(track):
         k = len(track) - 1 if end_time is None else int(np.clip(np.searchsorted(track.t, end_time), 0, len(track) - 1))
-        last = places_xy[itinerary[-1]]
+        last = network_places(places_xy, others)[itinerary[-1]]
         final = math.hypot(track.x[k] - last[0], track.y[k] - last[1])
     visits = place_visits(tracker, t0=track.t[0]) if tracker else \
         [{"place": p, "order": i + 1, "reached": False, "t_s": None, "distance_m": None, "x": None, "y": None,
@@ -193,7 +201,9 @@ def measure(taught: Polyline, places_xy: Dict[str, tuple], track: Track, itinera
                      final_distance_m=final, start_offset_m=float(lateral[0]) if len(lateral) else None,
                      places=visits, server_places_reached=list(places_reached), extra=dict(extra or {}),
                      legs=[{"from": leg.start, "to": leg.end, "along_taught": leg.along_taught,
-                            "length_m": round(leg.length, 2)} for leg in itinerary_legs(taught, places_xy, itinerary)])
+                            "length_m": round(leg.length, 2)} for leg in legs],
+                     asked_m=round(sum(leg.length for leg in legs), 3),
+                     driven_m=round(tracker.progress_m(), 3) if tracker else 0.0)
     r.targets = _judge(r, targets)
     r.completed = all(r.targets.values())
     return r
@@ -214,14 +224,15 @@ def strict_json(value):
 
 
 def write_report(folder, result: RepeatResult, taught: Polyline, places_xy, track: Track, hypotheses=None,
-                 title="ROSStuhl teach and repeat in simulation", tau=None):
+                 title="ROSStuhl teach and repeat in simulation", tau=None, others=()):
     """Write ``result.json`` (strict JSON: a figure that is not finite is null), ``result.png``,
     ``ground_truth.csv`` (the track measured) and ``hypotheses.csv`` into ``folder``; returns the paths
     of the first two.
 
     ``hypotheses``: rows (t [s], snapshot index, heading [rad], idf, reverse 0/1[, experience]), may be
     empty; ``tau``:
-    the failure threshold drawn on the IDF plot (default: ``result.extra["tau"]`` where there is one).
+    the failure threshold drawn on the IDF plot (default: ``result.extra["tau"]`` where there is one);
+    ``others``: a network's further taught routes, as :func:`measure` takes them.
     """
     import os
     os.makedirs(folder, exist_ok=True)
@@ -242,8 +253,9 @@ def write_report(folder, result: RepeatResult, taught: Polyline, places_xy, trac
                comments="")
     png_path = os.path.join(folder, "result.png")
     tau = result.extra.get("tau") if tau is None else tau
-    tracker = follow_legs(taught, places_xy, track, result.itinerary) if len(track) else None
-    _plot(png_path, result, taught, places_xy, track, tracker, hypotheses, title, tau)
+    tracker = follow_legs(taught, places_xy, track, result.itinerary, others=others) if len(track) else None
+    _plot(png_path, result, [taught] + [o[0] for o in others], network_places(places_xy, others), track, tracker,
+          hypotheses, title, tau)
     return json_path, png_path
 
 
@@ -261,8 +273,11 @@ def _title(fig, result, title, width=120):
     return 0.055 + 0.0125 * (text.count("\n") + 1)
 
 
-def _top_view(ax, fig, result, taught, places_xy, track, tracker):
-    ax.plot(taught.points[:, 0], taught.points[:, 1], color="0.55", lw=6, alpha=0.5, label="taught (ground truth)")
+def _top_view(ax, fig, result, paths, places_xy, track, tracker):
+    for k, path in enumerate(paths):      # a network's routes, one colour
+        ax.plot(path.points[:, 0], path.points[:, 1], color="0.55", lw=6, alpha=0.5,
+                label="taught (ground truth)" if k == 0 else None)
+    taught = Polyline(np.vstack([p.points for p in paths]))
     if tracker is not None:
         xt = np.abs(np.asarray(tracker.lateral))
         sc = ax.scatter(track.x, track.y, c=xt, s=3, cmap="viridis", vmin=0, vmax=max(0.5, float(np.nanmax(xt))),
@@ -325,14 +340,14 @@ def _time_marks(axes, result, label_ax):
                           fontsize=8, color=colour)
 
 
-def _plot(path, result, taught, places_xy, track, tracker, hypotheses, title, tau):
+def _plot(path, result, paths, places_xy, track, tracker, hypotheses, title, tau):
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
     fig = plt.figure(figsize=(11, 12), dpi=100)
     head = _title(fig, result, title)
     top = fig.add_axes([0.09, 0.46, 0.86, 1.0 - head - 0.49])
-    _top_view(top, fig, result, taught, places_xy, track, tracker)
+    _top_view(top, fig, result, paths, places_xy, track, tracker)
     middle = fig.add_axes([0.10, 0.24, 0.78, 0.17])
     bottom = fig.add_axes([0.10, 0.05, 0.78, 0.15], sharex=middle)
     t0 = track.t[0] if len(track) else 0.0

@@ -7,6 +7,9 @@ and the camera.  :func:`load_scenario` checks every key and value and
 names the file and key of anything wrong; :meth:`Scenario.teach_key`
 identifies what a stored memory depends on, so a second run reuses the
 memory taught in the first unless the world, route or teach settings changed.
+An optional ``routes:`` key adds further routes, each taught as a memory of
+its own, that meet at junctions (:mod:`rosstuhl_sim.scenario_routes`); the
+repeat's itinerary may name places of any of them.
 """
 import hashlib
 import json
@@ -19,13 +22,14 @@ from omnicam.text_files import short
 
 from .route_geometry import Polyline, RouteError, build_route
 from .errors import SimError
+from .scenario_routes import NamedRoute, NetworkError, check_network, expand_itinerary, parse_routes, route_of_step
 
 
 class ScenarioError(SimError, ValueError):
     """A scenario file that cannot be used; the message names the file and key."""
 
 
-KEYS = {"name", "world_seed", "route", "teach", "repeat", "camera", "teach_appearance"}
+KEYS = {"name", "world_seed", "route", "routes", "teach", "repeat", "camera", "teach_appearance"}
 TEACH_KEYS = {"speed", "lookahead"}
 REPEAT_KEYS = {"itinerary", "start_offset", "start_yaw_deg", "appearance", "timeout", "calibration"}
 CAMERA_KEYS = {"calibration", "height", "rate"}
@@ -50,22 +54,58 @@ class Scenario:
     camera_height: float = 1.3       # [m]
     camera_rate: float = 8.0         # [frames/s]
     source: str = "scenario"
+    routes: List[NamedRoute] = field(default_factory=list)    # the further routes (``routes:``), in order
+
+    def all_routes(self):
+        """Every route to teach, in teaching order: the scenario's own (name ``""``), then ``routes:``."""
+        return [NamedRoute("", self.route_spec, self.route)] + list(self.routes)
+
+    @property
+    def length(self):
+        """Total length of all routes [m]."""
+        return sum(r.route.length for r in self.all_routes())
+
+    def steps(self):
+        """The itinerary as the report measures it, leg by leg: with further routes every place it passes
+        on the way (:func:`scenario_routes.expand_itinerary`), each leg on one route; a single route's
+        itinerary as it is (its legs are parts of the one route)."""
+        if not self.routes:
+            return list(self.itinerary)
+        return expand_itinerary(self.all_routes(), self.itinerary, self.source)
+
+    def itinerary_length(self):
+        """[m] of the itinerary along the routes (leg by leg of :meth:`steps`): the distance a repeat asks for."""
+        if not self.routes:
+            s = [self.route.place(p) for p in self.itinerary]
+            return float(sum(abs(b - a) for a, b in zip(s, s[1:])))
+        steps = self.steps()
+        return float(sum(abs(s1 - s0) for _, s0, s1 in (route_of_step(self.all_routes(), a, b)
+                                                        for a, b in zip(steps, steps[1:]))))
 
     def teach_key(self, memory_settings=None):
-        """Hash of what a taught memory depends on (world, route, teach settings, camera, and the
-        recorder's ``memory_settings``, e.g. its snapshot rule)."""
+        """Hash of what a taught memory depends on (world, routes, teach settings, camera, and the
+        recorder's ``memory_settings``, e.g. its snapshot rule).  A single route's key is the same as
+        before the ``routes:`` key existed."""
         what = {"memory": memory_settings or {}, "world_seed": self.world_seed, "route": self.route_spec,
                 "speed": self.teach_speed, "lookahead": self.teach_lookahead,
                 "calibration": os.path.basename(self.calibration), "height": self.camera_height,
                 "appearance": self.teach_appearance}
+        if self.routes:
+            what["routes"] = [r.spec for r in self.routes]
         return hashlib.sha256(json.dumps(what, sort_keys=True).encode()).hexdigest()[:16]
 
     def start_pose(self):
         """(x, y, yaw) where the repeat starts: beside the first place, yawed."""
-        s = self.route.place(self.itinerary[0])
-        x, y, yaw = self.route.at(s)
+        if self.routes:
+            steps = self.steps()
+            route, s, s_next = route_of_step(self.all_routes(), steps[0], steps[1])
+            route = route.route
+        else:
+            route = self.route
+            s, s_next = route.place(self.itinerary[0]), route.place(self.itinerary[1])
+        x, y, yaw = route.at(s)
         # A start on a reversed first leg faces the other way.
-        if len(self.itinerary) > 1 and self.route.place(self.itinerary[1]) < s:
+        if len(self.itinerary) > 1 and s_next < s:
             yaw += math.pi
         left = yaw + math.pi / 2
         return (x + self.start_offset * math.cos(left), y + self.start_offset * math.sin(left),
@@ -142,8 +182,9 @@ def parse_scenario(data, source="scenario"):
     teach = _section(data, "teach", TEACH_KEYS, source)
     repeat = _section(data, "repeat", REPEAT_KEYS, source)
     camera = _section(data, "camera", CAMERA_KEYS, source)
-    places = [n for n, _ in route.places]
-    itinerary = repeat.get("itinerary", places)
+    routes = _further_routes(data, route, source)
+    places = list(dict.fromkeys(n for r in [route] + [r.route for r in routes] for n, _ in r.places))
+    itinerary = repeat.get("itinerary", [n for n, _ in route.places])
     if not isinstance(itinerary, list) or not 2 <= len(itinerary) <= MAX_LEGS \
             or not all(isinstance(p, str) for p in itinerary):
         raise ScenarioError(f"{source}: repeat.itinerary must be a list of at least two place names "
@@ -153,12 +194,15 @@ def parse_scenario(data, source="scenario"):
     if missing:
         raise ScenarioError(f"{source}: repeat.itinerary names unknown place(s) {short(', '.join(missing))}; "
                             f"the route's places are {short(', '.join(places))}")
+    if routes:
+        try:
+            expand_itinerary([NamedRoute("", data["route"], route)] + routes, itinerary, source)
+        except NetworkError as exc:
+            raise ScenarioError(str(exc)) from None
     if route.length > MAX_ROUTE_M or len(data["route"].get("legs") or []) > MAX_LEGS:
         raise ScenarioError(f"{source}: route: {route.length:.0f} m in {len(data['route'].get('legs') or [])} legs; "
                             f"at most {MAX_ROUTE_M:.0f} m and {MAX_LEGS} legs")
-    long_names = [p for p in places if len(p) > MAX_TEXT]
-    if long_names:
-        raise ScenarioError(f"{source}: route: a place name longer than {MAX_TEXT} characters: {long_names[0][:40]}...")
+    _check_place_names(route, f"{source}: route")
     if not isinstance(repeat.get("appearance", {}) or {}, dict):
         raise ScenarioError(f"{source}: repeat.appearance must be a mapping of appearance fields")
     check_appearance(repeat.get("appearance", {}) or {}, f"{source}: repeat.appearance")
@@ -189,7 +233,28 @@ def parse_scenario(data, source="scenario"):
         calibration=calibration, repeat_calibration=repeat_calibration,
         camera_height=_number(camera, "height", 1.3, source, "camera", positive=True),
         camera_rate=_number(camera, "rate", 8.0, source, "camera", positive=True),
-        source=source)
+        source=source, routes=routes)
+
+
+def _further_routes(data, route, source):
+    """The ``routes:`` of a scenario, checked with its own route as a network; [] without the key."""
+    if "routes" not in data:
+        return []
+    try:
+        legs = len(data["route"].get("legs") or [])
+        routes = parse_routes(data["routes"], source, MAX_ROUTE_M - route.length, MAX_LEGS - legs)
+        for r in routes:
+            _check_place_names(r.route, r.where(source))
+        check_network([NamedRoute("", data["route"], route)] + routes, source)
+    except NetworkError as exc:
+        raise ScenarioError(str(exc)) from None
+    return routes
+
+
+def _check_place_names(route, where):
+    long_names = [p for p, _ in route.places if len(p) > MAX_TEXT]
+    if long_names:
+        raise ScenarioError(f"{where}: a place name longer than {MAX_TEXT} characters: {long_names[0][:40]}...")
 
 
 def load_scenario(path):
