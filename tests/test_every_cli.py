@@ -37,7 +37,7 @@ MISTAKES = {
         (["--experience", "{sky: mars}"], r"^run: --experience: sky: unknown sky 'mars'; known: "),
         (["--scenario", "/nonexistent/scenario.yaml"], r"/nonexistent/scenario.yaml: cannot read"),
         (["--scenario", "nowhere"], r"^run: --scenario nowhere: .*nowhere: cannot read \(no such file\) and no "
-                                    r"shipped scenario of that name; shipped: default, (\w+, )*remotes, short"
+                                    r"shipped scenario of that name; shipped: (\w+, )*default, (\w+, )*remotes, short"
                                     r"(, \w+)*$"),
     ],
     "rosstuhl_gui/scripts/bench_udp_flood.py": [
@@ -87,6 +87,11 @@ MISTAKES = {
         (["--bogus"], r"^latency_bench: error: unrecognized arguments: --bogus$"),
         (["--json", "/nonexistent/latency.json"], r"^latency_bench: error: --json /nonexistent/latency.json: "
                                                   r"no such folder$"),
+    ],
+    "rosstuhl_sim/scripts/route_network": [
+        (["park", "/tmp/x.yaml"], r"^route_network: error: argument kind: invalid choice: 'park'"),
+        (["campus", "/nonexistent/campus.yaml"], r"^route_network: /nonexistent/campus.yaml: cannot write "
+                                                 r"\(No such file or directory\)$"),
     ],
     "rosstuhl_sim/scripts/safety_table": [
         (["--trials", "0"], r"^safety_table: error: argument --trials: must be in 1..1000, got 0$"),

@@ -17,6 +17,7 @@ catkin_package(CATKIN_DEPENDS
 
 catkin_install_python(PROGRAMS
   nodes/sim_chair_node nodes/sim_camera_node nodes/sim_demo nodes/sim_memory nodes/suite nodes/latency_probe_node
-  scripts/safety_table scripts/bad_inputs scripts/latency_bench bench/sim_render_bench.py bench/closed_loop_bench.py
+  scripts/safety_table scripts/bad_inputs scripts/latency_bench scripts/route_network bench/sim_render_bench.py
+  bench/closed_loop_bench.py
   DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 install(DIRECTORY launch config DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})

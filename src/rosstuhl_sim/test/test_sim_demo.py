@@ -345,10 +345,10 @@ def test_scenarios_are_found_by_name_or_from_where_the_user_stands(tmp_path, mon
     monkeypatch.chdir(tmp_path / "routes")
     assert sim_demo.find_scenario("mine.yaml", CONFIG) == str(mine)        # the process's current directory
     with pytest.raises(sim_demo.DemoError, match=r"^--scenario nowhere: .*/routes/nowhere: cannot read \(no such "
-                                                 r"file\) and no shipped scenario of that name; shipped: default, "
-                                                 r"(\w+, )*remotes, short(, \w+)*$"):
+                                                 r"file\) and no shipped scenario of that name; shipped: "
+                                                 r"(\w+, )*default, (\w+, )*remotes, short(, \w+)*$"):
         sim_demo.find_scenario("nowhere", CONFIG)
-    with pytest.raises(sim_demo.DemoError, match=r"shipped: default, (\w+, )*remotes, short"):
+    with pytest.raises(sim_demo.DemoError, match=r"shipped: (\w+, )*default, (\w+, )*remotes, short"):
         sim_demo.find_scenario("elsewhere/short.yaml", CONFIG)               # a path is not a shipped name
 
 

@@ -80,7 +80,7 @@ def test_runs_are_the_product_grouped_by_scenario_with_unique_ids(tmp_path):
     ("[1, 2]", "a suite is a mapping"),
     ("scenarios: [short]\nspeed: 2", "unknown key 'speed'"),
     ("scenarios: []", "scenarios must be a non-empty list"),
-    ("scenarios: [nowhere]", "'nowhere' is neither a file nor a shipped scenario (default, "),
+    ("scenarios: [nowhere]", "'nowhere' is neither a file nor a shipped scenario (campus, default, "),
     ("scenarios: [short]\nseeds: [1.5]", "seeds: '1.5' is not a int"),
     ("scenarios: [short]\nlaws: [fast]", "laws: unknown law 'fast'"),
     ("scenarios: [short]\nappearances: [{sky: moon}]", "sky: unknown sky 'moon'"),

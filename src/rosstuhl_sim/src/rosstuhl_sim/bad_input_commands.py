@@ -159,6 +159,10 @@ def _cli_cases(folder):
         for value in values:
             add(argv, f"{flag} {value}", [flag, value], (flag,))
         add(argv, "an unknown option", ["--bogus"], ("--bogus",))
+    net = cli("rosstuhl_sim", "route_network", "scripts")
+    add(net, "an unknown network", ["park", out + ".yaml"], ("park",))
+    add(net, "into a folder that does not exist", ["campus", "/nonexistent/d/campus.yaml"], ("/nonexistent/d",))
+    add(net, "a 100 KB file name", ["junctions", BIG], ())
     add(cli("rosstuhl_gui", "remote"), "follow with no places", ["follow"], ())
     add(cli("rosstuhl_gui", "remote"), "an unknown command", ["bogus"], ())
     return cases

@@ -74,6 +74,13 @@ def _scenario(folder):
                       load_scenario, SimError)
 
 
+@fmt("network scenario YAML")
+def _network(folder):
+    from .sim_scenario import load_scenario
+    return yaml_cases("network scenario YAML", folder, read("rosstuhl_sim", "config", "scenarios", "junctions.yaml"),
+                      load_scenario, SimError)
+
+
 @fmt("--appearance (sim_demo)")
 def _appearance(folder):
     import argparse
