@@ -26,7 +26,8 @@ FAKE_DEMO = textwrap.dedent("""
     with open(os.path.join(folder, "result.json"), "w") as f:
         json.dump({"completed": seed % 2 == 0, "itinerary": ["A", "B"], "places_reached": ["A", "B"][:2 - seed % 2],
                    "cross_track_mean_m": 0.01 * seed, "cross_track_p95_m": 0.02 * seed,
-                   "cross_track_max_m": 0.03 * seed, "final_distance_m": 0.1, "reason": "reached B"}, f)
+                   "cross_track_max_m": 0.03 * seed, "final_distance_m": 0.1, "reason": "reached B",
+                   "asked_m": 10.0, "driven_m": 10.0 - 0.5 * seed}, f)
     with open(os.path.join(out, "calls.txt"), "a") as f:
         f.write(" ".join(a) + "\\n")
     print("run: output in " + folder)
@@ -56,6 +57,22 @@ def test_the_shipped_suites_load_and_name_at_least_eight_scenario_families():
     lost = su.load_suite(os.path.join(SUITES, "lost.yaml"), SHIPPED)
     assert len(lost.runs) == 32 and {r.fault for r in lost.runs} == {"", "kidnap", "cover", "freeze"}
     assert len(su.load_suite(os.path.join(SUITES, "lost_smoke.yaml"), SHIPPED).runs) == 8
+
+
+def test_the_long_haul_asks_for_at_least_5_km_of_repeats_on_the_campus():
+    from rosstuhl_sim.sim_scenario import load_scenario
+    haul = su.load_suite(os.path.join(SUITES, "long_haul.yaml"), SHIPPED)
+    assert {os.path.basename(r.scenario) for r in haul.runs} == {"campus.yaml"} and len(haul.runs) >= 3
+    asked = sum(load_scenario(r.scenario).itinerary_length() for r in haul.runs)
+    assert asked >= 5000.0 and len({r.seed for r in haul.runs}) == len(haul.runs)
+    campus = load_scenario(haul.runs[0].scenario)
+    assert campus.timeout >= 2.5 * campus.itinerary_length()      # [s] of simulated time: 0.4 m/s with turns
+
+
+def test_the_autonomy_rate_rounds_down():
+    assert su.autonomy_percent(5369.9, 5370.0) == "99.99" and su.autonomy_percent(10.0, 10.0) == "100.00"
+    assert su.autonomy_percent(12.0, 10.0) == "100.00" and su.autonomy_percent(0.0, 10.0) == "0.00"
+    assert su.autonomy_percent(9.9949, 10.0) == "99.94"
 
 
 def test_runs_are_the_product_grouped_by_scenario_with_unique_ids(tmp_path):
@@ -112,6 +129,8 @@ FAULT_DEMO = textwrap.dedent("""
     else:
         r = {"completed": seed == 0, "itinerary": ["A", "B"], "places_reached": ["A", "B"][:2 - seed],
              "cross_track_p95_m": 0.1, "reason": "reached B" if seed == 0 else "localization failure: y"}
+        if seed == 0:      # seed 1 as a demo before the autonomy figures: nothing known driven
+            r.update(asked_m=14.0, driven_m=14.0)
     with open(os.path.join(folder, "result.json"), "w") as f:
         json.dump(r, f)
     print("run: output in " + folder)
@@ -132,7 +151,10 @@ def test_fault_runs_are_rows_of_their_own_with_standstill_and_abort(tmp_path):
         ("none", True, False, None), ("none", False, True, None), ("kidnap", True, True, 1.2),
         ("kidnap", True, True, 1.2), ("cover", False, False, None), ("cover", False, False, None)]
     assert su.summary_line(rows) == ("1/2 runs completed; worst cross-track p95 0.1 m; false aborts 1/2; "
+                                     "autonomy rate 49.50 % (14.0 of 28.3 m); "
                                      "failures stopped within 2 s and aborted 2/4 (slowest standstill 1.2 s)")
+    # short.yaml's A -> B -> C is 14.28 m: the run without figures asked for it and is known to have driven none
+    assert [(r["asked_m"], r["driven_m"]) for r in rows[:3]] == [(14.0, 14.0), (14.28, 0.0), (None, None)]
     with pytest.raises(su.SuiteError, match="faults: unknown fault 'fog'"):
         su.load_suite(write(tmp_path, "scenarios: [short]\nfaults: [fog]"), SHIPPED)
 
@@ -160,7 +182,8 @@ def test_a_suite_runs_each_run_once_and_resumes_where_it_stopped(tmp_path):
     assert {**again[3], "wall_s": 0} == {**rows[3], "wall_s": 0}        # run again: only its time differs
     csv_path, md_path = su.write_table(rows, out, "s")
     assert open(csv_path).readline().strip() == ",".join(su.COLUMNS)
-    assert open(md_path).read().strip().endswith("2/4 runs completed; worst cross-track p95 0.02 m; false aborts 0/4")
+    assert open(md_path).read().strip().endswith("2/4 runs completed; worst cross-track p95 0.02 m; false aborts 0/4; "
+                                                 "autonomy rate 97.50 % (39.0 of 40.0 m)")
     png = su.write_figure(rows, out, "s")
     assert os.path.getsize(png) > 10000
 

@@ -71,6 +71,6 @@ repeat:
   start_offset: 0.2
   start_yaw_deg: 5.0
   appearance: {gain: 0.9}
-  timeout: 4000.0
+  timeout: 7200.0
 camera: {calibration: sim_fisheye.yaml, height: 1.3, rate: 8.0}
 teach_appearance: {}

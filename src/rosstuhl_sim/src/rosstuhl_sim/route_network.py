@@ -123,7 +123,8 @@ def campus_routes(p: CampusParams = CampusParams()):
     return [east, west, avenue, cross, spur, west_road]
 
 
-#: The campus' repeat: round the loop, along the cross street, out to both dead ends and back (about 1.4 km).
+#: The campus tour: round the loop, along the cross street, out to both dead ends and back (1789 m; its repeat
+#: timeout 7200 simulated s: junctions.yaml drove 0.38 m/s on average, turns included).
 CAMPUS_ITINERARY = ["S", "E", "N", "W", "S", "C", "E", "D1", "D2", "D1", "E", "C", "W", "G1", "G2", "G1", "W",
                     "N", "C", "S"]
 
@@ -166,7 +167,7 @@ HEADERS = {
 def network(kind):
     """The scenario mapping of a shipped network: ``campus`` or ``junctions``."""
     if kind == "campus":
-        return scenario("campus", campus_routes(), CAMPUS_ITINERARY, world_seed=31, timeout=4000.0)
+        return scenario("campus", campus_routes(), CAMPUS_ITINERARY, world_seed=31, timeout=7200.0)
     if kind == "junctions":
         return scenario("junctions", junction_routes(), ["A", "J", "C", "B"], world_seed=33, timeout=400.0)
     raise SimUserError(f"unknown network {kind!r}; known: campus, junctions")

@@ -45,7 +45,7 @@ MAX_RUNS = 10000
 KEYS = {"name", "scenarios", "seeds", "laws", "appearances", "pipelines", "faults", "timeout"}
 COLUMNS = ("run", "scenario", "law", "appearance", "pipeline", "seed", "fault", "exit", "completed", "places",
            "cross_track_mean_m", "cross_track_p95_m", "cross_track_max_m", "final_distance_m", "aborted",
-           "standstill_s", "reason", "wall_s")
+           "standstill_s", "asked_m", "driven_m", "reason", "wall_s")
 
 
 class SuiteError(SimError):
@@ -209,8 +209,22 @@ def row_of(run, status, result, wall_s):
             "places": f"{len(r.get('places_reached', []))}/{len(r.get('itinerary', []))}" if r else "",
             "cross_track_mean_m": number("cross_track_mean_m"), "cross_track_p95_m": number("cross_track_p95_m"),
             "cross_track_max_m": number("cross_track_max_m"), "final_distance_m": number("final_distance_m"),
-            "aborted": _aborted(run, r), "standstill_s": number("standstill_s"),
+            "aborted": _aborted(run, r), "standstill_s": number("standstill_s"), **_distances(run, r),
             "reason": str(r.get("reason", "no result"))[:200], "wall_s": round(wall_s, 1)}
+
+
+def _distances(run, r):
+    """asked_m and driven_m of a good run (None for a fault run): the itinerary's length and how much of it
+    the chair drove before the goal ended (result.json, ground truth); a run without them (no result, it
+    crashed or timed out) asked for the scenario's itinerary and drove nothing known."""
+    if run.fault:
+        return {"asked_m": None, "driven_m": None}
+    asked, driven = r.get("asked_m"), r.get("driven_m")
+    ok = all(isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v) for v in (asked, driven))
+    if not ok:
+        from .sim_scenario import load_scenario
+        asked, driven = load_scenario(run.scenario).itinerary_length(), 0.0
+    return {"asked_m": round(float(asked), 2), "driven_m": round(float(driven), 2)}
 
 
 def _aborted(run, r):
@@ -351,11 +365,21 @@ def summary_line(rows):
     line = f"{completed}/{len(good)} runs completed; worst cross-track p95 {worst} m"
     if any(r.get("aborted") is not None for r in good):
         line += f"; false aborts {sum(bool(r.get('aborted')) for r in good)}/{len(good)}"
+    asked = sum(r.get("asked_m") or 0.0 for r in good)
+    if asked > 0:
+        driven = sum(r.get("driven_m") or 0.0 for r in good)
+        line += f"; autonomy rate {autonomy_percent(driven, asked)} % ({driven:.1f} of {asked:.1f} m)"
     if faults:
         stops = [r["standstill_s"] for r in faults if r.get("standstill_s") is not None]
         line += (f"; failures stopped within 2 s and aborted {sum(r['completed'] for r in faults)}/{len(faults)}"
                  f" (slowest standstill {max(stops) if stops else None} s)")
     return line
+
+
+def autonomy_percent(driven, asked):
+    """VT&R's autonomy rate, distance driven without an abort / distance asked for, in percent: two decimals,
+    rounded down (99.996 % is 99.99, never 100.00 while a metre is missing)."""
+    return f"{math.floor(10000.0 * min(driven, asked) / asked) / 100:.2f}"
 
 
 def write_figure(rows, out, name):
