@@ -149,3 +149,20 @@ def test_experiences_and_faults_take_a_single_route():
         sim_demo.apply_overrides(sc, args)
     with pytest.raises(sim_demo.DemoError, match=r"^--fault takes a single-route scenario"):
         sim_demo.apply_overrides(sc, sim_demo.parse_args(["--fault", "cover"]))
+
+
+def test_roads_that_meet_in_line_taught_the_other_way_round_are_no_turn_round():
+    """main A -> J east, east_road taught K -> M -> J west: A J K changes direction at J, straight on."""
+    data = {"route": {"legs": [{"place": "A"}, {"straight": 6.0}, {"place": "J"}]},
+            "routes": [{"name": "east_road", "start": [12.0, 0.0, 180.0],
+                        "legs": [{"place": "K"}, {"straight": 6.0}, {"place": "J"}]}],
+            "repeat": {"itinerary": ["A", "J", "K", "J", "A"]}}
+    sc = parse_scenario(data)
+    t = _teaching_of(sc)
+    x = np.r_[np.arange(0, 12, 0.05), np.arange(12, -0.01, -0.05)]
+    track = Track(np.arange(len(x)) * 0.1, x, np.full(len(x), 0.05), np.zeros(len(x)), np.zeros(len(x)))
+    r = measure(Polyline(np.asarray(t.taught_xy)), t.places_xy, track, sc.steps(), True, "reached A", [],
+                others=t.others())
+    assert [leg["along_taught"] for leg in r.legs] == [True, False, True, False]
+    assert [p["turn_round"] for p in r.places] == [False, False, True, False, False]    # at K only
+    assert r.places_reached == ["A", "J", "K", "J", "A"]

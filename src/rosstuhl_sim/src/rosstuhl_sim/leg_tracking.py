@@ -276,7 +276,7 @@ class LegTracker:
         if self.leg + 1 == len(self.legs):
             self.done = True
             return None
-        if self.legs[self.leg + 1].along_taught != leg.along_taught:
+        if _turns_round(leg, self.legs[self.leg + 1]):
             self._event("turn", leg.end, order, i, distance)
         self.leg += 1
         self._progress = 0.0
@@ -288,6 +288,16 @@ class LegTracker:
             px, py = self.places_xy[place]
             distance = math.hypot(x - px, y - py)
         self.events.append(PlaceEvent(kind, place, order, self.t[i], x, y, float(distance)))
+
+
+def _turns_round(leg: Leg, following: Leg):
+    """The chair turns round between the two legs: they are driven in opposite directions with respect to
+    their taught paths and point more than 90 deg apart there (on one route always 180; two routes of a
+    network that meet in line, one taught the other way round, are driven straight on)."""
+    if following.along_taught == leg.along_taught:
+        return False
+    change = math.remainder(following.path.at(0.0)[2] - leg.path.at(leg.length)[2], 2 * math.pi)
+    return abs(change) > math.pi / 2
 
 
 def track_legs(legs: List[Leg], places_xy, t, x, y, **params) -> LegTracker:
