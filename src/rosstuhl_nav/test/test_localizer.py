@@ -149,6 +149,43 @@ def test_at_a_reversal_junction_the_hypothesis_turns_round_at_once():
     assert result(loc, 0.2, 9, (7, 14)).hypothesis.index == 10   # never back into the forward leg
 
 
+def network_junction(reverse, memories):
+    """Snapshots 0..9 of one segment, 10..18 of the next (reversed or not), from ``memories``; the hypothesis at
+    snapshot 5 (2.5 m); odometry 0.5 m on, at 3.0 m (the junction's snapshot 9 lies at 4.5 m)."""
+    loc = Localizer(LocalizerParams(half_window=3, max_advance_per_m=math.inf, gate=math.inf))
+    loc.set_memory(19, ["A", "J", "C"], [0, 9, 18], [0, 10], [False, reverse],
+                   travel=np.r_[0.5 * np.arange(10), 4.5 + 0.5 * np.arange(9)], segment_memories=memories)
+    loc.on_odometry(0.0, 0.0)
+    result(loc, 0.0, 5, (2, 9))
+    loc.on_odometry(0.5, 0.0)
+    return loc
+
+
+@pytest.mark.parametrize("memories, held", [(["main", "link"], True), (["main", "main"], False), ([], False)])
+def test_at_a_network_junction_the_turn_waits_for_odometry_to_reach_it(memories, held):
+    """A view that matches the junction's snapshot 1.5 m early does not start the turn where the next segment
+    is another memory's: the hypothesis stays at the junction (steering the chair on) until odometry's
+    position is there.  Within one memory (a dead end) the turn starts at once, as before."""
+    loc = network_junction(True, memories)
+    assert result(loc, 0.1, 9, (3, 10)).hypothesis.index == (9 if held else 10)    # held: no turn yet
+    loc.on_odometry(2.0, 0.0)                           # odometry at the junction
+    assert result(loc, 0.2, 9, (6, 13)).hypothesis.index == 10
+    with pytest.raises(ValueError, match="segment_memories"):
+        loc.set_memory(19, [], [], [0, 10], [False, True], segment_memories=["one"])
+
+
+@pytest.mark.parametrize("memories, moves_on", [(["main", "branch"], True), (["main", "main"], False)])
+def test_at_a_network_junction_without_a_change_of_direction_the_next_memory_follows_once_odometry_is_there(
+        memories, moves_on):
+    """main's last snapshot and branch's first lie at the junction: once odometry is there the hypothesis moves
+    on to the branch (whose heading turns the chair on the spot), even while the junction's view matches best;
+    within one memory the views decide, as before."""
+    loc = network_junction(False, memories)
+    assert result(loc, 0.1, 9, (3, 10)).hypothesis.index == 9     # at the junction's snapshot, odometry short
+    loc.on_odometry(2.0, 0.0)
+    assert result(loc, 0.2, 9, (6, 13)).hypothesis.index == (10 if moves_on else 9)
+
+
 def test_after_a_turn_round_the_leg_just_driven_is_not_off_odometry():
     """The same memory forward then back: the forward leg's snapshots are the reversed leg's, IDF for IDF.
 

@@ -54,8 +54,8 @@ def _direction_changes_at_quarter_turns(sc):
 
 @pytest.mark.parametrize("kind", ["campus", "junctions"])
 def test_no_tour_changes_direction_where_it_turns_a_quarter(kind):
-    """The localizer's turn-round rule starts a quarter turn there up to a snapshot spacing early
-    (route_network's docstring): the shipped tours avoid it."""
+    """Where the localizer's turn-round rule once started a quarter turn up to a snapshot spacing early
+    (route_network's docstring; measured since on one junction only): the shipped tours avoid it."""
     assert _direction_changes_at_quarter_turns(load_scenario(os.path.join(CONFIG, f"{kind}.yaml"))) == []
     bad = load_scenario(os.path.join(CONFIG, "junctions.yaml"))
     bad.itinerary = ["A", "J", "C", "B", "J"]            # the first itinerary: back along the main road from B

@@ -243,7 +243,7 @@ class Localizer:
         self.set_memory(0, [], [])
 
     def set_memory(self, size, places, place_indexes, segment_starts=(), segment_reverse=(), travel=(),
-                   segment_taus=(), experience_taus=()):
+                   segment_taus=(), experience_taus=(), segment_memories=()):
         """A new synthetic memory: forget everything.
 
         ``segment_starts`` (first index of each segment) and ``segment_reverse``
@@ -253,8 +253,11 @@ class Localizer:
         calibrated tau of its memory, ``inf`` = no detection there) replace
         ``params.tau`` when given.  ``experience_taus`` (one per experience of the
         load, number k at ``k - 1``: its memory's own tau) apply to the entries of
-        a result that come from that experience, where ``segment_taus`` are given.
+        a result that come from that experience, where ``segment_taus`` are given.  ``segment_memories`` (one
+        name per segment, may be empty): which memory each segment comes from (a route network's junctions).
         """
+        if segment_memories and len(segment_memories) != max(1, len(segment_starts)):
+            raise ValueError(f"segment_memories: need one name per segment, got {list(segment_memories)}")
         if len(places) != len(place_indexes):
             raise ValueError("places and place_indexes differ in length")
         if len(segment_starts) != len(segment_reverse):
@@ -282,6 +285,7 @@ class Localizer:
         self.experience_taus = [float(t) for t in experience_taus]
         self.segment_starts = [int(i) for i in segment_starts] or [0]
         self.segment_reverse = [bool(r) for r in segment_reverse] or [False]
+        self.segment_memories = [str(m) for m in segment_memories]
         self.size = int(size)
         self.places = list(places)
         self.place_indexes = [int(i) for i in place_indexes]
@@ -309,13 +313,24 @@ class Localizer:
         return max(0, bisect.bisect_right(self.segment_starts, index) - 1)
 
     def _turn_round(self, index):
-        """The next segment's first index if ``index`` is the junction before a change of direction."""
+        """The next segment's first index if ``index`` is the junction before a change of direction, or
+        before another memory's segment (a route network's junction, where the next road may leave at an
+        angle: its first snapshot, at the same spot, matches no better than the junction's, and the chair
+        drove on 2.5 m past C on junctions.yaml before the views chose the next road, 2026-12-24)."""
         k = self._segment_of(index)
         if k + 1 < len(self.segment_starts):
             nxt = self.segment_starts[k + 1]
-            if index == nxt - 1 and self.segment_reverse[k + 1] != self.segment_reverse[k] and nxt < self.size:
+            change = self.segment_reverse[k + 1] != self.segment_reverse[k] or self._memory_changes(nxt)
+            if index == nxt - 1 and change and nxt < self.size:
                 return nxt
         return None
+
+    def _memory_changes(self, index):
+        """Snapshot ``index`` begins a segment of another memory than the one before (False where unknown)."""
+        if len(self.segment_memories) < 2:
+            return False
+        k = self._segment_of(index)
+        return k > 0 and self.segment_memories[k] != self.segment_memories[k - 1]
 
     def _in_gate(self, indexes):
         """Which ``indexes`` lie within the odometry gate around :attr:`along` (all of them where it is off)."""
@@ -503,9 +518,13 @@ class Localizer:
         the hypothesis' own snapshot was +0.05 m).  Taken as it is, the lead ended one run in three up to
         0.45 m short of the last place; so half the memory's median spacing is taken off first.
         """
-        if self.along is None or not math.isfinite(self.params.end_m):
+        return self._odometry_at(self.place_indexes[-1])
+
+    def _odometry_at(self, index):
+        """Odometry's position, less its lead, is within ``end_m`` of snapshot ``index`` (True where unknown)."""
+        if self.along is None or not math.isfinite(self.params.end_m) or not len(self.travel):
             return True
-        return self.along - self._lead >= self.travel[self.place_indexes[-1]] - self.params.end_m
+        return self.along - self._lead >= self.travel[index] - self.params.end_m
 
     def _pull_along(self, index, restart):
         """Odometry's position along the memory after a change to snapshot ``index``: that snapshot's distance
@@ -523,9 +542,18 @@ class Localizer:
             self.along += self.params.gate_gain * (target - self.along)
 
     def _junction(self, view, h):
-        """At the end of a leg before a reversed one: on to the next segment's first snapshot."""
+        """At the end of a leg before a reversed one or another memory's: on to the next segment's first
+        snapshot; where the next segment is another memory's (a route network's junction), once odometry
+        agrees that the chair is at the junction (:meth:`_odometry_at`, as for the last place).
+
+        Why odometry there: a view matches the junction's snapshot up to a spacing early, and the turn starts
+        at the jump.  Turning round on a dead end early only moves where the chair turns (within one memory:
+        as before); at a T junction of a route network the next road leaves at a right angle, and a turn
+        0.5 m early left the chair 0.5 m beside it (junctions.yaml, place B missed by 0.51 m; held, B at
+        0.01 m; 2026-12-24, docs/performance.md).
+        """
         turn = None if self.global_search else self._turn_round(h.index)
-        if turn is None:
+        if turn is None or (self._memory_changes(turn) and not self._odometry_at(h.index)):
             return h
         self._travel = 0.0
         self._pull_along(turn, True)
@@ -648,11 +676,12 @@ class LocalizerRunner:
             self.log(f"cannot set the aligner window: {exc}")
 
     def on_layout(self, stamp, size, places, place_indexes, segment_starts=(), segment_reverse=(), travel=(),
-                  segment_taus=(), experience_taus=()):
+                  segment_taus=(), experience_taus=(), segment_memories=()):
         """A MemoryLayout: a new memory (size 0: none); no place reached yet.
 
         ``segment_taus``: each segment's memory's own tau (:func:`rosstuhl_nav.memory_tau.memory_taus`);
-        ``experience_taus``: each experience's (multi-experience memories).
+        ``experience_taus``: each experience's (multi-experience memories); ``segment_memories``: each
+        segment's memory name.
         """
         with self.lock:
             if self.accepted:
@@ -662,7 +691,8 @@ class LocalizerRunner:
                 self.log(f"hypotheses by experience (0: the plan's own memory): {dict(sorted(self.steered.items()))}")
             self.steered.clear()
             self.core.set_memory(size, list(places), list(place_indexes), list(segment_starts),
-                                 list(segment_reverse), list(travel), list(segment_taus), list(experience_taus))
+                                 list(segment_reverse), list(travel), list(segment_taus), list(experience_taus),
+                                 list(segment_memories))
             self.stamp = stamp
             self.window = None
             window = self.core.initial_window() if size else None

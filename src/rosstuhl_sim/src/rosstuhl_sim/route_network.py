@@ -31,15 +31,14 @@ No two routes join the same two places (the planner's multi-experience rule,
 docs/navigation.md) and no two ways between two places are near-ties.
 
 Which way round each road is taught matters where the tour turns a quarter at
-a junction: there the next memory must be driven the way it was taught if the
-one before was, and against it if that one was (the same *direction*).  At a
-change of direction the localizer moves on to the next segment as soon as a
-view matches the junction's snapshot (its turn-round rule, made for dead
-ends), up to a snapshot spacing early, and the chair starts its quarter turn
-there: on junctions.yaml's first itinerary (A J C B J, the link driven as
-taught, then the main road back against it) the turn at B began 0.5 m early,
-B was missed by 0.51 m and the cross-track error reached 0.47 m (2026-12-24,
-docs/performance.md).  The campus is taught so that its tour never does that.
+a junction and changes direction there (the next memory driven against its
+teaching when the one before was driven as taught, or the reverse): the
+localizer's turn-round rule used to move on up to a snapshot spacing early,
+and on junctions.yaml's A J C B J the turn at B began 0.5 m early, B was
+missed by 0.51 m (2026-12-24).  At a junction of two memories it now moves
+on once odometry is there (A J C B J passed 2 of 2 since), but that is
+measured on one small network only, so the campus is taught so that its
+tour never does that (``test_route_network.py``).
 """
 import math
 import sys
