@@ -74,13 +74,44 @@ def place_arc_lengths(taught: Polyline, places_xy: Dict[str, tuple], tolerance=0
     return out
 
 
-def itinerary_legs(taught: Polyline, places_xy: Dict[str, tuple], itinerary: List[str]):
-    """The :class:`Leg` list of ``itinerary`` (>= 2 places of ``places_xy``) on the taught path."""
+def itinerary_legs(taught: Polyline, places_xy: Dict[str, tuple], itinerary: List[str], others=()):
+    """The :class:`Leg` list of ``itinerary`` (>= 2 places of ``places_xy``) on the taught path.
+
+    ``others``: the taught paths of a network's further routes, (Polyline, places_xy) each: then each
+    leg lies on the first taught path where its two places were marked one after the other (a network
+    scenario's itinerary with every place on the way, :meth:`rosstuhl_sim.sim_scenario.Scenario.steps`).
+    """
+    if others:
+        return _network_legs([(taught, places_xy)] + list(others), itinerary)
     s = place_arc_lengths(taught, places_xy)
     missing = [p for p in itinerary if p not in s]
     if missing:
         raise KeyError(f"itinerary place(s) {', '.join(missing)} not among the taught places {', '.join(s)}")
     return [Leg(a, b, s[a], s[b], taught.section(s[a], s[b])) for a, b in zip(itinerary, itinerary[1:])]
+
+
+def _network_legs(paths, itinerary):
+    arcs = [place_arc_lengths(taught, places) for taught, places in paths]
+    legs = []
+    for a, b in zip(itinerary, itinerary[1:]):
+        for (taught, places), s in zip(paths, arcs):
+            names = list(places)
+            if a in s and b in s and abs(names.index(a) - names.index(b)) == 1:
+                legs.append(Leg(a, b, s[a], s[b], taught.section(s[a], s[b])))
+                break
+        else:
+            raise KeyError(f"no taught route has places {a} and {b} one after the other")
+    return legs
+
+
+def network_places(places_xy: Dict[str, tuple], others=()):
+    """Every place of a network: ``places_xy`` then the further routes' new ones (a junction's position is
+    where the first route marked it)."""
+    merged = dict(places_xy)
+    for _, places in others:
+        for name, xy in places.items():
+            merged.setdefault(name, xy)
+    return merged
 
 
 @dataclass(frozen=True)
@@ -175,6 +206,14 @@ class LegTracker:
     def itinerary(self):
         return [self.legs[0].start] + [leg.end for leg in self.legs]
 
+    def progress_m(self):
+        """Distance [m] along the itinerary so far: the legs decided (their places reached or missed) and the
+        progress along the leg being driven, within its length (what the chair drove of what was asked)."""
+        done = sum(leg.length for leg in self.legs[:self.leg])
+        if self.done:
+            return done + self.legs[-1].length
+        return done + min(max(self._progress, 0.0), self.legs[self.leg].length) if self.t else 0.0
+
     def reached(self):
         """Names of the places reached so far, in itinerary order (a missed one is left out)."""
         return [e.place for e in self.events if e.kind in ("start", "reached")]
@@ -237,7 +276,7 @@ class LegTracker:
         if self.leg + 1 == len(self.legs):
             self.done = True
             return None
-        if self.legs[self.leg + 1].along_taught != leg.along_taught:
+        if _turns_round(leg, self.legs[self.leg + 1]):
             self._event("turn", leg.end, order, i, distance)
         self.leg += 1
         self._progress = 0.0
@@ -249,6 +288,16 @@ class LegTracker:
             px, py = self.places_xy[place]
             distance = math.hypot(x - px, y - py)
         self.events.append(PlaceEvent(kind, place, order, self.t[i], x, y, float(distance)))
+
+
+def _turns_round(leg: Leg, following: Leg):
+    """The chair turns round between the two legs: they are driven in opposite directions with respect to
+    their taught paths and point more than 90 deg apart there (on one route always 180; two routes of a
+    network that meet in line, one taught the other way round, are driven straight on)."""
+    if following.along_taught == leg.along_taught:
+        return False
+    change = math.remainder(following.path.at(0.0)[2] - leg.path.at(leg.length)[2], 2 * math.pi)
+    return abs(change) > math.pi / 2
 
 
 def track_legs(legs: List[Leg], places_xy, t, x, y, **params) -> LegTracker:
