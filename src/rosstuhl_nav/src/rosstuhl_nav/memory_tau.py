@@ -28,10 +28,12 @@ import math
 import os
 
 import numpy as np
+from rosstuhl_base.quaternion import yaw_from_quaternion
 
 from . import bag_io
 from . import storage as st
 from .errors import NavError
+from .route_following_controller import path_yaws
 from .stamps import stamp_ns
 
 TAU_SUFFIX = ".tau.yaml"
@@ -181,10 +183,6 @@ def taught_views(storage, session, pipeline, with_stamps=False):
     return (views, poses, stamps) if with_stamps else (views, poses[:, :2])
 
 
-def _yaw(qx, qy, qz, qw):
-    return np.arctan2(2 * (qw * qz + qx * qy), 1 - 2 * (qy * qy + qz * qz))
-
-
 def imu_yaw_at(bag, stamps, max_gap_s=1.0):
     """(N,) [rad] the IMU's heading at each of ``stamps`` (ns) from the bag's ``imu/data``, NaN where unknown.
 
@@ -198,7 +196,7 @@ def imu_yaw_at(bag, stamps, max_gap_s=1.0):
         q = msg.orientation
         if msg.orientation_covariance[0] == -1 or not any((q.x, q.y, q.z, q.w)):
             continue
-        rows.append((stamp_ns(msg, t), float(_yaw(q.x, q.y, q.z, q.w))))
+        rows.append((stamp_ns(msg, t), yaw_from_quaternion(q)))
     if len(rows) < 2:
         return np.full(len(stamps), np.nan)
     rows.sort()
@@ -228,7 +226,7 @@ def imu_corrected(poses, imu_yaw):
     imu_yaw = np.asarray(imu_yaw, dtype=float)
     if len(xy) < 2 or len(imu_yaw) != len(xy) or not np.isfinite(imu_yaw).all() or not np.isfinite(poses).all():
         return xy
-    odom_yaw = np.unwrap(_yaw(*poses[:, 3:7].T))
+    odom_yaw = np.unwrap(path_yaws(poses)[:, 2])
     correction = np.unwrap(imu_yaw - odom_yaw)
     correction -= correction[0]
     turn = (correction[1:] + correction[:-1]) / 2
