@@ -147,30 +147,30 @@ class SimChairClient:
             time.sleep(0.05)
 
     def wait_autonomous(self, timeout, alive, retry_s=5.0):
-        """Wait for XenoStatus to say autonomous mode, pressing the horn again as a rider would.
+        """:meth:`wait_for` autonomous mode on XenoStatus, pressing the horn again as a rider would.
 
         sim_chair presses the horn once at start (``autonomous_at_start``); a press is a toggle, and a
-        xeno interface whose clock jumps while it reads the press can take it for two (in a suite, 1 of
-        about 40 starts came up in user mode).  So while the status says user mode for ``retry_s``
-        wall seconds after the last press, the horn is pressed again.  Wall time, like :meth:`wait_for`.
+        xeno interface whose clock jumps at the start can take it for two or declare the bus lost (2 of
+        about 45 suite starts came up in user mode, docs/simulation.md).  So while the status says user
+        mode ``retry_s`` wall seconds after the last press, the horn is pressed again.
         """
         from std_srvs.srv import Trigger
         press = self.rospy.ServiceProxy("sim_chair/press_horn", Trigger)
-        end = last_press = time.monotonic()
-        end += timeout
-        while not (self.status is not None and self.status.autonomous_mode_enabled):
-            if not alive():
-                raise SystemDown("the system stopped while waiting for autonomous mode on xeno/status")
-            now = time.monotonic()
-            if now > end:
-                raise SystemDown(f"gave up after {timeout:.0f} s waiting for autonomous mode on xeno/status")
-            if self.status is not None and now - last_press > retry_s:
+        last_press = [time.monotonic()]
+
+        def autonomous():
+            if self.status is None:
+                return False
+            if self.status.autonomous_mode_enabled:
+                return True
+            if time.monotonic() - last_press[0] > retry_s:
                 try:
                     press()
                 except (self.rospy.ServiceException, self.rospy.ROSException):
                     pass    # sim_chair not up yet: the next turn tries again
-                last_press = now
-            time.sleep(0.05)
+                last_press[0] = time.monotonic()
+            return False
+        self.wait_for("autonomous mode on xeno/status", autonomous, timeout, alive)
 
     def drive(self, linear, angular):
         t = self.Twist()
